@@ -1,0 +1,10 @@
+//! radarmap-core: the IGEP Radar Lambda sensor model and range processing.
+//!
+//! Pure functions and plain data, no I/O and no Python. Units are SI and named
+//! in identifiers (`range_m`, `sample_rate_hz`); angles are radians inside.
+
+pub mod config;
+pub mod constants;
+pub mod dsp;
+
+pub use config::{ConfigError, Pattern, SensorConfig, Window};

@@ -1,0 +1,1 @@
+//! radarmap-grid (to be written).

@@ -1,0 +1,7 @@
+//! Python bindings for radarmap-grid.
+
+use pyo3::prelude::*;
+
+pub fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+    Ok(())
+}

@@ -1,0 +1,18 @@
+//! Thin PyO3 bindings: arrays in, arrays out; errors become ValueError with
+//! the message naming the field, value and what was expected.
+
+use pyo3::prelude::*;
+
+mod config;
+mod dsp;
+mod grid;
+mod sim;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    config::register(m)?;
+    dsp::register(m)?;
+    sim::register(m)?;
+    grid::register(m)?;
+    Ok(())
+}

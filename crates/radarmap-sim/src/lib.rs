@@ -1,0 +1,1 @@
+//! radarmap-sim (to be written).

@@ -1,0 +1,43 @@
+"""The one `radarmap` command. Each sub-command lives in radarmap/commands/<name>.py
+and registers itself with `register(app)`; this file only wires them and turns
+RadarmapError into one clear line on stderr."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import typer
+
+from radarmap.errors import RadarmapError
+
+app = typer.Typer(
+    name="radarmap",
+    help="Maps from a small FMCW radar on a mobile robot.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+
+# Sub-command modules under radarmap.commands, in help order.
+COMMAND_MODULES = [
+    "demo",
+    "simulate",
+    "map",
+    "bench",
+]
+
+for _name in COMMAND_MODULES:
+    importlib.import_module(f"radarmap.commands.{_name}").register(app)
+
+
+def main() -> None:
+    try:
+        app()
+    except RadarmapError as exc:
+        print(f"radarmap: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+if __name__ == "__main__":
+    main()

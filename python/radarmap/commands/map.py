@@ -1,0 +1,10 @@
+"""`radarmap map` (placeholder until implemented)."""
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("map")
+    def _cmd() -> None:
+        """Not implemented yet."""
+        raise typer.Exit(1)

@@ -1,0 +1,80 @@
+"""The records that flow from sources to the mapper and sinks.
+
+Frames and units are in docs/conventions.md: world is x forward/east, y left,
+z up; angles in radians, counter-clockwise positive; ranges in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """Planar pose of the robot in the world frame."""
+
+    x_m: float
+    y_m: float
+    theta_rad: float
+
+
+@dataclass(frozen=True)
+class SensorMount:
+    """Where the radar sits on the robot; yaw 90° faces left."""
+
+    x_m: float = 0.0
+    y_m: float = 0.0
+    z_m: float = 0.5
+    yaw_rad: float = math.pi / 2
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """One radar measurement with everything the mapper needs.
+
+    `range_m` and `profile` have equal length; `profile` is linear amplitude
+    (ADC counts after the FFT scaling). `raw_if` is the int16 sample block
+    when the source has it.
+    """
+
+    seq: int
+    t_s: float
+    robot: Pose2D
+    mount: SensorMount
+    pan_rad: float
+    beamwidth_rad: float
+    range_m: np.ndarray
+    profile: np.ndarray
+    raw_if: np.ndarray | None = None
+    config_revision: int = 0
+
+    @property
+    def sensor_xy_m(self) -> tuple[float, float]:
+        c, s = math.cos(self.robot.theta_rad), math.sin(self.robot.theta_rad)
+        return (
+            self.robot.x_m + c * self.mount.x_m - s * self.mount.y_m,
+            self.robot.y_m + s * self.mount.x_m + c * self.mount.y_m,
+        )
+
+    @property
+    def bearing_rad(self) -> float:
+        """World-frame direction of the beam's boresight."""
+        return self.robot.theta_rad + self.mount.yaw_rad + self.pan_rad
+
+
+@dataclass(frozen=True)
+class LaserScan:
+    """A planar laser scan taken at `robot` (the scanner sits at the robot origin
+    facing forward unless `mount_yaw_rad` says otherwise)."""
+
+    t_s: float
+    robot: Pose2D
+    angle_min_rad: float
+    angle_increment_rad: float
+    ranges_m: np.ndarray
+    max_range_m: float
+    mount_yaw_rad: float = 0.0
+    extra: dict = field(default_factory=dict)
