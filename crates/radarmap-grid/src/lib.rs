@@ -1,1 +1,16 @@
-//! radarmap-grid (to be written).
+//! radarmap-grid: occupancy-grid mapping from radar range-response vectors.
+//!
+//! The thesis's algorithm (Burian 2014, chapter 5: sharpening, threshold
+//! interpretation, normals, weighted Bayes update, confidence limiting) and a
+//! standard log-odds baseline, on a world-anchored grid of tiles that grows as
+//! the robot explores. See docs/mapper.md.
+
+pub mod interpret;
+pub mod mapper;
+pub mod params;
+pub mod sector;
+pub mod tiles;
+
+pub use mapper::{Algorithm, BatchCounts, CellView, Mapper, Measurement, RangeAxes, SkipReason, Stats};
+pub use params::{ArcMode, BayesParams, InterpretParams, NoTarget, ParamValue, SensorModel, ThesisParams};
+pub use tiles::DenseMap;

@@ -1,0 +1,486 @@
+//! The mapper: validates a measurement, interprets its vector, and updates the
+//! cells of its beam with the thesis's weighted Bayes rule or plain log-odds.
+
+use crate::interpret::{interpret, Interpreted, Scratch};
+use crate::params::{ArcMode, BayesParams, InterpretParams, SensorModel, ThesisParams};
+use crate::sector::Sector;
+use crate::tiles::{DenseMap, Tile, TileGrid, BYTES_PER_CELL, TILE_SHIFT};
+
+/// One measurement as the mapper sees it (world frame, radians, metres).
+#[derive(Clone, Copy, Debug)]
+pub struct Measurement<'a> {
+    pub sensor_xyz_m: [f64; 3],
+    pub bearing_rad: f64,
+    pub beamwidth_rad: f64,
+    pub range_m: &'a [f64],
+    pub profile: &'a [f32],
+}
+
+/// Why a measurement was skipped (the map is never touched).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkipReason {
+    NonFinitePose,
+    PoseOutOfRange,
+    BadBeamwidth,
+    LengthMismatch,
+    RangeAxisNotIncreasing,
+    NonFiniteProfile,
+    TooShort,
+}
+
+impl SkipReason {
+    pub const ALL: [SkipReason; 7] = [
+        SkipReason::NonFinitePose,
+        SkipReason::PoseOutOfRange,
+        SkipReason::BadBeamwidth,
+        SkipReason::LengthMismatch,
+        SkipReason::RangeAxisNotIncreasing,
+        SkipReason::NonFiniteProfile,
+        SkipReason::TooShort,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            SkipReason::NonFinitePose => "non_finite_pose",
+            SkipReason::PoseOutOfRange => "pose_out_of_range",
+            SkipReason::BadBeamwidth => "bad_beamwidth",
+            SkipReason::LengthMismatch => "length_mismatch",
+            SkipReason::RangeAxisNotIncreasing => "range_axis_not_increasing",
+            SkipReason::NonFiniteProfile => "non_finite_profile",
+            SkipReason::TooShort => "too_short",
+        }
+    }
+}
+
+/// |x|, |y| beyond this (m) cannot be a pose: it would overflow cell indices.
+pub const MAX_ABS_POSITION_M: f64 = 1.0e6;
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stats {
+    pub integrated: u64,
+    pub skipped: [u64; 7],
+    /// Integrated measurements that carried no information (nothing updated).
+    pub no_information: u64,
+    pub cells_updated: u64,
+}
+
+impl Stats {
+    pub fn skipped_total(&self) -> u64 {
+        self.skipped.iter().sum()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Algorithm {
+    Thesis(ThesisParams),
+    Bayes(BayesParams),
+}
+
+impl Algorithm {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Algorithm::Thesis(_) => "thesis",
+            Algorithm::Bayes(_) => "bayes",
+        }
+    }
+    pub fn interp(&self) -> &InterpretParams {
+        match self {
+            Algorithm::Thesis(p) => &p.interp,
+            Algorithm::Bayes(p) => &p.interp,
+        }
+    }
+}
+
+/// Range axes of a batch: one shared by all rows, or one per row.
+#[derive(Clone, Copy, Debug)]
+pub enum RangeAxes<'a> {
+    Shared(&'a [f64]),
+    PerRow(&'a [f64]),
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BatchCounts {
+    pub integrated: u64,
+    pub skipped: u64,
+    pub cells_updated: u64,
+}
+
+pub struct Mapper {
+    grid: TileGrid,
+    algo: Algorithm,
+    stats: Stats,
+    scratch: Scratch,
+    interp: Interpreted,
+    p_min_table: Vec<f32>,
+    w_range: Vec<f32>,
+}
+
+/// Direction bins a beam can fall into, resolved with cross products instead
+/// of atan2 per cell: bin = first + number of bin boundaries left of the cell.
+struct DirBins {
+    first: u32,
+    k: u32,
+    bounds: [(f32, f32); 32],
+    n_bounds: usize,
+}
+
+impl DirBins {
+    fn new(bearing_rad: f64, half_rad: f64, k: u32) -> Self {
+        let tau = std::f64::consts::TAU;
+        let bin_w = tau / k as f64;
+        let a0 = (bearing_rad - half_rad).rem_euclid(tau);
+        let first = ((a0 / bin_w).floor() as u32).min(k - 1);
+        let mut bounds = [(0.0f32, 0.0f32); 32];
+        let mut n_bounds = 0;
+        let mut m = first + 1;
+        while (m as f64) * bin_w < a0 + 2.0 * half_rad && n_bounds < 32 {
+            let a = m as f64 * bin_w;
+            bounds[n_bounds] = (a.cos() as f32, a.sin() as f32);
+            n_bounds += 1;
+            m += 1;
+        }
+        DirBins { first, k, bounds, n_bounds }
+    }
+
+    #[inline(always)]
+    fn bit(&self, dx: f32, dy: f32) -> u16 {
+        let mut b = self.first;
+        for &(bx, by) in &self.bounds[..self.n_bounds] {
+            if bx * dy - by * dx >= 0.0 {
+                b += 1;
+            }
+        }
+        1u16.wrapping_shl(b % self.k)
+    }
+}
+
+/// Per-measurement constants of the cell loop.
+struct Beam<'a> {
+    sx: f64,
+    sy: f64,
+    res: f64,
+    rho0: f32,
+    inv_step: f32,
+    last: usize,
+    line: bool,
+    ux: f32,
+    uy: f32,
+    inv_k: f32,
+    it: &'a Interpreted,
+}
+
+impl Beam<'_> {
+    /// Interpolated bin of a cell centre at (dx, dy), distance `dist`.
+    #[inline(always)]
+    fn bin(&self, dx: f32, dy: f32, dist: f32) -> usize {
+        let s = if self.line { (self.ux * dx + self.uy * dy) * self.inv_k } else { dist };
+        let j = ((s - self.rho0) * self.inv_step + 0.5) as i64;
+        j.clamp(0, self.last as i64) as usize
+    }
+}
+
+/// Visits every cell of the beam, tile chunk by tile chunk, with `cell(tile,
+/// index, dx, dy)`; returns cells visited.
+fn sweep(grid: &mut TileGrid, sector: &Sector, beam_sx: f64, mut cell: impl FnMut(&mut Tile, usize, f32, f32)) -> u64 {
+    let res = grid.resolution_m;
+    let res32 = res as f32;
+    let mut count = 0u64;
+    sector.for_each_span(res, |row, c0, c1, dy| {
+        let dy = dy as f32;
+        let mut c = c0;
+        while c <= c1 {
+            let end = c1.min(c | ((1 << TILE_SHIFT) - 1));
+            let (tile, off) = grid.span_mut(row, c, end);
+            let dx0 = ((c as f64 + 0.5) * res - beam_sx) as f32;
+            let len = (end - c + 1) as usize;
+            for k in 0..len {
+                cell(tile, off + k, dx0 + k as f32 * res32, dy);
+            }
+            count += len as u64;
+            c = end + 1;
+        }
+    });
+    count
+}
+
+impl Mapper {
+    pub fn new(resolution_m: f64, algo: Algorithm) -> Result<Self, String> {
+        if !(resolution_m.is_finite() && resolution_m >= 1e-3 && resolution_m <= 10.0) {
+            return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10)"));
+        }
+        let p_min_table = match &algo {
+            Algorithm::Thesis(p) => p.p_min_table(),
+            Algorithm::Bayes(_) => vec![],
+        };
+        Ok(Mapper {
+            grid: TileGrid::new(resolution_m),
+            algo,
+            stats: Stats::default(),
+            scratch: Scratch::default(),
+            interp: Interpreted::default(),
+            p_min_table,
+            w_range: Vec::new(),
+        })
+    }
+
+    pub fn algorithm(&self) -> &Algorithm {
+        &self.algo
+    }
+    pub fn resolution_m(&self) -> f64 {
+        self.grid.resolution_m
+    }
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+    pub fn grid(&self) -> &TileGrid {
+        &self.grid
+    }
+    pub fn export(&self) -> DenseMap {
+        self.grid.export()
+    }
+    /// Layer bytes a cell update reads and may write (for bandwidth estimates).
+    pub fn bytes_touched_per_cell_update(&self) -> usize {
+        match self.algo {
+            Algorithm::Thesis(_) => BYTES_PER_CELL,
+            Algorithm::Bayes(_) => 4 + 1,
+        }
+    }
+
+    pub fn validate(m: &Measurement) -> Result<(), SkipReason> {
+        let [x, y, z] = m.sensor_xyz_m;
+        if !(x.is_finite() && y.is_finite() && z.is_finite() && m.bearing_rad.is_finite()) {
+            return Err(SkipReason::NonFinitePose);
+        }
+        if x.abs() > MAX_ABS_POSITION_M || y.abs() > MAX_ABS_POSITION_M {
+            return Err(SkipReason::PoseOutOfRange);
+        }
+        if !(m.beamwidth_rad > 0.0 && m.beamwidth_rad < std::f64::consts::PI) {
+            return Err(SkipReason::BadBeamwidth);
+        }
+        if m.range_m.len() != m.profile.len() {
+            return Err(SkipReason::LengthMismatch);
+        }
+        if m.range_m.len() < 2 {
+            return Err(SkipReason::TooShort);
+        }
+        if !m.range_m.iter().all(|r| r.is_finite()) || m.range_m.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(SkipReason::RangeAxisNotIncreasing);
+        }
+        if !m.profile.iter().all(|a| a.is_finite()) {
+            return Err(SkipReason::NonFiniteProfile);
+        }
+        Ok(())
+    }
+
+    /// Integrate one measurement; returns the cells updated, or why it was skipped.
+    pub fn integrate(&mut self, m: &Measurement) -> Result<u64, SkipReason> {
+        if let Err(r) = Self::validate(m) {
+            self.stats.skipped[r as usize] += 1;
+            return Err(r);
+        }
+        self.stats.integrated += 1;
+        let res = self.grid.resolution_m;
+        let (ip, model) = match &self.algo {
+            Algorithm::Thesis(p) => (&p.interp, p.model),
+            Algorithm::Bayes(p) => (&p.interp, SensorModel::default()),
+        };
+        let step = ip.interp_step_m.unwrap_or(res);
+        interpret(m.range_m, m.profile, ip, &model, step, &mut self.scratch, &mut self.interp);
+        if self.interp.is_empty() {
+            self.stats.no_information += 1;
+            return Ok(0);
+        }
+        let n = self.interp.len();
+        let rho0 = self.interp.rho0_m;
+        let sector = Sector::new(
+            m.sensor_xyz_m[0],
+            m.sensor_xyz_m[1],
+            m.bearing_rad,
+            m.beamwidth_rad,
+            rho0 - 0.5 * step,
+            rho0 + (n as f64 - 0.5) * step,
+            ip.arc,
+        );
+        let beam = Beam {
+            sx: m.sensor_xyz_m[0],
+            sy: m.sensor_xyz_m[1],
+            res,
+            rho0: rho0 as f32,
+            inv_step: (1.0 / step) as f32,
+            last: n - 1,
+            line: ip.arc == ArcMode::Line,
+            ux: sector.ux as f32,
+            uy: sector.uy as f32,
+            inv_k: (1.0 / sector.chord_k) as f32,
+            it: &self.interp,
+        };
+        let _ = (beam.sy, beam.res);
+        let cells = match &self.algo {
+            Algorithm::Thesis(p) => {
+                self.w_range.clear();
+                self.w_range.extend((0..n).map(|j| p.range_weight(rho0 + j as f64 * step).clamp(0.0, 1.0) as f32));
+                let dirs = DirBins::new(m.bearing_rad, sector.half_width_rad, p.direction_bins);
+                sweep_thesis(&mut self.grid, &sector, &beam, &self.w_range, &dirs, &self.p_min_table, p)
+            }
+            Algorithm::Bayes(p) => sweep_bayes(&mut self.grid, &sector, &beam, p),
+        };
+        self.stats.cells_updated += cells;
+        Ok(cells)
+    }
+
+    /// Integrate n measurements: `sensor_xyz_m`, `bearing_rad`, `beamwidth_rad`
+    /// of length n, `profiles` n × n_bins row-major.
+    pub fn integrate_batch(
+        &mut self,
+        sensor_xyz_m: &[[f64; 3]],
+        bearing_rad: &[f64],
+        beamwidth_rad: &[f64],
+        range_m: RangeAxes,
+        profiles: &[f32],
+        n_bins: usize,
+    ) -> Result<BatchCounts, String> {
+        let n = sensor_xyz_m.len();
+        if bearing_rad.len() != n || beamwidth_rad.len() != n {
+            return Err(format!(
+                "bearing_rad/beamwidth_rad: lengths {}/{} are invalid (expected {n} = len(sensor_xyz_m))",
+                bearing_rad.len(),
+                beamwidth_rad.len()
+            ));
+        }
+        if profiles.len() != n * n_bins {
+            return Err(format!("profiles: {} values is invalid (expected {n} × {n_bins})", profiles.len()));
+        }
+        match range_m {
+            RangeAxes::Shared(r) if r.len() != n_bins => {
+                return Err(format!("range_m: length {} is invalid (expected {n_bins} = profile bins)", r.len()))
+            }
+            RangeAxes::PerRow(r) if r.len() != n * n_bins => {
+                return Err(format!("range_m: {} values is invalid (expected {n} × {n_bins})", r.len()))
+            }
+            _ => {}
+        }
+        let mut counts = BatchCounts::default();
+        for i in 0..n {
+            let range = match range_m {
+                RangeAxes::Shared(r) => r,
+                RangeAxes::PerRow(r) => &r[i * n_bins..(i + 1) * n_bins],
+            };
+            let m = Measurement {
+                sensor_xyz_m: sensor_xyz_m[i],
+                bearing_rad: bearing_rad[i],
+                beamwidth_rad: beamwidth_rad[i],
+                range_m: range,
+                profile: &profiles[i * n_bins..(i + 1) * n_bins],
+            };
+            match self.integrate(&m) {
+                Ok(c) => {
+                    counts.integrated += 1;
+                    counts.cells_updated += c;
+                }
+                Err(_) => counts.skipped += 1,
+            }
+        }
+        Ok(counts)
+    }
+
+    /// Layers of the cell containing world (x, y), if its tile exists.
+    pub fn cell_at(&self, x_m: f64, y_m: f64) -> Option<CellView> {
+        let res = self.grid.resolution_m;
+        let col = (x_m / res).floor() as i32;
+        let row = (y_m / res).floor() as i32;
+        let t = self.grid.tile(col >> TILE_SHIFT, row >> TILE_SHIFT)?;
+        let i = ((row & 63) as usize) * 64 + (col & 63) as usize;
+        Some(CellView {
+            p: t.p[i],
+            normal: (t.normal_x[i], t.normal_y[i]),
+            a_max: t.a_max[i],
+            dir_mask: t.dir_mask[i],
+            p_min: t.p_min[i],
+            known: t.known[i] != 0,
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellView {
+    pub p: f32,
+    pub normal: (f32, f32),
+    pub a_max: f32,
+    pub dir_mask: u16,
+    pub p_min: f32,
+    pub known: bool,
+}
+
+/// Thesis 5.5: normal estimate, weight (eq. 5.5), update (5.4, 5.6), then the
+/// confidence bound (5.1.2).
+fn sweep_thesis(
+    grid: &mut TileGrid,
+    sector: &Sector,
+    beam: &Beam,
+    w_range: &[f32],
+    dirs: &DirBins,
+    p_min_table: &[f32],
+    p: &ThesisParams,
+) -> u64 {
+    let it = beam.it;
+    let exponent = p.normal_exponent;
+    let p_max = p.p_max;
+    sweep(grid, sector, beam.sx, |t, i, dx, dy| {
+        let dist = (dx * dx + dy * dy).sqrt();
+        let j = beam.bin(dx, dy, dist);
+        let p_occ = it.p_occ[j];
+        let p_free = it.p_free[j];
+        let inv_d = if dist > 1e-6 { 1.0 / dist } else { 0.0 };
+        // Strongest return so far: the normal points from the cell to the sensor.
+        let amp = it.amp[j];
+        if p_occ > 0.5 && amp > t.a_max[i] && inv_d > 0.0 {
+            t.a_max[i] = amp;
+            t.normal_x[i] = -dx * inv_d;
+            t.normal_y[i] = -dy * inv_d;
+        }
+        let cos_w = if t.a_max[i] > 0.0 && inv_d > 0.0 {
+            let c = ((t.normal_x[i] * dx + t.normal_y[i] * dy) * inv_d).abs().min(1.0);
+            if exponent == 10 {
+                let c2 = c * c;
+                let c4 = c2 * c2;
+                c4 * c4 * c2
+            } else {
+                c.powi(exponent)
+            }
+        } else {
+            1.0 // no normal yet: nothing to weight against
+        };
+        let w = cos_w * w_range[j];
+        let p0 = t.p[i];
+        let upd = p_occ / (p_occ * p0 + p_free * (1.0 - p0));
+        let mut p1 = p0 * upd.powf(w);
+        let bit = dirs.bit(dx, dy);
+        let mask = t.dir_mask[i];
+        if mask & bit == 0 {
+            let m = mask | bit;
+            t.dir_mask[i] = m;
+            t.p_min[i] = p_min_table[m.count_ones() as usize];
+        }
+        p1 = p1.max(t.p_min[i]).min(p_max);
+        t.p[i] = p1;
+        t.known[i] = 1;
+    })
+}
+
+/// Log-odds occupancy filter with a binary inverse sensor model.
+fn sweep_bayes(grid: &mut TileGrid, sector: &Sector, beam: &Beam, p: &BayesParams) -> u64 {
+    let it = beam.it;
+    let (l_occ, l_free, l_min, l_max) = (p.l_occ, p.l_free, p.l_min, p.l_max);
+    sweep(grid, sector, beam.sx, |t, i, dx, dy| {
+        let dist = (dx * dx + dy * dy).sqrt();
+        let j = beam.bin(dx, dy, dist);
+        let (p_occ, p_free) = (it.p_occ[j], it.p_free[j]);
+        if p_occ == p_free {
+            return;
+        }
+        let l_meas = if p_occ > p_free { l_occ } else { l_free };
+        let p0 = t.p[i];
+        let l = ((p0 / (1.0 - p0)).ln() + l_meas).clamp(l_min, l_max);
+        t.p[i] = 1.0 / (1.0 + (-l).exp());
+        t.known[i] = 1;
+    })
+}

@@ -1,0 +1,204 @@
+//! World-anchored sparse grid of 64×64-cell tiles: memory follows the explored
+//! area. Cell (col, row) covers x ∈ [col·res, (col+1)·res) in the world, so a
+//! cell's world position never changes as the map grows.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+pub const TILE_SHIFT: u32 = 6;
+pub const TILE_SIZE: usize = 1 << TILE_SHIFT;
+pub const TILE_CELLS: usize = TILE_SIZE * TILE_SIZE;
+const TILE_MASK: i32 = TILE_SIZE as i32 - 1;
+
+/// p(O) of a cell nobody has updated.
+pub const P_UNKNOWN: f32 = 0.5;
+
+/// The layers of thesis 5.3 for one tile, row-major within the tile.
+pub struct Tile {
+    pub p: Box<[f32]>,
+    pub normal_x: Box<[f32]>,
+    pub normal_y: Box<[f32]>,
+    pub a_max: Box<[f32]>,
+    pub dir_mask: Box<[u16]>,
+    pub p_min: Box<[f32]>,
+    pub known: Box<[u8]>,
+}
+
+impl Tile {
+    fn new() -> Self {
+        let f = |v: f32| vec![v; TILE_CELLS].into_boxed_slice();
+        Tile {
+            p: f(P_UNKNOWN),
+            normal_x: f(0.0),
+            normal_y: f(0.0),
+            a_max: f(0.0),
+            dir_mask: vec![0u16; TILE_CELLS].into_boxed_slice(),
+            p_min: f(P_UNKNOWN),
+            known: vec![0u8; TILE_CELLS].into_boxed_slice(),
+        }
+    }
+}
+
+/// Bytes of layer data per cell (for memory and bandwidth estimates).
+pub const BYTES_PER_CELL: usize = 4 * 5 + 2 + 1;
+
+/// Multiplicative hash for the tile key (SipHash is needlessly slow here).
+#[derive(Default)]
+pub struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
+
+type TileMap = HashMap<u64, u32, BuildHasherDefault<KeyHasher>>;
+
+fn key(tile_col: i32, tile_row: i32) -> u64 {
+    ((tile_col as u32 as u64) << 32) | tile_row as u32 as u64
+}
+
+/// Inclusive bounds of the touched cells.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellBox {
+    pub col_min: i32,
+    pub row_min: i32,
+    pub col_max: i32,
+    pub row_max: i32,
+}
+
+pub struct TileGrid {
+    pub resolution_m: f64,
+    tiles: Vec<Tile>,
+    index: TileMap,
+    bbox: Option<CellBox>,
+}
+
+impl TileGrid {
+    pub fn new(resolution_m: f64) -> Self {
+        TileGrid { resolution_m, tiles: Vec::new(), index: TileMap::default(), bbox: None }
+    }
+
+    pub fn tile_count(&self) -> usize {
+        self.tiles.len()
+    }
+
+    pub fn bytes_allocated(&self) -> usize {
+        self.tiles.len() * TILE_CELLS * BYTES_PER_CELL
+    }
+
+    pub fn bbox(&self) -> Option<CellBox> {
+        self.bbox
+    }
+
+    /// The tile holding a row span, created if needed, and the span's offset in it.
+    /// `col0..=col1` must lie in one tile column.
+    #[inline]
+    pub fn span_mut(&mut self, row: i32, col0: i32, col1: i32) -> (&mut Tile, usize) {
+        debug_assert_eq!(col0 >> TILE_SHIFT, col1 >> TILE_SHIFT);
+        self.grow_bbox(row, col0, col1);
+        let k = key(col0 >> TILE_SHIFT, row >> TILE_SHIFT);
+        let next = self.tiles.len() as u32;
+        let idx = *self.index.entry(k).or_insert(next);
+        if idx == next {
+            self.tiles.push(Tile::new());
+        }
+        let off = ((row & TILE_MASK) as usize) * TILE_SIZE + (col0 & TILE_MASK) as usize;
+        (&mut self.tiles[idx as usize], off)
+    }
+
+    #[inline]
+    fn grow_bbox(&mut self, row: i32, col0: i32, col1: i32) {
+        match &mut self.bbox {
+            None => self.bbox = Some(CellBox { col_min: col0, row_min: row, col_max: col1, row_max: row }),
+            Some(b) => {
+                b.col_min = b.col_min.min(col0);
+                b.col_max = b.col_max.max(col1);
+                b.row_min = b.row_min.min(row);
+                b.row_max = b.row_max.max(row);
+            }
+        }
+    }
+
+    /// A tile by its tile coordinates, if it exists.
+    pub fn tile(&self, tile_col: i32, tile_row: i32) -> Option<&Tile> {
+        self.index.get(&key(tile_col, tile_row)).map(|&i| &self.tiles[i as usize])
+    }
+}
+
+/// Dense arrays over the bounding box of touched cells, `[row, col]`, row 0 at
+/// the bottom; `origin_xy_m` is the lower-left corner of cell (0, 0).
+#[derive(Clone, Debug, Default)]
+pub struct DenseMap {
+    pub origin_xy_m: (f64, f64),
+    pub resolution_m: f64,
+    pub width: usize,
+    pub height: usize,
+    pub p: Vec<f32>,
+    pub normal_x: Vec<f32>,
+    pub normal_y: Vec<f32>,
+    pub a_max: Vec<f32>,
+    pub dir_mask: Vec<u16>,
+    pub p_min: Vec<f32>,
+    pub known: Vec<u8>,
+}
+
+impl TileGrid {
+    pub fn export(&self) -> DenseMap {
+        let res = self.resolution_m;
+        let Some(b) = self.bbox else {
+            return DenseMap { resolution_m: res, ..Default::default() };
+        };
+        let w = (b.col_max - b.col_min + 1) as usize;
+        let h = (b.row_max - b.row_min + 1) as usize;
+        let n = w * h;
+        let mut m = DenseMap {
+            origin_xy_m: (b.col_min as f64 * res, b.row_min as f64 * res),
+            resolution_m: res,
+            width: w,
+            height: h,
+            p: vec![P_UNKNOWN; n],
+            normal_x: vec![0.0; n],
+            normal_y: vec![0.0; n],
+            a_max: vec![0.0; n],
+            dir_mask: vec![0; n],
+            p_min: vec![P_UNKNOWN; n],
+            known: vec![0; n],
+        };
+        for (&k, &i) in &self.index {
+            let tc = (k >> 32) as u32 as i32;
+            let tr = k as u32 as i32;
+            let t = &self.tiles[i as usize];
+            for lr in 0..TILE_SIZE as i32 {
+                let row = (tr << TILE_SHIFT) + lr;
+                if row < b.row_min || row > b.row_max {
+                    continue;
+                }
+                let c0 = (tc << TILE_SHIFT).max(b.col_min);
+                let c1 = ((tc << TILE_SHIFT) + TILE_MASK).min(b.col_max);
+                if c1 < c0 {
+                    continue;
+                }
+                let src = lr as usize * TILE_SIZE + (c0 - (tc << TILE_SHIFT)) as usize;
+                let dst = (row - b.row_min) as usize * w + (c0 - b.col_min) as usize;
+                let len = (c1 - c0 + 1) as usize;
+                m.p[dst..dst + len].copy_from_slice(&t.p[src..src + len]);
+                m.normal_x[dst..dst + len].copy_from_slice(&t.normal_x[src..src + len]);
+                m.normal_y[dst..dst + len].copy_from_slice(&t.normal_y[src..src + len]);
+                m.a_max[dst..dst + len].copy_from_slice(&t.a_max[src..src + len]);
+                m.dir_mask[dst..dst + len].copy_from_slice(&t.dir_mask[src..src + len]);
+                m.p_min[dst..dst + len].copy_from_slice(&t.p_min[src..src + len]);
+                m.known[dst..dst + len].copy_from_slice(&t.known[src..src + len]);
+            }
+        }
+        m
+    }
+}
