@@ -268,6 +268,14 @@ class RosbagSource(Source):
         return SensorMount(float(rel[0]), float(rel[1]), 0.0, float(rel[2]))
 
     def measurements(self) -> Iterator[LaserScan | Measurement]:
+        try:
+            yield from self._records()
+        except LogError:
+            raise
+        except Exception as exc:  # a bag damaged past its index
+            raise LogError(f"{self.path}: cannot read ROS bag ({type(exc).__name__}: {exc})") from None
+
+    def _records(self) -> Iterator[LaserScan | Measurement]:
         from rosbags.highlevel import AnyReader
 
         wanted = {t for t in (self.scan_topic, self.radar_topic) if t}
