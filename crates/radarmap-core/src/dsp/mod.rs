@@ -1,5 +1,13 @@
-//! Range processing: exactly what the sensor server does with a sample block.
+//! Range processing (exactly what the sensor server does with a sample block),
+//! target detection over profiles, and triangle-sweep range/Doppler separation.
 
+pub mod detect;
 pub mod range;
+pub mod triangle;
 
+pub use detect::{
+    ca_cfar, fixed_threshold, max_response, os_cfar, CfarParams, Detection, DetectionResult, DetectOptions,
+    Detector, Interpolation, OsCfarParams,
+};
 pub use range::RangeProcessor;
+pub use triangle::{Combine, TriangleEstimate, TriangleOptions, TriangleProcessor, TriangleProfiles};
