@@ -145,7 +145,8 @@ def _peaks_world(src, index, poses):
 
 def test_real_odometry_convention_overlaps_better_than_inverse(oxford):
     """Consecutive scans overlap better with the chosen convention than with
-    the inverse one (numbers in the oxford module docstring)."""
+    the inverse one. Here all peaks count (≈0.26 m vs ≈0.88 m); the module
+    docstring quotes the numbers for peaks within 60 m (0.209 m vs 0.63–0.72 m)."""
     from scipy.spatial import cKDTree
 
     gt = oxford.ground_truth_poses()
@@ -177,5 +178,6 @@ def test_real_odometry_convention_overlaps_better_than_inverse(oxford):
         return float(np.mean([np.median(cKDTree(pts[i]).query(pts[i + 1])[0]) for i in range(10)]))
 
     chosen, inverse = median_residual(pose), median_residual(inv)
+    print(f"median NN residual: chosen {chosen:.3f} m, inverse {inverse:.3f} m")
     assert chosen < 0.3
     assert inverse > 2 * chosen
