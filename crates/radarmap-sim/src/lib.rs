@@ -1,1 +1,30 @@
-//! radarmap-sim (to be written).
+//! radarmap-sim: scene simulator of the IGEP Radar Lambda producing the raw IF
+//! signal (int16 ADC codes) the real sensor would deliver, plus odometry and a
+//! reference laser scanner. The physics model and its calibration are in
+//! docs/simulator.md.
+//!
+//! Modules, one job each: [`scene`] (files, validation), [`materials`],
+//! [`antenna`], [`geometry`], [`trajectory`], [`propagation`] (echo list),
+//! [`ifchain`] (IF synthesis, filter, noise, AGC, ADC), [`laser`],
+//! [`simulator`] (the run).
+
+pub mod antenna;
+pub mod geometry;
+pub mod ifchain;
+pub mod laser;
+pub mod materials;
+pub mod params;
+pub mod propagation;
+pub mod scene;
+pub mod simulator;
+pub mod trajectory;
+
+pub use geometry::Vec2;
+pub use ifchain::{bandpass_response, IfChain, IfInfo};
+pub use laser::LaserScan;
+pub use materials::Material;
+pub use params::{IfChainParams, PropagationParams};
+pub use propagation::{Return, ReturnKind, ReturnSource, SensorPose};
+pub use scene::{Mount, Scene, SceneError, TargetKind};
+pub use simulator::{Measurement, MeasurementMeta, Simulator};
+pub use trajectory::Pose2;
