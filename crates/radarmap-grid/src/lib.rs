@@ -5,6 +5,8 @@
 //! standard log-odds baseline, on a world-anchored grid of tiles that grows as
 //! the robot explores. See docs/mapper.md.
 
+pub mod bench;
+pub mod fastmath;
 pub mod interpret;
 pub mod mapper;
 pub mod params;

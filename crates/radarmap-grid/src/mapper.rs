@@ -3,8 +3,9 @@
 
 use crate::interpret::{interpret, Interpreted, Scratch};
 use crate::params::{ArcMode, BayesParams, InterpretParams, SensorModel, ThesisParams};
+use crate::fastmath;
 use crate::sector::Sector;
-use crate::tiles::{DenseMap, Tile, TileGrid, BYTES_PER_CELL, TILE_SHIFT};
+use crate::tiles::{DenseMap, Tile, TileGrid, BYTES_PER_CELL, TILE_CELLS, TILE_SHIFT};
 
 /// One measurement as the mapper sees it (world frame, radians, metres).
 #[derive(Clone, Copy, Debug)]
@@ -117,10 +118,10 @@ pub struct Mapper {
 /// Direction bins a beam can fall into, resolved with cross products instead
 /// of atan2 per cell: bin = first + number of bin boundaries left of the cell.
 struct DirBins {
-    first: u32,
-    k: u32,
     bounds: [(f32, f32); 32],
     n_bounds: usize,
+    /// bits[c]: the mask bit of the bin c boundaries past the first.
+    bits: [u16; 33],
 }
 
 impl DirBins {
@@ -138,26 +139,26 @@ impl DirBins {
             n_bounds += 1;
             m += 1;
         }
-        DirBins { first, k, bounds, n_bounds }
+        let mut bits = [0u16; 33];
+        for (c, b) in bits.iter_mut().enumerate() {
+            *b = 1u16.wrapping_shl((first + c as u32) % k);
+        }
+        DirBins { bounds, n_bounds, bits }
     }
 
     #[inline(always)]
     fn bit(&self, dx: f32, dy: f32) -> u16 {
-        let mut b = self.first;
+        let mut c = 0usize;
         for &(bx, by) in &self.bounds[..self.n_bounds] {
-            if bx * dy - by * dx >= 0.0 {
-                b += 1;
-            }
+            c += (bx * dy - by * dx >= 0.0) as usize;
         }
-        1u16.wrapping_shl(b % self.k)
+        self.bits[c]
     }
 }
 
 /// Per-measurement constants of the cell loop.
 struct Beam<'a> {
     sx: f64,
-    sy: f64,
-    res: f64,
     rho0: f32,
     inv_step: f32,
     last: usize,
@@ -193,7 +194,8 @@ fn sweep(grid: &mut TileGrid, sector: &Sector, beam_sx: f64, mut cell: impl FnMu
             let dx0 = ((c as f64 + 0.5) * res - beam_sx) as f32;
             let len = (end - c + 1) as usize;
             for k in 0..len {
-                cell(tile, off + k, dx0 + k as f32 * res32, dy);
+                // The mask proves i < TILE_CELLS, so indexing has no bounds check.
+                cell(tile, (off + k) & (TILE_CELLS - 1), dx0 + k as f32 * res32, dy);
             }
             count += len as u64;
             c = end + 1;
@@ -302,8 +304,6 @@ impl Mapper {
         );
         let beam = Beam {
             sx: m.sensor_xyz_m[0],
-            sy: m.sensor_xyz_m[1],
-            res,
             rho0: rho0 as f32,
             inv_step: (1.0 / step) as f32,
             last: n - 1,
@@ -313,7 +313,6 @@ impl Mapper {
             inv_k: (1.0 / sector.chord_k) as f32,
             it: &self.interp,
         };
-        let _ = (beam.sy, beam.res);
         let cells = match &self.algo {
             Algorithm::Thesis(p) => {
                 self.w_range.clear();
@@ -452,7 +451,7 @@ fn sweep_thesis(
         let w = cos_w * w_range[j];
         let p0 = t.p[i];
         let upd = p_occ / (p_occ * p0 + p_free * (1.0 - p0));
-        let mut p1 = p0 * upd.powf(w);
+        let mut p1 = if w > 0.0 { p0 * fastmath::pow(upd, w) } else { p0 };
         let bit = dirs.bit(dx, dy);
         let mask = t.dir_mask[i];
         if mask & bit == 0 {
@@ -479,8 +478,8 @@ fn sweep_bayes(grid: &mut TileGrid, sector: &Sector, beam: &Beam, p: &BayesParam
         }
         let l_meas = if p_occ > p_free { l_occ } else { l_free };
         let p0 = t.p[i];
-        let l = ((p0 / (1.0 - p0)).ln() + l_meas).clamp(l_min, l_max);
-        t.p[i] = 1.0 / (1.0 + (-l).exp());
+        let l = (fastmath::ln(p0 / (1.0 - p0)) + l_meas).clamp(l_min, l_max);
+        t.p[i] = 1.0 / (1.0 + fastmath::exp(-l));
         t.known[i] = 1;
     })
 }

@@ -14,27 +14,28 @@ const TILE_MASK: i32 = TILE_SIZE as i32 - 1;
 pub const P_UNKNOWN: f32 = 0.5;
 
 /// The layers of thesis 5.3 for one tile, row-major within the tile.
+/// Fixed-size arrays so a masked index needs no bounds check in the cell loop.
 pub struct Tile {
-    pub p: Box<[f32]>,
-    pub normal_x: Box<[f32]>,
-    pub normal_y: Box<[f32]>,
-    pub a_max: Box<[f32]>,
-    pub dir_mask: Box<[u16]>,
-    pub p_min: Box<[f32]>,
-    pub known: Box<[u8]>,
+    pub p: Box<[f32; TILE_CELLS]>,
+    pub normal_x: Box<[f32; TILE_CELLS]>,
+    pub normal_y: Box<[f32; TILE_CELLS]>,
+    pub a_max: Box<[f32; TILE_CELLS]>,
+    pub dir_mask: Box<[u16; TILE_CELLS]>,
+    pub p_min: Box<[f32; TILE_CELLS]>,
+    pub known: Box<[u8; TILE_CELLS]>,
 }
 
 impl Tile {
     fn new() -> Self {
-        let f = |v: f32| vec![v; TILE_CELLS].into_boxed_slice();
+        let f = |v: f32| Box::new([v; TILE_CELLS]);
         Tile {
             p: f(P_UNKNOWN),
             normal_x: f(0.0),
             normal_y: f(0.0),
             a_max: f(0.0),
-            dir_mask: vec![0u16; TILE_CELLS].into_boxed_slice(),
+            dir_mask: Box::new([0u16; TILE_CELLS]),
             p_min: f(P_UNKNOWN),
-            known: vec![0u8; TILE_CELLS].into_boxed_slice(),
+            known: Box::new([0u8; TILE_CELLS]),
         }
     }
 }

@@ -1,0 +1,71 @@
+//! Branch-free log2 / exp2 for f32 in the cell loop, accurate to a few 1e-7
+//! relative (near f32 precision), several times faster than libm's powf.
+
+/// log2(x) for finite x > 0 (normal numbers).
+#[inline(always)]
+pub fn log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    // Split x = 2^e · m with m ∈ [√½, √2) so the series below converges fast.
+    let mut e = ((bits >> 23) & 0xff) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    if m > std::f32::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    // ln m = 2 atanh t, t = (m − 1)/(m + 1), |t| ≤ 0.1716.
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let ln_m = 2.0 * t * (1.0 + t2 * (1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (1.0 / 7.0))));
+    e as f32 + ln_m * std::f32::consts::LOG2_E
+}
+
+/// 2^y for y in about −126 … 127 (clamped).
+#[inline(always)]
+pub fn exp2(y: f32) -> f32 {
+    let y = y.clamp(-126.0, 127.0);
+    // Round half up by truncating a positive number: no libm call on baseline x86-64.
+    let n = (y + 128.5) as i32 - 128;
+    let f = (y - n as f32) * std::f32::consts::LN_2; // |f| ≤ 0.347
+    let p = 1.0 + f * (1.0 + f * (0.5 + f * (1.0 / 6.0 + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0))))));
+    f32::from_bits(((n + 127) as u32) << 23) * p
+}
+
+/// x^w for x > 0.
+#[inline(always)]
+pub fn pow(x: f32, w: f32) -> f32 {
+    exp2(w * log2(x))
+}
+
+#[inline(always)]
+pub fn ln(x: f32) -> f32 {
+    log2(x) * std::f32::consts::LN_2
+}
+
+#[inline(always)]
+pub fn exp(x: f32) -> f32 {
+    exp2(x * std::f32::consts::LOG2_E)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pow_matches_libm() {
+        let mut worst = 0.0f64;
+        for i in 1..2000 {
+            let x = 0.3 + i as f32 * 0.0012; // update factors ~0.4 … 2.7
+            for k in 0..=20 {
+                let w = k as f32 / 20.0;
+                let a = pow(x, w) as f64;
+                let b = (x as f64).powf(w as f64);
+                worst = worst.max((a / b - 1.0).abs());
+            }
+        }
+        assert!(worst < 5e-7, "worst relative error {worst}");
+        for x in [1e-6f32, 0.01, 0.12, 0.5, 0.97, 1.0, 3.0, 1e6] {
+            assert!((ln(x) as f64 - (x as f64).ln()).abs() < 2e-6 * (1.0 + (x as f64).ln().abs()));
+            assert!((exp(ln(x)) / x - 1.0).abs() < 2e-6);
+        }
+    }
+}
