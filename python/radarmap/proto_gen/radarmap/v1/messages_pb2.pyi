@@ -147,13 +147,15 @@ class RunInfo(_message.Message):
     def __init__(self, source: _Optional[str] = ..., scene_name: _Optional[str] = ..., seed: _Optional[int] = ..., scene_yaml: _Optional[str] = ..., config: _Optional[_Union[SensorConfig, _Mapping]] = ..., radarmap_version: _Optional[str] = ...) -> None: ...
 
 class LaserScanParams(_message.Message):
-    __slots__ = ("angle_increment_rad", "max_range_m", "mount_yaw_rad", "n_beams")
+    __slots__ = ("angle_increment_rad", "max_range_m", "mount_yaw_rad", "n_beams", "t_s")
     ANGLE_INCREMENT_RAD_FIELD_NUMBER: _ClassVar[int]
     MAX_RANGE_M_FIELD_NUMBER: _ClassVar[int]
     MOUNT_YAW_RAD_FIELD_NUMBER: _ClassVar[int]
     N_BEAMS_FIELD_NUMBER: _ClassVar[int]
+    T_S_FIELD_NUMBER: _ClassVar[int]
     angle_increment_rad: float
     max_range_m: float
     mount_yaw_rad: float
     n_beams: int
-    def __init__(self, angle_increment_rad: _Optional[float] = ..., max_range_m: _Optional[float] = ..., mount_yaw_rad: _Optional[float] = ..., n_beams: _Optional[int] = ...) -> None: ...
+    t_s: float
+    def __init__(self, angle_increment_rad: _Optional[float] = ..., max_range_m: _Optional[float] = ..., mount_yaw_rad: _Optional[float] = ..., n_beams: _Optional[int] = ..., t_s: _Optional[float] = ...) -> None: ...

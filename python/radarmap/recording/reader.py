@@ -1,0 +1,330 @@
+"""`McapSource`: reads a radarmap MCAP log back into Measurement / LaserScan.
+
+The file is scanned record by record (not through the summary), so a log whose
+writer was killed — no summary, no footer, ending after its last finished
+chunk — reads like any other (`complete` is then False). A file that ends
+inside a record, fails a CRC, or holds a malformed record raises one
+`LogError` naming the file, the record and its byte offset.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import struct
+import zlib
+from bisect import bisect_left
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+from foxglove_schemas_protobuf.LaserScan_pb2 import LaserScan as FoxLaserScan
+from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+from google.protobuf.message import DecodeError
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, DataEnd, Message, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, breakup_chunk
+
+from radarmap.errors import LogError
+from radarmap.measurement import LaserScan, Measurement, Pose2D
+from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb
+from radarmap.recording import convert as cv
+from radarmap.recording import topics as T
+from radarmap.recording.run_info import RunInfo
+from radarmap.sources.base import Source, Trajectory
+
+MAGIC = b"\x89MCAP0\r\n"
+
+
+def _opname(op: int) -> str:
+    try:
+        return Opcode(op).name.title().replace("_", "")
+    except ValueError:
+        return f"opcode 0x{op:02x}"
+
+
+class _Scan:
+    """Everything the data section holds, in file order."""
+
+    def __init__(self) -> None:
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.messages: list[tuple[int, int, str, bytes]] = []  # (log_time, order, topic, data)
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.complete = False
+        self.chunks = 0
+        self.end_offset = 0
+
+
+def _scan(path: Path) -> _Scan:
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise LogError(f"{path}: cannot be read ({exc.strerror})") from None
+    if not data.startswith(MAGIC):
+        raise LogError(f"{path}: not an MCAP file (bad magic at offset 0)")
+    out = _Scan()
+    off, n_rec = len(MAGIC), 0
+
+    def take(rec: Any, where: str) -> None:
+        if isinstance(rec, Schema):
+            out.schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            out.channels[rec.id] = rec
+        elif isinstance(rec, Message):
+            ch = out.channels.get(rec.channel_id)
+            if ch is None:
+                raise LogError(f"{path}: Message {where} cites unknown channel {rec.channel_id}")
+            out.messages.append((rec.log_time, len(out.messages), ch.topic, rec.data))
+
+    while off < len(data):
+        n_rec += 1
+        where = f"record #{n_rec} at offset {off}"
+        if off + 9 > len(data):
+            raise LogError(f"{path}: truncated: {where} has an incomplete record header")
+        op = data[off]
+        (length,) = struct.unpack_from("<Q", data, off + 1)
+        body_start, body_end = off + 9, off + 9 + length
+        name = _opname(op)
+        if body_end > len(data):
+            raise LogError(
+                f"{path}: truncated inside {name} {where} ({len(data) - body_start} of {length} bytes)"
+            )
+        if op == Opcode.HEADER and n_rec != 1 or op != Opcode.HEADER and n_rec == 1:
+            raise LogError(f"{path}: malformed: {name} {where} (expected Header first)")
+        stream = ReadDataStream(io.BytesIO(data[body_start:body_end]))
+        try:
+            if op == Opcode.CHUNK:
+                for rec in breakup_chunk(Chunk.read(stream), validate_crc=True):
+                    take(rec, f"in Chunk {where}")
+                out.chunks += 1
+            elif op == Opcode.SCHEMA:
+                take(Schema.read(stream), where)
+            elif op == Opcode.CHANNEL:
+                take(Channel.read(stream), where)
+            elif op == Opcode.MESSAGE:
+                take(Message.read(stream, length), where)
+            elif op == Opcode.METADATA:
+                md = Metadata.read(stream)
+                out.metadata[md.name] = dict(md.metadata)
+            elif op == Opcode.DATA_END:
+                crc = DataEnd.read(stream).data_section_crc
+                if crc != 0 and crc != zlib.crc32(data[:off]):
+                    raise LogError(f"{path}: corrupt: data section CRC mismatch at DataEnd {where}")
+                out.complete = True
+                out.end_offset = off
+                return out  # the summary that follows is only an index
+            elif op == Opcode.FOOTER:
+                break
+        except LogError:
+            raise
+        except CRCValidationError:
+            raise LogError(f"{path}: corrupt: CRC mismatch in {name} {where}") from None
+        except Exception as exc:  # any parse failure of a record is corruption
+            raise LogError(f"{path}: malformed {name} {where} ({type(exc).__name__}: {exc})") from None
+        off = body_end
+    out.end_offset = off
+    return out
+
+
+class _PoseTrack:
+    """Planar poses over time; exact at logged times, interpolated between."""
+
+    def __init__(self, poses: list[tuple[float, Pose2D]]) -> None:
+        poses.sort(key=lambda p: p[0])
+        self.t = [p[0] for p in poses]
+        self.p = [p[1] for p in poses]
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def at(self, t_s: float) -> Pose2D | None:
+        if not self.t:
+            return None
+        i = bisect_left(self.t, t_s)
+        if i < len(self.t) and self.t[i] == t_s:
+            return self.p[i]
+        if i == 0:
+            return self.p[0]
+        if i == len(self.t):
+            return self.p[-1]
+        t0, t1, a, b = self.t[i - 1], self.t[i], self.p[i - 1], self.p[i]
+        w = (t_s - t0) / (t1 - t0)
+        dth = math.remainder(b.theta_rad - a.theta_rad, math.tau)
+        return Pose2D(a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m), a.theta_rad + w * dth)
+
+
+class McapSource(Source):
+    """A radarmap MCAP log as a source of Measurement / LaserScan records.
+
+    Attributes: `config` (the run's SensorConfig), `configs` (by revision),
+    `run_info` (RunInfo), `metadata` (source metadata plus the MCAP metadata
+    records under "mcap"), `complete` (False for a crashed, summary-less log).
+    """
+
+    kind = "mcap"
+    extensions = (".mcap",)
+
+    def __init__(self, path: str | Path, **options: Any) -> None:
+        super().__init__(path, **options)
+        if not self.path.is_file():
+            raise LogError(f"{self.path}: no such log file")
+        self._scan = _scan(self.path)
+        self._scan.messages.sort(key=lambda m: (m[0], m[1]))  # time order, file order on ties
+        self.complete = self._scan.complete
+        self.configs: dict[int, Any] = {}
+        self.run_info: RunInfo | None = None
+        self._pose_msgs: list[tuple[float, Pose2D]] = []
+        self._odom_msgs: list[tuple[float, Pose2D]] = []
+        fox_poses: list[tuple[float, Pose2D]] = []
+        for log_time, _, topic, data in self._scan.messages:
+            if topic == T.CONFIG:
+                m = self._decode(pb.SensorConfig, data, topic, log_time)
+                self.configs[m.revision] = self._config(m, topic, log_time)
+            elif topic == T.RUN_INFO and self.run_info is None:
+                m = self._decode(pb.RunInfo, data, topic, log_time)
+                self.run_info = RunInfo(
+                    source=m.source,
+                    scene_name=m.scene_name,
+                    seed=m.seed,
+                    scene_yaml=m.scene_yaml,
+                    config=self._config(m.config, topic, log_time),
+                    radarmap_version=m.radarmap_version,
+                )
+            elif topic in (T.POSE_2D, T.POSE_ODOM_2D):
+                m = self._decode(pb.RobotPose, data, topic, log_time)
+                dst = self._pose_msgs if topic == T.POSE_2D else self._odom_msgs
+                dst.append((m.t_s, Pose2D(m.x_m, m.y_m, m.theta_rad)))
+            elif topic == T.POSE:
+                m = self._decode(PoseInFrame, data, topic, log_time)
+                p = m.pose
+                fox_poses.append((log_time * 1e-9, Pose2D(p.position.x, p.position.y, cv.quaternion_yaw(p.orientation))))
+        # Logs from other writers may carry only the Foxglove poses.
+        self._poses = _PoseTrack(self._pose_msgs or fox_poses)
+        self._odometry = _PoseTrack(self._odom_msgs)
+        if self.run_info is None:
+            self.run_info = RunInfo(source="unknown", config=self.configs.get(0) or next(iter(self.configs.values()), None))
+        self.config = self.configs.get(0, self.run_info.config)
+        self.metadata.update(
+            {
+                "complete": self.complete,
+                "chunks": self._scan.chunks,
+                "mcap": self._scan.metadata,
+                "scene_name": self.run_info.scene_name,
+                "run_source": self.run_info.source,
+            }
+        )
+
+    @classmethod
+    def can_open(cls, path: Path) -> bool:
+        return False  # the registry's LazyMcapSource sniffs and delegates here
+
+    # -- helpers -------------------------------------------------------------
+    def _decode(self, cls, data: bytes, topic: str, log_time: int):
+        msg = cls()
+        try:
+            msg.ParseFromString(data)
+        except DecodeError as exc:
+            raise LogError(f"{self.path}: malformed {topic} message at log time {log_time} ns ({exc})") from None
+        return msg
+
+    def _config(self, m: pb.SensorConfig, topic: str, log_time: int):
+        try:
+            return cv.config_from_proto(m)
+        except ValueError as exc:
+            raise LogError(f"{self.path}: {topic} at log time {log_time} ns: {exc}") from None
+
+    def topics(self) -> dict[str, int]:
+        """Messages per topic."""
+        out: dict[str, int] = {}
+        for _, _, topic, _ in self._scan.messages:
+            out[topic] = out.get(topic, 0) + 1
+        return out
+
+    def ground_truth_poses(self) -> Trajectory | None:
+        if not self._pose_msgs:
+            return None
+        poses = sorted(self._pose_msgs, key=lambda p: p[0])
+        return Trajectory(
+            np.array([t for t, _ in poses]),
+            np.array([p.x_m for _, p in poses]),
+            np.array([p.y_m for _, p in poses]),
+            np.array([p.theta_rad for _, p in poses]),
+        )
+
+    def odometry_poses(self) -> Trajectory | None:
+        if not self._odom_msgs:
+            return None
+        poses = sorted(self._odom_msgs, key=lambda p: p[0])
+        return Trajectory(*(np.array(c) for c in zip(*[(t, p.x_m, p.y_m, p.theta_rad) for t, p in poses])))
+
+    # -- records -------------------------------------------------------------
+    def measurements(self) -> Iterator[Measurement | LaserScan]:
+        raw_by_seq: dict[int, np.ndarray] = {}
+        laser: pb.LaserScanParams | None = None
+        for log_time, _, topic, data in self._scan.messages:
+            if topic == T.RAW:
+                m = self._decode(pb.RawFrame, data, topic, log_time)
+                raw = np.frombuffer(m.samples_le_i16, dtype="<i2").astype(np.int16)
+                if raw.size != m.n_samples:
+                    raise LogError(
+                        f"{self.path}: {topic} seq {m.header.seq}: {raw.size} samples is invalid "
+                        f"(expected n_samples = {m.n_samples})"
+                    )
+                raw_by_seq[m.header.seq] = raw
+            elif topic == T.PROFILE:
+                m = self._decode(pb.RangeProfile, data, topic, log_time)
+                yield self._measurement(m, raw_by_seq.pop(m.header.seq, None), topic, log_time)
+            elif topic == T.LASER_PARAMS:
+                laser = self._decode(pb.LaserScanParams, data, topic, log_time)
+            elif topic == T.LASER:
+                m = self._decode(FoxLaserScan, data, topic, log_time)
+                yield self._laser_scan(m, laser, log_time)
+
+    def _measurement(self, m: pb.RangeProfile, raw: np.ndarray | None, topic: str, log_time: int) -> Measurement:
+        h = m.header
+        prof = np.frombuffer(m.amplitude_le_f32, dtype="<f4").astype(np.float32)
+        if prof.size != m.n_bins:
+            raise LogError(
+                f"{self.path}: {topic} seq {h.seq}: {prof.size} bins is invalid (expected n_bins = {m.n_bins})"
+            )
+        robot = self._poses.at(h.t_s)
+        if robot is None:
+            raise LogError(f"{self.path}: {topic} seq {h.seq} at {h.t_s} s has no robot pose (no {T.POSE_2D} or {T.POSE})")
+        return Measurement(
+            seq=h.seq,
+            t_s=h.t_s,
+            robot=robot,
+            mount=cv.mount_from_proto(h.mount),
+            pan_rad=h.pan_rad,
+            beamwidth_rad=h.beamwidth_rad,
+            range_m=m.range_start_m + np.arange(m.n_bins) * m.range_bin_m,
+            profile=prof,
+            raw_if=raw,
+            config_revision=h.config_revision,
+        )
+
+    def _laser_scan(self, m: FoxLaserScan, params: pb.LaserScanParams | None, log_time: int) -> LaserScan:
+        t_s = m.timestamp.seconds + m.timestamp.nanos * 1e-9
+        ranges = np.asarray(m.ranges, dtype=np.float64)
+        if params is not None and params.n_beams == ranges.size:
+            inc, max_r, yaw = params.angle_increment_rad, params.max_range_m, params.mount_yaw_rad
+        else:  # not written by radarmap: derive what foxglove carries
+            inc = (m.end_angle - m.start_angle) / max(ranges.size - 1, 1)
+            finite = ranges[np.isfinite(ranges)]
+            max_r, yaw = float(finite.max()) if finite.size else 0.0, 0.0
+        if params is not None and cv.time_ns(params.t_s) == log_time:
+            t_s = params.t_s  # exact float time
+        robot = self._poses.at(t_s)
+        if robot is None:
+            raise LogError(f"{self.path}: {T.LASER} at log time {log_time} ns has no robot pose")
+        return LaserScan(
+            t_s=t_s,
+            robot=robot,
+            angle_min_rad=m.start_angle,
+            angle_increment_rad=inc,
+            ranges_m=ranges,
+            max_range_m=max_r,
+            mount_yaw_rad=yaw,
+        )
