@@ -1,10 +1,177 @@
-"""`radarmap simulate` (placeholder until implemented)."""
+"""`radarmap simulate SCENE -o run.mcap`: simulate a scene and record it as an MCAP log.
+
+SCENE is a scene file (SPEC §4) or a built-in name (e.g. `indoor`). The log is
+written to `OUT.partial` and renamed to OUT when complete, so OUT is either a
+whole log or absent; a failed run removes the partial file. (A killed run
+leaves OUT.partial, which is still a readable log up to its last chunk — see
+docs/logs.md.)
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
 
 import typer
+
+from radarmap.errors import InputError, SceneError
+
+
+@dataclass
+class SimInput:
+    """What `simulate` runs: anything with run(duration_s) yielding records in
+    time order, plus .config, .scene_name and .rate_hz."""
+
+    simulator: Any
+    scene_yaml: str
+    name: str
+    seed: int
+
+
+def load_sensor_config(path: Path):
+    """A sensor config override: YAML with the SensorConfig fields at the top
+    level, under `config:`, or under `sensor: {config: ...}` like a scene."""
+    import yaml
+
+    from radarmap import SensorConfig
+
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    prefix = ""
+    if isinstance(doc, dict) and isinstance(doc.get("sensor"), dict) and "config" in doc["sensor"]:
+        doc, prefix = doc["sensor"]["config"], "sensor.config."
+    elif isinstance(doc, dict) and isinstance(doc.get("config"), dict):
+        doc, prefix = doc["config"], "config."
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: {type(doc).__name__} is invalid (expected a mapping of sensor config fields)")
+    known = set(SensorConfig().to_dict())
+    for key in doc:
+        if key not in known:
+            raise InputError(f"{path}: {prefix}{key}: unknown field (expected one of {', '.join(sorted(known))})")
+    try:
+        return SensorConfig(**doc)
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"{path}: {prefix}{exc}") from None
+
+
+def _builtin_yaml(sim_mod, name: str, scene) -> str:
+    for attr in ("yaml", "scene_yaml", "source_yaml"):
+        text = getattr(scene, attr, None)
+        if isinstance(text, str):
+            return text
+    for fn in ("builtin_scene_yaml", "builtin_scene_path"):
+        f = getattr(sim_mod, fn, None)
+        if f is not None:
+            out = f(name)
+            return out if fn.endswith("yaml") else Path(out).read_text()
+    return ""
+
+
+def open_input(spec: str, config=None, seed: Optional[int] = None) -> SimInput:
+    """The one place that turns the SCENE argument into a simulator (scene file
+    or built-in name; later also recorded logs such as CARMEN)."""
+    from radarmap import sim as sim_mod
+
+    path = Path(spec)
+    if path.exists():
+        scene = sim_mod.load_scene(path)
+        text = path.read_text()
+    elif path.suffix in (".yaml", ".yml") or os.sep in spec:
+        raise SceneError(f"{spec}: no such scene file")
+    else:
+        try:
+            scene = sim_mod.builtin_scene(spec)
+        except (KeyError, ValueError, SceneError) as exc:
+            raise SceneError(f"{spec}: neither a scene file nor a built-in scene ({exc})") from None
+        text = _builtin_yaml(sim_mod, spec, scene)
+    simulator = sim_mod.Simulator(scene, config=config, seed=seed)
+    name = getattr(simulator, "scene_name", None) or path.stem
+    run_seed = seed if seed is not None else int(getattr(simulator, "seed", 0) or 0)
+    return SimInput(simulator=simulator, scene_yaml=text, name=name, seed=run_seed)
+
+
+def _progress(total_s: float | None):
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    return Progress(
+        TextColumn("simulating"),
+        BarColumn(),
+        TextColumn("{task.completed:.1f}/{task.total:.1f} s"),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=True,
+        disable=not sys.stderr.isatty(),
+    )
+
+
+def simulate(
+    spec: str,
+    out: Path,
+    *,
+    duration_s: float | None = None,
+    seed: int | None = None,
+    config_path: Path | None = None,
+    write_raw: bool = True,
+) -> str:
+    """Runs the simulation into `out`; returns the one-line summary."""
+    from radarmap.measurement import LaserScan
+    from radarmap.recording import McapRecorder, RunInfo, topics as T
+
+    if duration_s is not None and not duration_s > 0:
+        raise InputError(f"--duration: {duration_s} is invalid (expected a positive number of seconds)")
+    config = load_sensor_config(config_path) if config_path is not None else None
+    inp = open_input(spec, config, seed)  # a bad scene fails here, before any file exists
+    sim = inp.simulator
+    info = RunInfo(source="simulate", scene_name=inp.name, seed=inp.seed, scene_yaml=inp.scene_yaml, config=sim.config)
+    total_s = duration_s if duration_s is not None else getattr(sim, "duration_s", None)
+    partial = out.with_name(out.name + ".partial")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    n_meas = n_scan = 0
+    last_t = 0.0
+    try:
+        with McapRecorder(partial, info, write_raw=write_raw) as rec, _progress(total_s) as bar:
+            task = bar.add_task("sim", total=total_s or None)
+            for item in sim.run(duration_s):
+                rec.write(item)
+                if isinstance(item, LaserScan):
+                    n_scan += 1
+                else:
+                    n_meas += 1
+                last_t = item.t_s
+                bar.update(task, completed=last_t)
+        os.replace(partial, out)
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
+    wall_s = time.perf_counter() - t0
+    size_mb = out.stat().st_size / 1e6
+    raw = "with raw IF" if write_raw and rec.counts.get(T.RAW) else "no raw IF"
+    return (
+        f"wrote {out}: {inp.name}, {n_meas} measurements ({raw}), {n_scan} laser scans, "
+        f"{last_t:.1f} s simulated in {wall_s:.1f} s, {size_mb:.1f} MB"
+    )
 
 
 def register(app: typer.Typer) -> None:
     @app.command("simulate")
-    def _cmd() -> None:
-        """Not implemented yet."""
-        raise typer.Exit(1)
+    def _cmd(
+        scene: str = typer.Argument(..., help="Scene file (YAML) or built-in scene name, e.g. indoor."),
+        output: Path = typer.Option(..., "-o", "--output", help="MCAP log to write."),
+        duration: Optional[float] = typer.Option(None, "--duration", help="Seconds to simulate (default: the trajectory)."),
+        seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (default: the scene's)."),
+        config: Optional[Path] = typer.Option(None, "--config", help="Sensor config YAML overriding the scene's."),
+        no_raw: bool = typer.Option(False, "--no-raw", help="Do not log raw IF samples (profiles only)."),
+    ) -> None:
+        """Simulate a scene and record the run as an MCAP log."""
+        line = simulate(scene, output, duration_s=duration, seed=seed, config_path=config, write_raw=not no_raw)
+        typer.echo(line)

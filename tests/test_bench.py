@@ -1,0 +1,42 @@
+"""`radarmap bench --json --quick` prints one JSON object of positive numbers (never asserts speed)."""
+
+import importlib.util
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+RADARMAP = Path(sys.executable).with_name("radarmap")
+
+PROCESSING_KEYS = {"realtime_measurements_per_s", "processing_profiles_per_s", "processing_realtime_ratio"}
+SIM_KEYS = {"sim_measurements_per_s", "sim_realtime_ratio"}
+
+
+def _has_sim() -> bool:
+    try:
+        return importlib.util.find_spec("radarmap.sim") is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def _run(*args):
+    cmd = [str(RADARMAP)] if RADARMAP.exists() else [sys.executable, "-m", "radarmap.cli"]
+    out = subprocess.run([*cmd, "bench", "--json", "--quick", *args], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_bench_json_has_the_keys_and_positive_numbers():
+    result = _run() if _has_sim() else _run("--only", "processing")
+    keys = PROCESSING_KEYS | (SIM_KEYS if _has_sim() else set())
+    assert keys <= set(result)
+    for k, v in result.items():
+        assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)
+
+
+def test_registry_lists_processing_and_sim():
+    from radarmap.bench import BENCHES, MODULES
+
+    assert "processing" in BENCHES and "sim" in BENCHES
+    assert MODULES[:2] == ["processing", "sim"]
