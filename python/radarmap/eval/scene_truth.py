@@ -1,0 +1,177 @@
+"""Ground truth of a scene file: its walls rasterized into an eval `Grid`.
+
+- occupied (p = 1): every cell whose centre lies within thickness/2 of a wall
+  piece, and at least the cells the piece's centre line passes through (so a
+  1 cm glass pane still occupies one cell). Thickness is drawn centred on the
+  polyline.
+- free (p = 0): cells the robot could see. Chosen as ray-cast visibility
+  rather than "inside the bounding box": from poses every `pose_step_m` along
+  the trajectory (and at every turn), rays in all directions (360°, so the
+  same truth serves fixed and sweeping sensors) up to `visible_range_m` stop
+  at the first wall of any material; the union of those visibility polygons,
+  minus the walls, is free. Space the robot could not see (behind walls,
+  outside the building) stays unknown, so a map is not blamed for it.
+- unknown (p = 0.5, known False): everything else.
+
+The grid covers the walls and the trajectory plus `margin_m` (5 m by default,
+so echoes just outside glass facades still land on it).
+
+`behind_see_through` marks cells seen only through see-through walls (glass,
+wooden doors: rays continue through them and stop at the first opaque wall):
+where the thesis saw echoes through glass doors and closed doors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from radarmap.errors import SceneError
+from radarmap.eval.grid import Grid
+from radarmap.eval.scene_io import (
+    scene_as_dict,
+    scene_trajectory,
+    see_through_materials,
+    wall_segments_of,
+)
+
+DEFAULT_VISIBLE_RANGE_M = 25.0  # the Table 4.1 configuration's measurable range
+
+
+@dataclass
+class SceneTruth:
+    grid: Grid                      # occupied walls, free visible floor, unknown elsewhere
+    walls: np.ndarray               # bool [row, col]: wall cells
+    visible: np.ndarray             # bool: seen directly from the trajectory (walls excluded)
+    behind_see_through: np.ndarray  # bool: seen only through see-through walls
+    trajectory: np.ndarray          # (N, 4) t_s, x_m, y_m, theta_rad
+    scene: dict
+
+
+def _grid_frame(segs, traj_xy: np.ndarray, resolution_m: float, margin_m: float):
+    pts = [traj_xy] + [np.vstack([a, b]) for a, b, _, _ in segs]
+    allp = np.vstack(pts)
+    lo = np.floor((allp.min(axis=0) - margin_m) / resolution_m) * resolution_m
+    hi = allp.max(axis=0) + margin_m
+    cols, rows = np.ceil((hi - lo) / resolution_m).astype(int)
+    return (float(lo[0]), float(lo[1])), int(rows), int(cols)
+
+
+def rasterize_walls(segs, origin_xy_m, shape, resolution_m: float) -> np.ndarray:
+    """Bool [row, col] of wall cells (by thickness, at least the centre line's cells)."""
+    rows, cols = shape
+    mask = np.zeros(shape, dtype=bool)
+    ox, oy = origin_xy_m
+    for a, b, _, thickness_m in segs:
+        half = max(thickness_m / 2.0, 0.0)
+        # centre line, sampled at a quarter cell: no cell on it is skipped
+        n = max(2, int(np.ceil(np.hypot(*(b - a)) / (resolution_m / 4))) + 1)
+        s = np.linspace(0.0, 1.0, n)
+        c = np.floor((a[0] + s * (b[0] - a[0]) - ox) / resolution_m).astype(int)
+        r = np.floor((a[1] + s * (b[1] - a[1]) - oy) / resolution_m).astype(int)
+        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+        mask[r[ok], c[ok]] = True
+        # cells whose centre is within half the thickness of the piece
+        c0 = max(0, int(np.floor((min(a[0], b[0]) - half - ox) / resolution_m)))
+        c1 = min(cols, int(np.ceil((max(a[0], b[0]) + half - ox) / resolution_m)) + 1)
+        r0 = max(0, int(np.floor((min(a[1], b[1]) - half - oy) / resolution_m)))
+        r1 = min(rows, int(np.ceil((max(a[1], b[1]) + half - oy) / resolution_m)) + 1)
+        if c1 <= c0 or r1 <= r0:
+            continue
+        x = ox + (np.arange(c0, c1) + 0.5) * resolution_m
+        y = oy + (np.arange(r0, r1) + 0.5) * resolution_m
+        X, Y = np.meshgrid(x, y)
+        d = b - a
+        u = np.clip(((X - a[0]) * d[0] + (Y - a[1]) * d[1]) / float(d @ d), 0.0, 1.0)
+        dist = np.hypot(X - (a[0] + u * d[0]), Y - (a[1] + u * d[1]))
+        mask[r0:r1, c0:c1] |= dist <= half + 1e-9
+    return mask
+
+
+def _ray_hits(origin: np.ndarray, angles: np.ndarray, A: np.ndarray, B: np.ndarray,
+              max_range_m: float) -> np.ndarray:
+    """Distance along each ray to the first of the segments A→B (max_range_m if none)."""
+    dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    ex, ey = (B - A)[:, 0][None, :], (B - A)[:, 1][None, :]
+    wx, wy = (A[:, 0] - origin[0])[None, :], (A[:, 1] - origin[1])[None, :]
+    den = dx * ey - dy * ex
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (wx * ey - wy * ex) / den      # along the ray
+        u = (wx * dy - wy * dx) / den      # along the segment
+    ok = (np.abs(den) > 1e-12) & (t > 1e-6) & (u >= 0.0) & (u <= 1.0)
+    t = np.where(ok, t, np.inf)
+    return np.minimum(t.min(axis=1) if t.shape[1] else np.full(len(angles), np.inf), max_range_m)
+
+
+def _fill_polygon(mask: np.ndarray, origin_xy_m, resolution_m: float, centre, hits_m, angles) -> None:
+    """OR the visibility polygon (ray end points round `centre`) into `mask` (PIL fill: fast)."""
+    from PIL import Image, ImageDraw
+
+    rows, cols = mask.shape
+    # pixel coordinates: x = column, y = row (row 0 at the bottom, as the arrays)
+    px = (centre[0] + hits_m * np.cos(angles) - origin_xy_m[0]) / resolution_m - 0.5
+    py = (centre[1] + hits_m * np.sin(angles) - origin_xy_m[1]) / resolution_m - 0.5
+    im = Image.new("1", (cols, rows), 0)
+    ImageDraw.Draw(im).polygon(list(zip(px.tolist(), py.tolist())), fill=1)
+    mask |= np.asarray(im, dtype=bool)
+
+
+def _sample_poses(traj: np.ndarray, step_m: float) -> np.ndarray:
+    """Trajectory positions every `step_m` along the path plus every vertex."""
+    xy = traj[:, 1:3]
+    out = [xy[:1]]
+    for p, q in zip(xy[:-1], xy[1:]):
+        L = float(np.hypot(*(q - p)))
+        n = max(1, int(np.ceil(L / step_m)))
+        out.append(p + np.linspace(0, 1, n + 1)[1:, None] * (q - p))
+    pts = np.vstack(out)
+    # drop near-duplicates (turns on the spot)
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-3
+    return pts[keep]
+
+
+def scene_truth(scene: Any, *, resolution_m: float = 0.1, margin_m: float = 5.0,
+                visible_range_m: float = DEFAULT_VISIBLE_RANGE_M, pose_step_m: float = 0.5,
+                n_rays: int | None = None) -> SceneTruth:
+    """Truth of a scene (dict, YAML path, built-in thesis name or YAML text)."""
+    d, base = scene_as_dict(scene)
+    segs = wall_segments_of(d)
+    if not segs:
+        raise SceneError(f"scene {d.get('name', '?')!r} walls: none, expected at least one wall for a truth map")
+    if not resolution_m > 0:
+        raise SceneError(f"resolution_m: {resolution_m}, expected > 0")
+    traj = scene_trajectory(d, base)
+    origin, rows, cols = _grid_frame(segs, traj[:, 1:3], resolution_m, margin_m)
+    walls = rasterize_walls(segs, origin, (rows, cols), resolution_m)
+
+    see = see_through_materials(d)
+    A_all = np.array([s[0] for s in segs])
+    B_all = np.array([s[1] for s in segs])
+    opaque = np.array([s[2] not in see for s in segs])
+    # enough rays that neighbours are at most a cell apart at the visible range
+    n = n_rays or int(np.ceil(2 * np.pi * visible_range_m / resolution_m))
+    angles = np.linspace(-np.pi, np.pi, n, endpoint=False)
+    direct = np.zeros((rows, cols), dtype=bool)
+    through = np.zeros((rows, cols), dtype=bool)
+    for p in _sample_poses(traj, pose_step_m):
+        h1 = _ray_hits(p, angles, A_all, B_all, visible_range_m)
+        _fill_polygon(direct, origin, resolution_m, p, h1, angles)
+        if opaque.any() and not opaque.all():
+            h2 = _ray_hits(p, angles, A_all[opaque], B_all[opaque], visible_range_m)
+            _fill_polygon(through, origin, resolution_m, p, h2, angles)
+    visible = direct & ~walls
+    behind = through & ~direct & ~walls
+    p_o = np.full((rows, cols), 0.5)
+    p_o[visible] = 0.0
+    p_o[walls] = 1.0
+    grid = Grid(p_o, walls | visible, origin, resolution_m)
+    return SceneTruth(grid=grid, walls=walls, visible=visible, behind_see_through=behind,
+                      trajectory=traj, scene=d)
+
+
+def scene_truth_grid(scene: Any, **kwargs: Any) -> Grid:
+    """Just the truth `Grid` of `scene_truth`."""
+    return scene_truth(scene, **kwargs).grid
