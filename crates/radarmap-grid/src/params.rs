@@ -255,8 +255,8 @@ impl InterpretParams {
         use ParamValue::*;
         vec![
             ("sharpen_bins", Num(self.sharpen_bins as f64)),
-            ("threshold", self.threshold.map_or(Null, |t| Num(t as f64))),
-            ("threshold_k", Num(self.threshold_k as f64)),
+            ("threshold", self.threshold.map_or(Null, f32n)),
+            ("threshold_k", f32n(self.threshold_k)),
             ("min_range_m", Num(self.min_range_m)),
             ("r_max_m", Num(self.r_max_m)),
             ("no_target", Text(match self.no_target { NoTarget::Free => "free", NoTarget::Ignore => "ignore" }.into())),
@@ -309,16 +309,16 @@ impl ThesisParams {
         use ParamValue::*;
         let mut v = self.interp.pairs();
         v.extend([
-            ("hit_occ", Num(self.model.hit_occ as f64)),
-            ("hit_free", Num(self.model.hit_free as f64)),
-            ("miss_occ", Num(self.model.miss_occ as f64)),
-            ("miss_free", Num(self.model.miss_free as f64)),
+            ("hit_occ", f32n(self.model.hit_occ)),
+            ("hit_free", f32n(self.model.hit_free)),
+            ("miss_occ", f32n(self.model.miss_occ)),
+            ("miss_free", f32n(self.model.miss_free)),
             ("normal_exponent", Num(self.normal_exponent as f64)),
             ("r_falloff", Num(self.r_falloff)),
             ("direction_bins", Num(self.direction_bins as f64)),
-            ("p_min_floor", Num(self.p_min_floor as f64)),
-            ("p_min_exponent", Num(self.p_min_exponent as f64)),
-            ("p_max", Num(self.p_max as f64)),
+            ("p_min_floor", f32n(self.p_min_floor)),
+            ("p_min_exponent", f32n(self.p_min_exponent)),
+            ("p_max", f32n(self.p_max)),
         ]);
         v
     }
@@ -352,10 +352,10 @@ impl BayesParams {
         use ParamValue::*;
         let mut v = self.interp.pairs();
         v.extend([
-            ("l_occ", Num(self.l_occ as f64)),
-            ("l_free", Num(self.l_free as f64)),
-            ("l_min", Num(self.l_min as f64)),
-            ("l_max", Num(self.l_max as f64)),
+            ("l_occ", f32n(self.l_occ)),
+            ("l_free", f32n(self.l_free)),
+            ("l_min", f32n(self.l_min)),
+            ("l_max", f32n(self.l_max)),
         ]);
         v
     }
@@ -364,4 +364,9 @@ impl BayesParams {
 fn unknown(name: &str, a: &[&str], b: &[&str]) -> String {
     let all: Vec<&str> = a.iter().chain(b.iter()).copied().collect();
     format!("parameter: '{name}' is unknown (expected one of {})", all.join(", "))
+}
+
+/// An f32 parameter as the f64 with the same shortest decimal form (0.3, not 0.30000001).
+fn f32n(x: f32) -> ParamValue {
+    ParamValue::Num(x.to_string().parse().unwrap_or(x as f64))
 }

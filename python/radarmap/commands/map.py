@@ -1,10 +1,204 @@
-"""`radarmap map` (placeholder until implemented)."""
+"""`radarmap map LOG -o OUTDIR`: build an occupancy map from a recorded log.
 
+Reads the log with `radarmap.sources.open_source(LOG)` (any object whose
+`.measurements()` yields Measurement and LaserScan records in time order), feeds
+the mapper, and writes map.yaml, map.pgm, map.png, map.npz and config.yaml (the
+effective configuration, usable again with --config) into OUTDIR.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
 import typer
+import yaml
+
+from radarmap.errors import InputError
+from radarmap.mapping import ALGORITHMS, Mapper
+from radarmap.measurement import LaserScan, Measurement
+from radarmap.sinks.atomic import write_text
+from radarmap.sinks.mapfiles import write_map
+
+MAX_TRAJECTORY_POINTS = 20000
+MAX_BEAMS = 40
+MAX_LASER_POINTS = 200000
+
+
+def load_map_config(path: Path) -> dict[str, Any]:
+    """A mapper config: {mapper: {algorithm, resolution_m, params}} (what
+    config.yaml holds) or those keys at the top level."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise InputError(f"{path}: cannot be read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if isinstance(doc, dict) and isinstance(doc.get("mapper"), dict):
+        doc = doc["mapper"]
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: {type(doc).__name__} is invalid (expected a mapping with algorithm, resolution_m, params)")
+    allowed = {"algorithm", "resolution_m", "params"}
+    for key in doc:
+        if key not in allowed:
+            raise InputError(f"{path}: mapper.{key}: unknown field (expected one of {', '.join(sorted(allowed))})")
+    params = doc.get("params") or {}
+    if not isinstance(params, dict):
+        raise InputError(f"{path}: mapper.params: {type(params).__name__} is invalid (expected a mapping)")
+    return {"algorithm": doc.get("algorithm"), "resolution_m": doc.get("resolution_m"), "params": dict(params)}
+
+
+class _Overlays:
+    """Trajectory, a few beams and laser points for the PNG, subsampled."""
+
+    def __init__(self) -> None:
+        self.trajectory: list[tuple[float, float]] = []
+        self.beams: list[tuple[float, float, float, float, float]] = []
+        self.laser: list[np.ndarray] = []
+        self.n_laser = 0
+        self.n_meas = 0
+
+    def add(self, rec: Measurement | LaserScan) -> None:
+        if isinstance(rec, LaserScan):
+            if self.n_laser >= MAX_LASER_POINTS:
+                return
+            r = np.asarray(rec.ranges_m, dtype=np.float64)
+            a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
+            ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
+            pts = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
+            self.laser.append(pts)
+            self.n_laser += len(pts)
+            return
+        self.n_meas += 1
+        if len(self.trajectory) < MAX_TRAJECTORY_POINTS and math.isfinite(rec.robot.x_m) and math.isfinite(rec.robot.y_m):
+            self.trajectory.append((rec.robot.x_m, rec.robot.y_m))
+        if self.n_meas % 50 == 1 and len(self.beams) < 10 * MAX_BEAMS and len(rec.profile):
+            sx, sy = rec.sensor_xy_m
+            rng = float(np.asarray(rec.range_m)[int(np.argmax(rec.profile))])
+            self.beams.append((sx, sy, rec.bearing_rad, rec.beamwidth_rad, rng))
+
+    def as_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {}
+        if self.trajectory:
+            d["trajectory_xy_m"] = np.asarray(self.trajectory)
+        if self.beams:
+            step = max(1, len(self.beams) // MAX_BEAMS)
+            d["beams"] = np.asarray(self.beams[::step])
+        if self.laser:
+            d["laser_xy_m"] = np.concatenate(self.laser)
+        return d
+
+
+def run_map(
+    source: Any,
+    outdir: Path,
+    algorithm: str = "thesis",
+    resolution_m: float = 0.05,
+    params: dict[str, Any] | None = None,
+    input_name: str = "",
+    progress: bool = True,
+    console: Any = None,
+) -> dict[str, Any]:
+    """Map every record of `source` (anything with .measurements()) and write
+    the map files into `outdir`. Returns a summary dict."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    console = console or Console(stderr=True)
+    mapper = Mapper(resolution_m=resolution_m, algorithm=algorithm, **(params or {}))
+    overlays = _Overlays()
+    total = None
+    try:
+        total = len(source)  # type: ignore[arg-type]
+    except TypeError:
+        total = (getattr(source, "metadata", None) or {}).get("measurements")
+    t0 = time.perf_counter()
+    n_records = 0
+    with Progress(
+        SpinnerColumn(), TextColumn("[bold]mapping[/]"), BarColumn(), TextColumn("{task.completed} records"),
+        TimeElapsedColumn(), console=console, disable=not progress, transient=True,
+    ) as bar:
+        task = bar.add_task("map", total=total)
+        for rec in source.measurements():
+            n_records += 1
+            if isinstance(rec, (Measurement, LaserScan)):
+                overlays.add(rec)
+                mapper.integrate(rec)
+            if n_records % 256 == 0:
+                bar.update(task, completed=n_records)
+        bar.update(task, completed=n_records)
+    map_s = time.perf_counter() - t0
+    m = mapper.map(overlays=overlays.as_dict())
+    outdir = Path(outdir)
+    paths = write_map(outdir, m)
+    config = {
+        "mapper": {"algorithm": algorithm, "resolution_m": resolution_m, "params": _plain(mapper.params)},
+        "input": input_name,
+    }
+    paths["config"] = write_text(outdir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+    st = mapper.stats
+    h, w = m.shape
+    return {
+        "records": n_records,
+        "measurements": overlays.n_meas,
+        "integrated": st["integrated"],
+        "skipped": {k: v for k, v in st["skipped"].items() if v},
+        "cells_updated": st["cells_updated"],
+        "shape": (h, w),
+        "origin_xy_m": m.origin_xy_m,
+        "known_cells": int(np.count_nonzero(m.known)),
+        "seconds": map_s,
+        "paths": paths,
+    }
+
+
+def _plain(d: dict[str, Any]) -> dict[str, Any]:
+    """YAML-safe copy (numpy scalars → Python)."""
+    return {k: (v.item() if hasattr(v, "item") else v) for k, v in d.items()}
 
 
 def register(app: typer.Typer) -> None:
     @app.command("map")
-    def _cmd() -> None:
-        """Not implemented yet."""
-        raise typer.Exit(1)
+    def _cmd(
+        log: Path = typer.Argument(..., help="Log to map (MCAP, CARMEN, bag, …; anything radarmap.sources opens)."),
+        outdir: Path = typer.Option(..., "-o", "--output", help="Directory for map.yaml/pgm/png/npz and config.yaml."),
+        algorithm: Optional[str] = typer.Option(None, "--algorithm", help="thesis | bayes | octomap (default thesis)."),
+        resolution: Optional[float] = typer.Option(None, "--resolution", help="Cell size in metres (default 0.05)."),
+        config: Optional[Path] = typer.Option(None, "--config", help="Mapper config YAML (e.g. a previous config.yaml)."),
+        arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes)."),
+        quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+    ) -> None:
+        """Build an occupancy map from a log."""
+        from rich.console import Console
+
+        from radarmap.sources import open_source
+
+        cfg = load_map_config(config) if config else {"algorithm": None, "resolution_m": None, "params": {}}
+        algo = algorithm or cfg["algorithm"] or "thesis"
+        if algo not in ALGORITHMS:
+            raise InputError(f"--algorithm: {algo!r} is invalid (expected one of {', '.join(ALGORITHMS)})")
+        res = resolution if resolution is not None else (cfg["resolution_m"] or 0.05)
+        params = dict(cfg["params"])
+        if arc is not None:
+            if arc not in ("exact", "line"):
+                raise InputError(f"--arc: {arc!r} is invalid (expected one of exact, line)")
+            if algo == "octomap":
+                raise InputError("--arc: is invalid with --algorithm octomap (expected thesis or bayes)")
+            params["arc"] = arc
+        source = open_source(log)
+        console = Console(stderr=True)
+        s = run_map(source, outdir, algo, float(res), params, input_name=str(log), progress=not quiet, console=console)
+        out = Console()
+        h, w = s["shape"]
+        rate = s["integrated"] / s["seconds"] if s["seconds"] > 0 else float("nan")
+        skipped = ", ".join(f"{k} {v}" for k, v in s["skipped"].items()) or "none"
+        out.print(f"[bold]{algo}[/] map of {log}: {s['integrated']} measurements integrated ({rate:.0f}/s), skipped: {skipped}")
+        out.print(
+            f"  {w} × {h} cells of {res * 100:g} cm ({w * res:.1f} × {h * res:.1f} m), origin "
+            f"({s['origin_xy_m'][0]:.2f}, {s['origin_xy_m'][1]:.2f}) m, {s['known_cells']} known, "
+            f"{s['cells_updated']} cell updates"
+        )
+        out.print(f"  wrote {', '.join(p.name for p in s['paths'].values())} to {outdir}")

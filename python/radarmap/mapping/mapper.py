@@ -1,0 +1,197 @@
+"""`Mapper`: one front for the thesis, bayes (Rust) and octomap (Python) mappers."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from radarmap._core import GridMapper
+from radarmap.errors import InputError
+from radarmap.mapping.mapdata import MapData
+from radarmap.measurement import LaserScan, Measurement
+
+ALGORITHMS = ("thesis", "bayes", "octomap")
+
+# Python-level skip reasons on top of the Rust ones.
+UNSORTED_TIME = "unsorted_time"
+
+
+def _check_algorithm(algorithm: str) -> None:
+    if algorithm not in ALGORITHMS:
+        raise InputError(f"algorithm: {algorithm!r} is invalid (expected one of {', '.join(ALGORITHMS)})")
+
+
+def default_params(algorithm: str) -> dict[str, Any]:
+    """The effective defaults of an algorithm (thesis values or documented choices)."""
+    _check_algorithm(algorithm)
+    if algorithm == "octomap":
+        from radarmap.mapping.octomap_baseline import OCTOMAP_DEFAULTS
+
+        return dict(OCTOMAP_DEFAULTS)
+    return dict(GridMapper.default_params(algorithm))
+
+
+def _check_params(algorithm: str, params: dict[str, Any]) -> None:
+    allowed = list(default_params(algorithm))
+    for name in params:
+        if name not in allowed:
+            raise InputError(
+                f"parameter: {name!r} is unknown for algorithm {algorithm} (expected one of {', '.join(allowed)})"
+            )
+
+
+class _RustBackend:
+    def __init__(self, resolution_m: float, algorithm: str, params: dict[str, Any]) -> None:
+        try:
+            self.grid = GridMapper(resolution_m, algorithm, params)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+
+    def integrate(self, xyz, bearing, beamwidth, range_m, profile) -> tuple[int, str | None]:
+        return self.grid.integrate(xyz, bearing, beamwidth, range_m, profile)
+
+    def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles) -> tuple[int, int, int]:
+        try:
+            return self.grid.integrate_batch(xyz, bearing, beamwidth, range_m, profiles)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+
+    def export(self) -> dict[str, Any]:
+        return self.grid.export()
+
+    def stats(self) -> dict[str, Any]:
+        return self.grid.stats()
+
+    def params(self) -> dict[str, Any]:
+        return dict(self.grid.params())
+
+
+class Mapper:
+    """Occupancy-grid mapper. `algorithm` is thesis | bayes | octomap; `params`
+    override the defaults (`default_params(algorithm)`); unknown names raise
+    InputError."""
+
+    def __init__(self, resolution_m: float = 0.05, algorithm: str = "thesis", **params: Any) -> None:
+        _check_algorithm(algorithm)
+        if not (isinstance(resolution_m, (int, float)) and math.isfinite(resolution_m) and 0.001 <= resolution_m <= 10):
+            raise InputError(f"resolution_m: {resolution_m!r} is invalid (expected 0.001 … 10 m)")
+        _check_params(algorithm, params)
+        self.algorithm = algorithm
+        self._resolution_m = float(resolution_m)
+        if algorithm == "octomap":
+            from radarmap.mapping.octomap_baseline import OctomapBackend
+
+            self._backend = OctomapBackend(self._resolution_m, params)
+        else:
+            self._backend = _RustBackend(self._resolution_m, algorithm, params)
+        self._last_t_s = -math.inf
+        self._py_skipped: dict[str, int] = {UNSORTED_TIME: 0}
+        self._cache: dict[str, Any] | None = None
+
+    # -- input -------------------------------------------------------------
+    def integrate(self, m: Measurement | LaserScan) -> int:
+        """Integrate one Measurement (LaserScans are ignored, return 0). Returns
+        cells updated; a bad measurement is skipped and counted in `stats`."""
+        if isinstance(m, LaserScan):
+            return 0
+        if not isinstance(m, Measurement):
+            raise InputError(f"measurement: {type(m).__name__} is invalid (expected radarmap.measurement.Measurement)")
+        if m.t_s < self._last_t_s:
+            self._py_skipped[UNSORTED_TIME] += 1
+            return 0
+        self._last_t_s = m.t_s
+        sx, sy = m.sensor_xy_m
+        return self.integrate_arrays((sx, sy, m.mount.z_m), m.bearing_rad, m.beamwidth_rad, m.range_m, m.profile)
+
+    def integrate_arrays(self, sensor_xyz_m, bearing_rad: float, beamwidth_rad: float, range_m, profile) -> int:
+        """Integrate one measurement given as plain values (world frame, radians)."""
+        xyz = tuple(float(v) for v in sensor_xyz_m)
+        if len(xyz) != 3:
+            raise InputError(f"sensor_xyz_m: {len(xyz)} values is invalid (expected 3)")
+        r = np.ascontiguousarray(range_m, dtype=np.float64).reshape(-1)
+        a = np.ascontiguousarray(profile, dtype=np.float32).reshape(-1)
+        cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a)
+        self._cache = None
+        return int(cells)
+
+    def integrate_batch(self, sensor_xyz_m, bearing_rad, beamwidth_rad, range_m, profiles, t_s=None) -> dict[str, int]:
+        """n measurements at once: sensor_xyz_m (n, 3), bearing_rad (n,),
+        beamwidth_rad (n,) or a scalar, range_m (bins,) or (n, bins), profiles
+        (n, bins). `t_s` (n,), if given, must not decrease."""
+        xyz = np.ascontiguousarray(sensor_xyz_m, dtype=np.float64)
+        if xyz.ndim != 2 or xyz.shape[1] != 3:
+            raise InputError(f"sensor_xyz_m: shape {xyz.shape} is invalid (expected (n, 3))")
+        n = xyz.shape[0]
+        prof = np.ascontiguousarray(profiles, dtype=np.float32)
+        if prof.ndim != 2 or prof.shape[0] != n:
+            raise InputError(f"profiles: shape {prof.shape} is invalid (expected ({n}, bins))")
+        bearing = np.ascontiguousarray(np.broadcast_to(np.asarray(bearing_rad, dtype=np.float64), (n,)))
+        width = np.ascontiguousarray(np.broadcast_to(np.asarray(beamwidth_rad, dtype=np.float64), (n,)))
+        rng = np.ascontiguousarray(range_m, dtype=np.float64)
+        if t_s is not None:
+            t = np.asarray(t_s, dtype=np.float64)
+            if t.shape != (n,):
+                raise InputError(f"t_s: shape {t.shape} is invalid (expected ({n},))")
+            bad = np.flatnonzero(np.diff(t) < 0)
+            if bad.size:
+                i = int(bad[0]) + 1
+                raise InputError(f"t_s: {t[i]} at index {i} is invalid (expected >= {t[i - 1]}, time order)")
+            if n and t[0] < self._last_t_s:
+                raise InputError(f"t_s: {t[0]} at index 0 is invalid (expected >= {self._last_t_s}, time order)")
+            if n:
+                self._last_t_s = float(t[-1])
+        integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof)
+        self._cache = None
+        return {"integrated": int(integrated), "skipped": int(skipped), "cells_updated": int(cells)}
+
+    # -- output ------------------------------------------------------------
+    def _export(self) -> dict[str, Any]:
+        if self._cache is None:
+            self._cache = self._backend.export()
+        return self._cache
+
+    def occupancy(self) -> np.ndarray:
+        """p(O) over the bounding box of touched cells, [row, col], row 0 at the bottom."""
+        return self._export()["occupancy"]
+
+    def layers(self) -> dict[str, np.ndarray]:
+        """Every layer: occupancy, known, and for thesis/bayes normal_x, normal_y,
+        a_max, direction_mask, p_min."""
+        e = self._export()
+        return {k: v for k, v in e.items() if isinstance(v, np.ndarray)}
+
+    @property
+    def origin_xy_m(self) -> tuple[float, float]:
+        o = self._export()["origin_xy_m"]
+        return (float(o[0]), float(o[1]))
+
+    @property
+    def resolution_m(self) -> float:
+        return self._resolution_m
+
+    @property
+    def stats(self) -> dict[str, Any]:
+        s = dict(self._backend.stats())
+        skipped = dict(s.get("skipped", {}))
+        skipped.update(self._py_skipped)
+        s["skipped"] = skipped
+        s["skipped_total"] = sum(skipped.values())
+        return s
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """Effective parameters (for config.yaml)."""
+        return self._backend.params()
+
+    def map(self, overlays: dict | None = None) -> MapData:
+        """The current map as a MapData (for radarmap.sinks.mapfiles)."""
+        return MapData(
+            resolution_m=self._resolution_m,
+            origin_xy_m=self.origin_xy_m,
+            layers={k: np.array(v) for k, v in self.layers().items()},
+            algorithm=self.algorithm,
+            params=self.params,
+            overlays=dict(overlays or {}),
+        )

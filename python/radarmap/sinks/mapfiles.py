@@ -1,0 +1,190 @@
+"""Map files (SPEC §5): ROS map_server pair (map.yaml + map.pgm), a PNG in the
+thesis's style, and a lossless map.npz with every layer and its metadata.
+
+Grid convention (docs/conventions.md): arrays [row, col], row 0 at the bottom,
+origin = lower-left corner of cell (0, 0). map_server stores the top row first.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from radarmap.errors import InputError
+from radarmap.mapping.mapdata import MapData
+from radarmap.sinks.atomic import atomic_path, write_bytes, write_text
+
+OCCUPIED_THRESH = 0.65
+FREE_THRESH = 0.196
+PGM_UNKNOWN = 205
+NPZ_FORMAT = 1
+
+
+# -- map_server ---------------------------------------------------------------
+def occupancy_to_pgm_pixels(occupancy: np.ndarray, known: np.ndarray | None = None) -> np.ndarray:
+    """uint8 image, top row first: round(255·(1 − p)) for known cells, 205 unknown."""
+    p = np.clip(np.nan_to_num(np.asarray(occupancy, dtype=np.float64), nan=0.5), 0.0, 1.0)
+    pix = np.rint(255.0 * (1.0 - p)).astype(np.uint8)
+    if known is not None:
+        pix[~np.asarray(known, dtype=bool)] = PGM_UNKNOWN
+    return np.ascontiguousarray(pix[::-1])
+
+
+def _stem(stem_or_dir: str | Path) -> Path:
+    p = Path(stem_or_dir)
+    if p.suffix in (".yaml", ".pgm"):
+        return p.with_suffix("")
+    if p.is_dir() or str(stem_or_dir).endswith(("/", "\\")):
+        return p / "map"
+    return p
+
+
+def write_map_server(
+    stem_or_dir: str | Path,
+    occupancy: np.ndarray,
+    origin_xy_m: tuple[float, float],
+    resolution_m: float,
+    known: np.ndarray | None = None,
+) -> Path:
+    """Write <stem>.yaml + <stem>.pgm (a directory means <dir>/map). Returns the yaml path."""
+    occ = np.asarray(occupancy)
+    if occ.ndim != 2:
+        raise InputError(f"occupancy: shape {occ.shape} is invalid (expected 2-D [row, col])")
+    if known is not None and np.shape(known) != occ.shape:
+        raise InputError(f"known: shape {np.shape(known)} is invalid (expected {occ.shape})")
+    if not (np.isfinite(resolution_m) and resolution_m > 0):
+        raise InputError(f"resolution_m: {resolution_m} is invalid (expected > 0)")
+    stem = _stem(stem_or_dir)
+    pgm_path, yaml_path = stem.with_suffix(".pgm"), stem.with_suffix(".yaml")
+    pix = occupancy_to_pgm_pixels(occ, known)
+    h, w = pix.shape
+    write_bytes(pgm_path, f"P5\n# radarmap occupancy, top row first\n{w} {h}\n255\n".encode() + pix.tobytes())
+    meta = {
+        "image": pgm_path.name,
+        "mode": "trinary",
+        "resolution": float(resolution_m),
+        "origin": [float(origin_xy_m[0]), float(origin_xy_m[1]), 0.0],
+        "negate": 0,
+        "occupied_thresh": OCCUPIED_THRESH,
+        "free_thresh": FREE_THRESH,
+    }
+    write_text(yaml_path, yaml.safe_dump(meta, sort_keys=False))
+    return yaml_path
+
+
+def _read_pgm(path: Path) -> np.ndarray:
+    data = path.read_bytes()
+    tokens: list[bytes] = []
+    i = 0
+    while len(tokens) < 4:
+        while data[i : i + 1].isspace():
+            i += 1
+        if data[i : i + 1] == b"#":
+            while data[i : i + 1] not in (b"\n", b""):
+                i += 1
+            continue
+        j = i
+        while not data[j : j + 1].isspace():
+            j += 1
+        tokens.append(data[i:j])
+        i = j
+    if tokens[0] != b"P5" or int(tokens[3]) != 255:
+        raise InputError(f"{path}: header {tokens[0]!r} maxval {tokens[3]!r} is invalid (expected P5, 255)")
+    w, h = int(tokens[1]), int(tokens[2])
+    pix = np.frombuffer(data, dtype=np.uint8, count=w * h, offset=i + 1)
+    return pix.reshape(h, w)
+
+
+def read_map_server(yaml_path: str | Path) -> MapData:
+    """A map_server pair back as a MapData (occupancy quantized to 1/255)."""
+    yaml_path = Path(yaml_path)
+    meta = yaml.safe_load(yaml_path.read_text())
+    pix = _read_pgm(yaml_path.parent / meta["image"])[::-1]
+    if meta.get("negate", 0):
+        pix = 255 - pix
+    occ = (1.0 - pix.astype(np.float32) / 255.0).astype(np.float32)
+    known = pix != PGM_UNKNOWN
+    occ[~known] = 0.5
+    return MapData(
+        resolution_m=float(meta["resolution"]),
+        origin_xy_m=(float(meta["origin"][0]), float(meta["origin"][1])),
+        layers={"occupancy": occ, "known": known},
+        algorithm="map_server",
+    )
+
+
+# -- npz (lossless) -------------------------------------------------------------
+def write_npz(path: str | Path, m: MapData) -> Path:
+    arrays: dict[str, Any] = {f"layer_{k}": np.asarray(v) for k, v in m.layers.items()}
+    for k, v in m.overlays.items():
+        try:
+            arrays[f"overlay_{k}"] = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            continue  # overlays that are not arrays stay out of the lossless file
+    arrays["meta"] = np.array(
+        json.dumps(
+            {
+                "format": NPZ_FORMAT,
+                "resolution_m": m.resolution_m,
+                "origin_xy_m": list(m.origin_xy_m),
+                "algorithm": m.algorithm,
+                "params": m.params,
+                "conventions": "arrays [row, col], row 0 at the bottom; origin = lower-left corner of cell (0, 0)",
+            }
+        )
+    )
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    return write_bytes(path, buf.getvalue())
+
+
+def read_npz(path: str | Path) -> MapData:
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        layers = {k[len("layer_"):]: z[k] for k in z.files if k.startswith("layer_")}
+        overlays = {k[len("overlay_"):]: z[k] for k in z.files if k.startswith("overlay_")}
+    return MapData(
+        resolution_m=float(meta["resolution_m"]),
+        origin_xy_m=(float(meta["origin_xy_m"][0]), float(meta["origin_xy_m"][1])),
+        layers=layers,
+        algorithm=meta.get("algorithm", ""),
+        params=meta.get("params", {}),
+        overlays=overlays,
+    )
+
+
+# -- the lot ----------------------------------------------------------------------
+def write_map(outdir: str | Path, m: MapData, png: bool = True) -> dict[str, Path]:
+    """Write map.yaml, map.pgm, map.png and map.npz into `outdir`."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    paths = {"yaml": write_map_server(outdir / "map", m.occupancy, m.origin_xy_m, m.resolution_m, m.known)}
+    paths["pgm"] = outdir / "map.pgm"
+    paths["npz"] = write_npz(outdir / "map.npz", m)
+    if png:
+        from radarmap.sinks.mappng import write_png
+
+        paths["png"] = write_png(outdir / "map.png", m)
+    return paths
+
+
+def read_map(path: str | Path) -> MapData:
+    """A map back from map.npz (lossless), a directory holding one, or a map.yaml."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / "map.npz" if (p / "map.npz").exists() else p / "map.yaml"
+    if not p.exists():
+        raise InputError(f"path: {str(path)!r} is invalid (expected map.npz, map.yaml or a directory with one)")
+    if p.suffix == ".npz":
+        return read_npz(p)
+    if p.suffix == ".yaml":
+        return read_map_server(p)
+    raise InputError(f"path: {str(path)!r} is invalid (expected .npz or .yaml)")
+
+
+__all__ = ["write_map", "read_map", "write_map_server", "read_map_server", "write_npz", "read_npz", "atomic_path"]
