@@ -53,7 +53,7 @@ impl DetectOptions {
 
     /// Inclusive bin window searched in a profile of `n_bins`; None if empty.
     pub fn bin_window(&self, n_bins: usize) -> Option<(usize, usize)> {
-        if n_bins == 0 || !(self.range_bin_m > 0.0) {
+        if n_bins == 0 || self.range_bin_m.is_nan() || self.range_bin_m <= 0.0 {
             return None;
         }
         let lo = (self.min_range_m / self.range_bin_m).ceil().max(0.0) as usize;
@@ -201,7 +201,7 @@ pub fn interpolate_peak(profile: &[f32], k: usize, method: Interpolation) -> (f6
         _ => (a, b, c),
     };
     let den = a - 2.0 * b2 + c;
-    if !(den < 0.0) {
+    if den.is_nan() || den >= 0.0 {
         return (0.0, b); // not a strict maximum: no curvature to fit
     }
     let delta = (0.5 * (a - c) / den).clamp(-0.5, 0.5);

@@ -75,7 +75,7 @@ pub fn split_ramps(config: &SensorConfig) -> RampSplit {
     while (k + 1) as f64 * per_ramp <= n as f64 + eps {
         let start = (k as f64 * per_ramp - eps).ceil() as usize;
         let end = (((k + 1) as f64 * per_ramp - eps).ceil() as usize).min(n);
-        if k % 2 == 0 { split.up.push(start..end) } else { split.down.push(start..end) }
+        if k & 1 == 0 { split.up.push(start..end) } else { split.down.push(start..end) }
         k += 1;
     }
     split
