@@ -48,6 +48,7 @@ class SceneTruth:
     behind_see_through: np.ndarray  # bool: seen only through see-through walls
     trajectory: np.ndarray          # (N, 4) t_s, x_m, y_m, theta_rad
     scene: dict
+    material_masks: dict            # material name -> bool mask of its wall cells
 
 
 def _grid_frame(segs, traj_xy: np.ndarray, resolution_m: float, margin_m: float):
@@ -146,6 +147,8 @@ def scene_truth(scene: Any, *, resolution_m: float = 0.1, margin_m: float = 5.0,
     traj = scene_trajectory(d, base)
     origin, rows, cols = _grid_frame(segs, traj[:, 1:3], resolution_m, margin_m)
     walls = rasterize_walls(segs, origin, (rows, cols), resolution_m)
+    material_masks = {m: rasterize_walls([s for s in segs if s[2] == m], origin, (rows, cols), resolution_m)
+                      for m in sorted({s[2] for s in segs})}
 
     see = see_through_materials(d)
     A_all = np.array([s[0] for s in segs])
@@ -169,7 +172,7 @@ def scene_truth(scene: Any, *, resolution_m: float = 0.1, margin_m: float = 5.0,
     p_o[walls] = 1.0
     grid = Grid(p_o, walls | visible, origin, resolution_m)
     return SceneTruth(grid=grid, walls=walls, visible=visible, behind_see_through=behind,
-                      trajectory=traj, scene=d)
+                      trajectory=traj, scene=d, material_masks=material_masks)
 
 
 def scene_truth_grid(scene: Any, **kwargs: Any) -> Grid:

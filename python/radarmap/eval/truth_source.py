@@ -1,0 +1,127 @@
+"""Turn whatever `--truth` names into a truth `Grid` and the trajectory that saw it.
+
+Accepted: a scene file or built-in thesis scene name (walls rasterized,
+`scene_truth`), a recorded log with laser scans (CARMEN: `lidar_truth_map`,
+trajectory = corrected poses), or a map_server `map.yaml` (e.g. written by
+`radarmap truth`; its trajectory is the `trajectory.csv` beside it, if any).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from radarmap.errors import InputError
+from radarmap.eval.grid import Grid
+
+
+@dataclass
+class Truth:
+    grid: Grid
+    trajectory_xy_m: np.ndarray | None
+    kind: str                      # scene | log | map
+    extra: dict = field(default_factory=dict)  # e.g. scene_truth's masks
+
+
+def _yaml_doc(path: Path) -> dict | None:
+    import yaml
+
+    if path.suffix.lower() not in (".yaml", ".yml") or not path.is_file():
+        return None
+    try:
+        d = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: malformed YAML ({str(exc).splitlines()[0]})") from None
+    return d if isinstance(d, dict) else None
+
+
+def map_to_grid(m: Any) -> Grid:
+    """A map (MapData, or anything with occupancy/known layers) → eval Grid."""
+    layers = getattr(m, "layers", None)
+    if isinstance(m, Grid):
+        return m
+    if isinstance(layers, dict) and "occupancy" in layers:
+        occ = np.asarray(layers["occupancy"], dtype=np.float64)
+        known = layers.get("known")
+        known = (occ != 0.5) if known is None else np.asarray(known, dtype=bool)
+        return Grid(occ, known, tuple(m.origin_xy_m), float(m.resolution_m))
+    if isinstance(m, dict) and "occupancy" in m:
+        occ = np.asarray(m["occupancy"], dtype=np.float64)
+        known = m.get("known")
+        return Grid(occ, (occ != 0.5) if known is None else known, m["origin_xy_m"], m["resolution_m"])
+    from radarmap.eval.grid import as_grid
+
+    return as_grid(m)
+
+
+def map_trajectory_xy_m(m: Any) -> np.ndarray | None:
+    """The trajectory a map file carries (overlays or npz metadata), if any."""
+    for holder in (getattr(m, "overlays", None), getattr(m, "layers", None), getattr(m, "metadata", None),
+                   m if isinstance(m, dict) else None):
+        if isinstance(holder, dict):
+            for key in ("trajectory_xy_m", "trajectory"):
+                v = holder.get(key)
+                if v is not None:
+                    a = np.asarray(v, dtype=np.float64)
+                    if a.ndim == 2 and a.shape[1] >= 2 and len(a):
+                        return a[:, -2:] if a.shape[1] == 2 else a[:, 1:3] if a.shape[1] == 4 else a[:, :2]
+    return None
+
+
+def read_map_file(path: str | Path):
+    """A map written by radarmap (map.yaml / .npz / .pgm) via radarmap.sinks.mapfiles."""
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: map file does not exist; expected a map.yaml (map_server) or .npz")
+    from radarmap.sinks.mapfiles import read_map
+
+    return read_map(p)
+
+
+def _trajectory_beside(path: Path) -> np.ndarray | None:
+    csv = path.parent / "trajectory.csv"
+    if not csv.is_file():
+        return None
+    from radarmap.eval.scene_io import _csv_rows
+
+    return _csv_rows(csv)[:, 1:3]
+
+
+def load_truth(spec: str | Path, *, resolution_m: float | None = None) -> Truth:
+    """Truth grid and trajectory from a scene, a log or a map_server map."""
+    from radarmap.eval.scene_io import THESIS_SCENE_DIR
+
+    p = Path(str(spec))
+    if not p.exists() and (THESIS_SCENE_DIR / f"{spec}.yaml").is_file():
+        p = THESIS_SCENE_DIR / f"{spec}.yaml"
+    if not p.exists():
+        raise InputError(f"--truth {spec}: does not exist; expected a scene YAML, a built-in thesis scene, "
+                         "a CARMEN log or a map_server map.yaml")
+    doc = _yaml_doc(p)
+    if doc is not None and "walls" in doc:
+        from radarmap.eval.scene_truth import scene_truth
+
+        st = scene_truth(p, resolution_m=resolution_m or 0.1)
+        return Truth(st.grid, st.trajectory[:, 1:3], "scene",
+                     {"walls": st.walls, "behind_see_through": st.behind_see_through, "scene": st.scene,
+                      "material_masks": st.material_masks})
+    if doc is not None and "image" in doc:
+        m = read_map_file(p)
+        return Truth(map_to_grid(m), map_trajectory_xy_m(m) if map_trajectory_xy_m(m) is not None
+                     else _trajectory_beside(p), "map")
+    if doc is not None:
+        raise InputError(f"--truth {p}: YAML with neither 'walls' (scene) nor 'image' (map_server map)")
+    from radarmap.eval.truth import lidar_truth_map
+    from radarmap.measurement import LaserScan
+    from radarmap.sources import open_source
+
+    src = open_source(p)
+    scans = [m for m in src.measurements() if isinstance(m, LaserScan)]
+    if not scans:
+        raise InputError(f"--truth {p}: the log has no laser scans, expected a log with a lidar (e.g. CARMEN)")
+    grid = lidar_truth_map(scans, resolution_m=resolution_m or 0.1)
+    tr = src.ground_truth_poses() or src.trajectory()
+    return Truth(grid, np.column_stack([tr.x_m, tr.y_m]), "log")
