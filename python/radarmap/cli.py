@@ -25,6 +25,9 @@ COMMAND_MODULES = [
     "simulate",
     "map",
     "bench",
+    "truth",
+    "eval",
+    "report",
 ]
 
 for _name in COMMAND_MODULES:
