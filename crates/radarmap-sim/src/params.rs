@@ -36,6 +36,11 @@ pub struct PropagationParams {
     pub multipath_walls: bool,
     /// Image-method paths via the optional ceiling/floor planes.
     pub multipath_planes: bool,
+    /// Amplitude reflection of the sensor's own front face: a strong echo bounces
+    /// sensor → target → sensor → target → sensor and appears at twice the range.
+    /// Its phase moves twice as fast as the direct echo's, so the two interfere
+    /// with the λ/2 period of thesis 6.3.1. 0 disables.
+    pub sensor_reflection_coefficient: f64,
     /// Walls with a smaller mirror coefficient produce no multipath.
     pub min_mirror_coefficient: f64,
     /// Returns weaker than the strongest by more than this are dropped (dB).
@@ -56,10 +61,11 @@ impl Default for PropagationParams {
             reference_reflector_rcs_dbsm: 20.0,
             reference_reflector_range_m: 5.0,
             material_sample_range_m: 3.0,
-            reference_amplitude_code0: 80.0,
+            reference_amplitude_code0: 200.0,
             wall_range_exponent: 1.0,
             multipath_walls: true,
             multipath_planes: true,
+            sensor_reflection_coefficient: 0.3,
             min_mirror_coefficient: 0.05,
             min_relative_amplitude_db: -80.0,
             max_trace_range_m: 60.0,
@@ -100,7 +106,7 @@ impl Default for IfChainParams {
             lowpass_hz: radarmap_core::constants::IF_LOWPASS_HZ,
             lowpass_order: 8,
             noise_psd_code0_sq_per_hz: 3.0e-6,
-            agc_min_gain_db: 0.0,
+            agc_min_gain_db: -6.0,
             agc_range_db: radarmap_core::constants::AGC_RANGE_DB,
             agc_target_fraction: 0.7,
             adc_base_rate_sps: radarmap_core::constants::ADC_BASE_RATE_SPS,

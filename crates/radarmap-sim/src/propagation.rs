@@ -86,6 +86,7 @@ pub struct Propagator {
     multipath_walls: bool,
     multipath_planes: bool,
     min_mirror: f64,
+    self_refl: f64,
     hits: Vec<(f64, usize)>,
 }
 
@@ -148,6 +149,7 @@ impl Propagator {
             multipath_walls: p.multipath_walls,
             multipath_planes: p.multipath_planes,
             min_mirror: p.min_mirror_coefficient,
+            self_refl: p.sensor_reflection_coefficient,
             hits: Vec::with_capacity(64),
         }
     }
@@ -468,6 +470,36 @@ impl Propagator {
                             source: ReturnSource::Target(ti),
                         });
                     }
+                }
+            }
+        }
+
+        // Second-order sensor ↔ target bounce of the direct specular wall and target echoes.
+        if self.self_refl > 0.0 {
+            let n = out.len();
+            for i in 0..n {
+                let r = out[i];
+                if r.kind != ReturnKind::Direct {
+                    continue;
+                }
+                let ratio = match r.source {
+                    ReturnSource::WallSpecular(w) => {
+                        self.mats[scene.walls[w].material].mirror * 0.5f64.powf(self.wall_exp)
+                    }
+                    ReturnSource::Target(ti) => match scene.targets[ti].kind {
+                        TargetKind::CornerReflector => 0.25,
+                        TargetKind::Point => 0.0,
+                    },
+                    _ => 0.0,
+                };
+                if ratio > 0.0 && 2.0 * r.range_m <= self.max_range_m {
+                    out.push(Return {
+                        range_m: 2.0 * r.range_m,
+                        amplitude: r.amplitude * self.self_refl * ratio,
+                        range_rate_mps: 2.0 * r.range_rate_mps,
+                        kind: ReturnKind::Multipath,
+                        source: r.source,
+                    });
                 }
             }
         }
