@@ -264,9 +264,12 @@ fn check_block_len(n: usize, config: &PySensorConfig) -> PyResult<()> {
     Ok(())
 }
 
+/// (start, stop) sample index pairs of whole ramps.
+type RampList = Vec<(usize, usize)>;
+
 /// Sample index ranges [(start, stop), ...] of the whole rising and falling ramps.
 #[pyfunction]
-fn triangle_ramps(config: &PySensorConfig) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+fn triangle_ramps(config: &PySensorConfig) -> (RampList, RampList) {
     let s = split_ramps(&config.inner);
     let f = |v: &[std::ops::Range<usize>]| v.iter().map(|r| (r.start, r.end)).collect();
     (f(&s.up), f(&s.down))
