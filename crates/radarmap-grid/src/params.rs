@@ -349,7 +349,6 @@ impl BayesParams {
     }
 
     pub fn pairs(&self) -> Vec<(&'static str, ParamValue)> {
-        use ParamValue::*;
         let mut v = self.interp.pairs();
         v.extend([
             ("l_occ", f32n(self.l_occ)),
