@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from map_helpers import RANGE_M, measurement, profile
+from test_map_helpers import RANGE_M, measurement, profile
 from radarmap.errors import InputError
 from radarmap.mapping import Mapper, default_params
 

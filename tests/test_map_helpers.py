@@ -1,4 +1,4 @@
-"""Synthesized radar measurements for the mapper tests (Table 4.1 axis)."""
+"""Synthesized radar measurements shared by the mapper tests (Table 4.1 axis); no tests here."""
 
 from __future__ import annotations
 
