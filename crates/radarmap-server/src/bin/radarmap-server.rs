@@ -36,7 +36,11 @@ enum PanKind {
 }
 
 #[derive(Parser, Debug)]
-#[command(name = "radarmap-server", version, about = "IGEP Radar Lambda sensor server (gRPC radarmap.v1.RadarSensor)")]
+#[command(
+    name = "radarmap-server",
+    version,
+    about = "IGEP Radar Lambda sensor server (gRPC radarmap.v1.RadarSensor)"
+)]
 struct Cli {
     /// Scene file (YAML, SPEC §4) for the sim front end.
     #[arg(long)]
@@ -92,7 +96,9 @@ fn build_frontend(cli: &Cli) -> Box<dyn FrontEnd> {
     match cli.frontend {
         FrontEndKind::Tone => Box::new(ToneFrontEnd::default()),
         FrontEndKind::Sim => {
-            let Some(path) = &cli.scene else { fail("--scene FILE is required for --frontend sim") };
+            let Some(path) = &cli.scene else {
+                fail("--scene FILE is required for --frontend sim")
+            };
             match radarmap_server::frontend::sim::SimFrontEnd::from_file(path, cli.seed) {
                 Ok(f) => Box::new(f),
                 Err(e) => fail(format!("scene: {}: {e}", path.display())),
@@ -142,10 +148,16 @@ fn main() {
             Box::new(s)
         }
     };
-    let options = EngineOptions { as_fast_as_possible: cli.as_fast_as_possible, rate_hz: cli.rate_hz, max_clients: cli.max_clients };
+    let options = EngineOptions {
+        as_fast_as_possible: cli.as_fast_as_possible,
+        rate_hz: cli.rate_hz,
+        max_clients: cli.max_clients,
+    };
     if let Some(r) = cli.rate_hz {
         if !(r.is_finite() && r > 0.0 && r <= 100_000.0) {
-            fail(format!("rate-hz: {r} is invalid (expected a number in (0, 100000])"));
+            fail(format!(
+                "rate-hz: {r} is invalid (expected a number in (0, 100000])"
+            ));
         }
     }
     let mut engine = Engine::start(frontend, pan, options);
@@ -161,7 +173,9 @@ fn main() {
         .unwrap_or_else(|e| fail(e));
     let shared = engine.shared.clone();
     let result = rt.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(cli.bind).await.map_err(|e| format!("bind: {}: {e}", cli.bind))?;
+        let listener = tokio::net::TcpListener::bind(cli.bind)
+            .await
+            .map_err(|e| format!("bind: {}: {e}", cli.bind))?;
         let addr = listener.local_addr().map_err(|e| e.to_string())?;
         println!("radarmap-server listening on {addr}");
         let _ = std::io::stdout().flush();
@@ -169,7 +183,9 @@ fn main() {
             let ctrl_c = tokio::signal::ctrl_c();
             #[cfg(unix)]
             {
-                let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("SIGTERM handler");
+                let mut term =
+                    tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+                        .expect("SIGTERM handler");
                 tokio::select! { _ = ctrl_c => {}, _ = term.recv() => {} }
             }
             #[cfg(not(unix))]
@@ -177,7 +193,9 @@ fn main() {
                 let _ = ctrl_c.await;
             }
         };
-        serve(shared, listener, serve_opts, shutdown).await.map_err(|e| e.to_string())
+        serve(shared, listener, serve_opts, shutdown)
+            .await
+            .map_err(|e| e.to_string())
     });
     engine.stop();
     if let Err(e) = result {

@@ -19,7 +19,11 @@ impl FrontEnd for SimFrontEnd {
     fn configure(&mut self, _config: &SensorConfig) -> Result<(), FrontEndError> {
         Ok(())
     }
-    fn acquire(&mut self, _req: &AcquireRequest, _buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
+    fn acquire(
+        &mut self,
+        _req: &AcquireRequest,
+        _buf: &mut Vec<i16>,
+    ) -> Result<AcquireMeta, FrontEndError> {
         Err(FrontEndError("sim unavailable".into()))
     }
     fn nominal_rate_hz(&self, _config: &SensorConfig) -> Option<f64> {

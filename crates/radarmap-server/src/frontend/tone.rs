@@ -12,7 +12,7 @@ pub struct ToneFrontEnd {
     targets: Vec<(f64, f64)>,
     noise_codes: f64,
     rng: u64,
-    /// When set, acquire() fails for these sequence numbers (fault tests).
+    /// acquire() fails once for each of these sequence numbers (fault tests).
     pub fail_on: Vec<u64>,
     /// Counts configure() calls (tests).
     pub configure_calls: u64,
@@ -57,9 +57,17 @@ impl FrontEnd for ToneFrontEnd {
         Ok(())
     }
 
-    fn acquire(&mut self, req: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
-        if self.fail_on.contains(&req.seq) {
-            return Err(FrontEndError(format!("tone: injected failure at seq {}", req.seq)));
+    fn acquire(
+        &mut self,
+        req: &AcquireRequest,
+        buf: &mut Vec<i16>,
+    ) -> Result<AcquireMeta, FrontEndError> {
+        if let Some(i) = self.fail_on.iter().position(|&s| s == req.seq) {
+            self.fail_on.remove(i);
+            return Err(FrontEndError(format!(
+                "tone: injected failure at seq {}",
+                req.seq
+            )));
         }
         let n = self.config.samples as usize;
         let fs = self.config.sample_rate_hz();
