@@ -145,12 +145,14 @@ class OctomapBackend:
 
     def export(self) -> dict[str, Any]:
         """Leaves crossing the slice height, rasterized at the map resolution."""
-        z = self.slice_z_m()
+        # Centre of the voxel layer holding the sensor height (a height on a
+        # voxel boundary belongs to the voxel above, as in OctoMap's keys).
+        z = (math.floor(self.slice_z_m() / self.res) + 0.5) * self.res
         boxes = []
         for leaf in self.tree.begin_leafs():
             cx, cy, cz = leaf.getCoordinate()
             size = leaf.getSize()
-            if abs(cz - z) <= size / 2:
+            if abs(cz - z) < size / 2:
                 boxes.append((cx, cy, size, leaf.current_node.getOccupancy()))
         res = self.res
         empty = {

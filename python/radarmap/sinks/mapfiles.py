@@ -64,16 +64,18 @@ def write_map_server(
     pix = occupancy_to_pgm_pixels(occ, known)
     h, w = pix.shape
     write_bytes(pgm_path, f"P5\n# radarmap occupancy, top row first\n{w} {h}\n255\n".encode() + pix.tobytes())
-    meta = {
-        "image": pgm_path.name,
-        "mode": "trinary",
-        "resolution": float(resolution_m),
-        "origin": [float(origin_xy_m[0]), float(origin_xy_m[1]), 0.0],
-        "negate": 0,
-        "occupied_thresh": OCCUPIED_THRESH,
-        "free_thresh": FREE_THRESH,
-    }
-    write_text(yaml_path, yaml.safe_dump(meta, sort_keys=False))
+    # Written by hand in map_server's usual layout (origin as a flow list).
+    ox, oy = float(origin_xy_m[0]), float(origin_xy_m[1])
+    text = (
+        f"image: {pgm_path.name}\n"
+        "mode: trinary\n"
+        f"resolution: {float(resolution_m)!r}\n"
+        f"origin: [{ox!r}, {oy!r}, 0.0]\n"
+        "negate: 0\n"
+        f"occupied_thresh: {OCCUPIED_THRESH}\n"
+        f"free_thresh: {FREE_THRESH}\n"
+    )
+    write_text(yaml_path, text)
     return yaml_path
 
 
