@@ -1,0 +1,126 @@
+"""`radarmap truth`, `radarmap eval` and `radarmap report` end to end."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from radarmap.cli import app
+from radarmap.eval.scene_truth import scene_truth
+from radarmap.sinks.mapfiles import read_map_server, write_map_server
+
+runner = CliRunner()
+
+
+def _last_json(output: str) -> dict:
+    return json.loads(output.strip().splitlines()[-1])
+
+
+def _write(grid, out_dir, p=None, known=None):
+    return write_map_server(out_dir / "map", grid.p if p is None else p, grid.origin_xy_m, grid.resolution_m,
+                            grid.known if known is None else known)
+
+
+def test_eval_perfect_and_empty_map(tmp_path):
+    st = scene_truth("entrance-hall")
+    perfect = _write(st.grid, tmp_path / "perfect")
+    r = runner.invoke(app, ["eval", str(perfect), "--truth", "entrance-hall", "--json"])
+    assert r.exit_code == 0, r.output
+    s = _last_json(r.output)
+    assert s["recall"] == 1.0 and s["holes"] == 0 and s["precision"] == 1.0
+    assert s["trajectory_from"] == "truth" and s["near_m"] == 8.0
+    # an empty map: everything free where the truth knows anything
+    empty = _write(st.grid, tmp_path / "empty", p=np.zeros(st.grid.shape), known=np.ones(st.grid.shape, bool))
+    r = runner.invoke(app, ["eval", str(empty), "--truth", "entrance-hall", "--json"])
+    s = _last_json(r.output)
+    assert s["recall"] == 0.0 and s["holes"] == s["n_truth_occupied"] > 0
+
+
+def test_eval_scene_file_and_errors(tmp_path):
+    from radarmap.eval.scene_io import thesis_scene_path
+
+    st = scene_truth("corridor-e")
+    m = _write(st.grid, tmp_path)
+    r = runner.invoke(app, ["eval", str(m), "--truth", str(thesis_scene_path("corridor-e")), "--tol", "0.2"])
+    assert r.exit_code == 0, r.output
+    assert "recall 1.000" in r.output and _last_json(r.output)["tol_m"] == 0.2
+    r = runner.invoke(app, ["eval", str(m), "--truth", str(tmp_path / "nope.yaml")])
+    assert r.exit_code != 0
+
+
+def test_truth_on_intel(tmp_path, shared_data):
+    log = shared_data("carmen", "intel-corrected.log.gz")
+    r = runner.invoke(app, ["truth", str(log), "-o", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"map.yaml", "map.pgm", "truth.png", "scene.yaml", "trajectory.csv"} <= names
+    assert not any(n.startswith(".truth-") or n.endswith(".tmp") for n in names)
+    meta = yaml.safe_load((tmp_path / "map.yaml").read_text())
+    assert meta["resolution"] == 0.1 and meta["negate"] == 0 and meta["occupied_thresh"] == 0.65
+    m = read_map_server(tmp_path / "map.yaml")
+    occ = m.known & (m.occupancy >= 0.65)
+    assert 7000 < occ.sum() < 7700 and m.known.sum() > 50000
+    scene = yaml.safe_load((tmp_path / "scene.yaml").read_text())
+    assert len(scene["walls"]) > 200 and scene["sensor"]["mount"]["yaw_deg"] == 90
+    assert "source" not in scene
+    rows = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
+    assert rows[0, 0] == 0.0 and np.all(np.diff(rows[:, 0]) > 0)
+    # the truth map scores perfectly against the log it came from
+    r = runner.invoke(app, ["eval", str(tmp_path / "map.yaml"), "--truth", str(log), "--json"])
+    s = _last_json(r.output)
+    assert s["recall"] > 0.99 and s["holes"] == 0
+    sim = pytest.importorskip("radarmap.sim", reason="radarmap.sim not available yet")
+    assert sim.load_scene(tmp_path / "scene.yaml") is not None
+
+
+def test_carmen_scene_for_the_simulator(tmp_path, shared_data):
+    from radarmap.eval.carmen_sim import carmen_scene
+
+    log = shared_data("carmen", "intel-corrected.log.gz")
+    s = carmen_scene(log, sweep_deg=70, mount_yaw_deg=90, rate_hz=5, out_dir=tmp_path, max_duration_s=60)
+    assert s["sensor"]["sweep"]["amplitude_deg"] == 70 and s["sensor"]["rate_hz"] == 5
+    assert "source" not in s and s["robot"]["trajectory"]["file"].endswith("trajectory.csv")
+    rows = np.loadtxt(s["robot"]["trajectory"]["file"], delimiter=",", skiprows=1)
+    assert rows[-1, 0] <= 60
+    sim = pytest.importorskip("radarmap.sim", reason="radarmap.sim not available yet")
+    assert sim.load_scene(s) is not None
+
+
+def test_report_oxford_only(tmp_path, shared_data):
+    """Quick variant: only the real-radar case (no simulator needed)."""
+    from radarmap.eval.report import Budget, algorithms, run_report
+
+    shared_data("oxford-radar-tiny")
+    budget = Budget(scene_rate_hz=1, carmen_rate_hz=0.2, carmen_max_s=30, oxford_scans=2, scenes=())
+    import radarmap.eval.report as rep
+
+    old = rep.CARMEN_LOGS
+    rep.CARMEN_LOGS = ()
+    try:
+        path = run_report(tmp_path, budget=budget, progress=False)
+    finally:
+        rep.CARMEN_LOGS = old
+    text = path.read_text()
+    assert "| case | algorithm |" in text
+    for label, _, _ in algorithms():
+        assert f"| oxford-radar | {label} |" in text
+    assert (tmp_path / "oxford-radar.png").stat().st_size > 20000
+
+
+@pytest.mark.slow
+def test_report_quick_end_to_end(tmp_path):
+    pytest.importorskip("radarmap.sim", reason="radarmap.sim not available yet")
+    r = subprocess.run([sys.executable, "-m", "radarmap.cli", "report", "-o", str(tmp_path), "--quick"],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    text = (tmp_path / "report.md").read_text()
+    from radarmap.eval.report import algorithms
+
+    for label, _, _ in algorithms():
+        assert f"| {label} |" in text
+    assert "| entrance-hall | thesis |" in text and "| atrium-sweep | bayes |" in text
+    assert (tmp_path / "entrance-hall.png").is_file()

@@ -1,0 +1,80 @@
+"""The built-in thesis scenes: parse, truth where the YAML says, floor plans,
+and (once radarmap.sim lands) the simulator accepts them."""
+
+import numpy as np
+import pytest
+
+from radarmap.eval.scene_io import scene_as_dict, scene_trajectory, thesis_scene_names, wall_segments_of
+from radarmap.eval.scene_truth import scene_truth
+
+EXPECTED = {"entrance-hall", "atrium-stationary", "atrium-sweep", "atrium-generator", "corridor-e", "inner-yard"}
+
+
+def test_all_thesis_scenes_are_built_in():
+    assert EXPECTED <= set(thesis_scene_names())
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_scene_geometry_is_plausible(name):
+    d, _ = scene_as_dict(name)
+    assert d["name"] == name
+    assert d["sensor"]["mount"]["yaw_deg"] == 90  # side-facing, as in the thesis
+    segs = wall_segments_of(d)
+    xy = np.vstack([np.vstack([a, b]) for a, b, _, _ in segs])
+    span = np.ptp(xy, axis=0)
+    assert 8 < span.max() < 60  # rooms and buildings of tens of metres
+    traj = scene_trajectory(d)
+    assert len(traj) >= 4 and np.all(np.diff(traj[:, 0]) >= 0)
+    st = scene_truth(d)
+    r, c, inside = st.grid.cell_of(traj[:, 1], traj[:, 2])
+    assert inside.all()
+    assert not st.walls[r, c].any()  # the robot never drives through a wall
+    assert st.visible[r, c].mean() > 0.9
+
+
+def test_entrance_hall_turns_540_degrees():
+    traj = scene_trajectory(scene_as_dict("entrance-hall")[0])
+    turned = np.abs(np.diff(traj[:, 3]))
+    assert 3 * np.pi - 0.01 < turned.sum() < 3 * np.pi + 0.5  # the 540° turn (straight legs add nothing)
+
+
+def test_atrium_passes_differ_only_in_the_sweep():
+    a = scene_as_dict("atrium-stationary")[0]
+    b = scene_as_dict("atrium-sweep")[0]
+    assert a["walls"] == b["walls"] and a["robot"] == b["robot"]
+    assert "sweep" not in a["sensor"] and b["sensor"]["sweep"]["amplitude_deg"] == 70
+
+
+def test_materials_the_thesis_names():
+    mats = {n: {s[2] for s in wall_segments_of(scene_as_dict(n)[0])} for n in EXPECTED}
+    assert {"brick", "glass", "metal"} <= mats["entrance-hall"]
+    assert {"glass", "concrete", "metal"} <= mats["atrium-generator"]
+    assert {"metal", "spruce", "concrete"} <= mats["corridor-e"]
+    assert {"brick", "metal", "concrete"} <= mats["inner-yard"]
+
+
+def test_floor_plans_draw(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from radarmap.plots.floorplan import draw_floor_plan
+
+    fig, axes = plt.subplots(2, 3, figsize=(15, 9))
+    for ax, name in zip(axes.ravel(), sorted(EXPECTED)):
+        d, _ = scene_as_dict(name)
+        draw_floor_plan(ax, d, trajectory_xy_m=scene_trajectory(d)[:, 1:3])
+        ax.set_title(name)
+    out = tmp_path / "plans.png"
+    fig.savefig(out, dpi=60)
+    assert out.stat().st_size > 10000
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_simulator_loads_scene(name):
+    sim = pytest.importorskip("radarmap.sim", reason="radarmap.sim not available yet")
+    from radarmap.eval.scene_io import thesis_scene_path
+
+    scene = sim.load_scene(thesis_scene_path(name))
+    assert scene is not None
