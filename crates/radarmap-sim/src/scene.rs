@@ -345,11 +345,21 @@ impl Scene {
             Err(e) => {
                 let path = e.path().to_string();
                 let inner = e.into_inner();
-                let msg = yaml_message(&inner);
+                let mut msg = yaml_message(&inner);
+                // serde_yaml sometimes prefixes its own copy of the path.
+                if let Some(rest) = msg.strip_prefix(&format!("{path}: ")) {
+                    msg = rest.to_string();
+                }
                 if let Some(rest) = msg.strip_prefix("unknown field '") {
                     // "unknown field 'x', expected one of ..." -> "<path>.x: unknown field (expected ...)"
                     if let Some((field, tail)) = rest.split_once('\'') {
-                        let full = if path == "." || path.is_empty() { field.to_string() } else { format!("{path}.{field}") };
+                        let full = if path == "." || path.is_empty() {
+                            field.to_string()
+                        } else if path == field || path.ends_with(&format!(".{field}")) {
+                            path.clone()
+                        } else {
+                            format!("{path}.{field}")
+                        };
                         let tail = tail.trim_start_matches(',').trim();
                         return Err(serr(full, format!("unknown field ({tail})")));
                     }
