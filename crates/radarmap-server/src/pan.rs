@@ -74,8 +74,9 @@ pub trait PanSource: Send {
     fn sweep(&self) -> (f64, f64);
 }
 
-/// Sinusoidal sweep pan(t) = A·sin(φ(t)), φ advancing at 2π/period. The phase
-/// is continuous across period changes.
+/// Triangle-wave sweep (constant pan rate, as the scene format's `sweep` and
+/// radarmap-sim): pan = A·(2/π)·asin(sin φ), φ advancing at 2π/period; 0 at
+/// t = 0, +A at a quarter period. The phase is continuous across changes.
 #[derive(Clone, Debug)]
 pub struct SimulatedSweeper {
     amplitude_rad: f64,
@@ -109,7 +110,7 @@ impl PanSource for SimulatedSweeper {
     }
 
     fn pan_at(&mut self, t_s: f64) -> Result<f64, PanError> {
-        Ok(self.amplitude_rad * self.phase_at(t_s).sin())
+        Ok(self.amplitude_rad * std::f64::consts::FRAC_2_PI * self.phase_at(t_s).sin().asin())
     }
 
     fn set_sweep(&mut self, amplitude_rad: f64, period_s: f64, t_s: f64) -> Result<(), PanError> {
