@@ -339,6 +339,10 @@ impl Scene {
         if text.trim().is_empty() {
             return Err(serr("scene", "empty document (expected a YAML mapping with walls, robot, sensor, ...)"));
         }
+        // Syntax first, so a malformed file is reported as such and not as a bad field.
+        if let Err(e) = serde_yaml::from_str::<serde_yaml::Value>(text) {
+            return Err(serr("scene", format!("malformed YAML: {}", yaml_message(&e))));
+        }
         let de = serde_yaml::Deserializer::from_str(text);
         let raw: RawScene = match serde_path_to_error::deserialize(de) {
             Ok(r) => r,
@@ -365,8 +369,7 @@ impl Scene {
                     }
                 }
                 if path == "." || path.is_empty() {
-                    let kind = if inner.location().is_some() && !msg.contains("invalid type") { "malformed YAML: " } else { "" };
-                    return Err(serr("scene", format!("{kind}{msg}")));
+                    return Err(serr("scene", msg));
                 }
                 return Err(serr(path, msg));
             }
