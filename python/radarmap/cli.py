@@ -28,6 +28,9 @@ COMMAND_MODULES = [
     "truth",
     "eval",
     "report",
+    "serve",
+    "record",
+    "status",
 ]
 
 for _name in COMMAND_MODULES:

@@ -1,0 +1,198 @@
+"""`radarmap serve [--scene FILE] [--bind ADDR] [--as-fast-as-possible]`: run the
+sensor server (the Rust binary `radarmap-server`, see docs/server.md).
+
+The binary is looked up as $RADARMAP_SERVER_BIN, then target/release/radarmap-server
+in the source tree, then `radarmap-server` on PATH; when none exists and cargo
+is available it is built with `cargo build --release -p radarmap-server`.
+`start_server()` is the same thing for programs and tests: it returns once the
+server accepts connections.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from radarmap.errors import InputError, RadarmapError
+
+BINARY = "radarmap-server"
+DEFAULT_BIND = "127.0.0.1:50051"
+
+
+def repo_root() -> Path:
+    return Path(__file__).resolve().parents[3]
+
+
+def scenes_dir() -> Path:
+    return Path(__file__).resolve().parents[1] / "scenes"
+
+
+def resolve_scene(scene: str | os.PathLike | None) -> Path:
+    """A scene file, or a built-in scene name (python/radarmap/scenes/NAME.yaml)."""
+    if scene is None:
+        scene = "indoor"
+    p = Path(scene)
+    if p.is_file():
+        return p.resolve()
+    builtin = scenes_dir() / f"{scene}.yaml"
+    if builtin.is_file():
+        return builtin
+    names = sorted(q.stem for q in scenes_dir().glob("*.yaml"))
+    raise InputError(f"scene: '{scene}' is not a file or a built-in scene (built-ins: {', '.join(names)})")
+
+
+def find_server_binary(build: bool = True) -> Path:
+    env = os.environ.get("RADARMAP_SERVER_BIN")
+    if env:
+        if not Path(env).is_file():
+            raise InputError(f"RADARMAP_SERVER_BIN: {env} does not exist")
+        return Path(env)
+    root = repo_root()
+    local = root / "target" / "release" / BINARY
+    if local.is_file():
+        return local
+    on_path = shutil.which(BINARY)
+    if on_path:
+        return Path(on_path)
+    if build and (root / "Cargo.toml").is_file() and shutil.which("cargo"):
+        print(f"radarmap: building {BINARY} (cargo build --release -p {BINARY}) ...", file=sys.stderr)
+        subprocess.run(["cargo", "build", "--release", "-p", BINARY], cwd=root, check=True)
+        if local.is_file():
+            return local
+    raise RadarmapError(
+        f"{BINARY}: not found (looked at $RADARMAP_SERVER_BIN, {local}, PATH); "
+        f"build it with `cargo build --release -p {BINARY}`"
+    )
+
+
+class ServerProcess:
+    """A running server started by `start_server`; `address` is where it listens."""
+
+    def __init__(self, proc: subprocess.Popen, address: str) -> None:
+        self.proc = proc
+        self.address = address
+        self.stderr_lines: list[str] = []
+        self._drain = threading.Thread(target=self._drain_stderr, daemon=True)
+        self._drain.start()
+
+    def _drain_stderr(self) -> None:
+        if self.proc.stderr is None:
+            return
+        for line in self.proc.stderr:
+            self.stderr_lines.append(line.rstrip("\n"))
+            del self.stderr_lines[:-200]
+
+    @property
+    def port(self) -> int:
+        return int(self.address.rsplit(":", 1)[1])
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self, timeout_s: float = 5.0) -> int:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=timeout_s)
+        return self.proc.returncode
+
+    def __enter__(self) -> "ServerProcess":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def server_args(
+    scene: str | os.PathLike | None = None,
+    bind: str = DEFAULT_BIND,
+    *,
+    as_fast_as_possible: bool = False,
+    frontend: str = "sim",
+    extra: list[str] | None = None,
+) -> list[str]:
+    args = ["--bind", bind, "--frontend", frontend]
+    if frontend == "sim":
+        args += ["--scene", str(resolve_scene(scene))]
+    if as_fast_as_possible:
+        args.append("--as-fast-as-possible")
+    return args + list(extra or [])
+
+
+def start_server(
+    scene: str | os.PathLike | None = None,
+    bind: str = "127.0.0.1:0",
+    *,
+    as_fast_as_possible: bool = False,
+    frontend: str = "sim",
+    extra: list[str] | None = None,
+    timeout_s: float = 30.0,
+) -> ServerProcess:
+    """Starts the server and waits for its "listening on ADDR" line (port 0 =
+    a free port chosen by the OS)."""
+    exe = find_server_binary()
+    cmd = [str(exe), *server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+    found: list[str] = []
+
+    def read_first() -> None:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            if "listening on" in line:
+                found.append(line.strip().rsplit(" ", 1)[1])
+                break
+
+    t = threading.Thread(target=read_first, daemon=True)
+    t.start()
+    t.join(timeout_s)
+    if not found:
+        proc.kill()
+        err = proc.stderr.read() if proc.stderr else ""
+        raise RadarmapError(f"{BINARY}: did not start within {timeout_s:g} s: {err.strip() or 'no output'}")
+    # Keep stdout drained so the server never blocks on a full pipe.
+    threading.Thread(target=lambda: [None for _ in proc.stdout], daemon=True).start()
+    return ServerProcess(proc, found[0])
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("serve")
+    def _cmd(
+        scene: Optional[str] = typer.Option(None, "--scene", help="Scene file or built-in name (default: indoor)."),
+        bind: str = typer.Option(DEFAULT_BIND, "--bind", help="HOST:PORT; non-loopback needs --token."),
+        as_fast_as_possible: bool = typer.Option(False, "--as-fast-as-possible", help="No real-time pacing."),
+        frontend: str = typer.Option("sim", "--frontend", help="sim, spidev or tone."),
+        token: Optional[str] = typer.Option(None, "--token", envvar="RADARMAP_TOKEN", help="Bearer token clients must send."),
+        tls_cert: Optional[Path] = typer.Option(None, "--tls-cert", help="TLS certificate (PEM)."),
+        tls_key: Optional[Path] = typer.Option(None, "--tls-key", help="TLS key (PEM)."),
+    ) -> None:
+        """Run the sensor server (gRPC radarmap.v1.RadarSensor) in the foreground."""
+        if frontend not in ("sim", "spidev", "tone"):
+            raise InputError(f"frontend: '{frontend}' is invalid (expected sim, spidev or tone)")
+        extra: list[str] = []
+        if token:
+            extra += ["--token", token]
+        if (tls_cert is None) != (tls_key is None):
+            raise InputError("tls-cert/tls-key: give both or neither")
+        if tls_cert is not None:
+            extra += ["--tls-cert", str(tls_cert), "--tls-key", str(tls_key)]
+        exe = find_server_binary()
+        args = server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)
+        proc = subprocess.Popen([str(exe), *args])
+        try:
+            rc = proc.wait()
+        except KeyboardInterrupt:
+            proc.send_signal(signal.SIGINT)
+            rc = proc.wait(timeout=10)
+        raise typer.Exit(rc)
