@@ -1,0 +1,192 @@
+"""The scene simulator: scenes (SPEC §4 YAML) in, Measurement / LaserScan out.
+
+The physics lives in Rust (crates/radarmap-sim, docs/simulator.md); this module
+loads scenes, wraps the simulator and turns its output into the records of
+radarmap.measurement.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterator
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from radarmap import _core
+from radarmap.errors import SceneError
+from radarmap.measurement import LaserScan, Measurement, Pose2D, SensorMount
+
+Scene = _core.Scene
+
+BEAMWIDTH_RAD = math.radians(26.0)
+"""Horizontal −3 dB beamwidth of the Lambda (thesis 6.1.1)."""
+
+_SCENES_PACKAGE = "radarmap.scenes"
+
+
+def _parse(text: str, base_dir: str | os.PathLike | None) -> Scene:
+    try:
+        return _core.scene_from_yaml(text, None if base_dir is None else str(base_dir))
+    except ValueError as e:
+        raise SceneError(str(e)) from None
+
+
+def load_scene(source: str | os.PathLike | dict) -> Scene:
+    """A scene from a file path, YAML text or a dict (same structure as the file).
+
+    Files the scene names (trajectory CSV) are relative to the scene file's
+    directory, or to the current directory for text and dicts.
+    Raises SceneError with a one-line message naming the field.
+    """
+    if isinstance(source, dict):
+        return _parse(yaml.safe_dump(source, sort_keys=False), None)
+    if isinstance(source, os.PathLike):
+        path = Path(source)
+    elif isinstance(source, str) and "\n" not in source and (source.endswith((".yaml", ".yml")) or Path(source).is_file()):
+        path = Path(source)
+    else:
+        return _parse(str(source), None)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise SceneError(f"{path}: cannot read ({e.strerror or e})") from None
+    return _parse(text, path.parent)
+
+
+def list_builtin_scenes() -> list[str]:
+    """Names of the scenes shipped with the package."""
+    root = resources.files(_SCENES_PACKAGE)
+    return sorted(p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def builtin_scene(name: str) -> Scene:
+    """A scene shipped with the package (see list_builtin_scenes())."""
+    names = list_builtin_scenes()
+    if name not in names:
+        raise SceneError(f"scene: unknown built-in '{name}' (known: {', '.join(names)})")
+    res = resources.files(_SCENES_PACKAGE) / f"{name}.yaml"
+    with resources.as_file(res) as p:
+        return _parse(Path(p).read_text(), Path(p).parent)
+
+
+class Simulator:
+    """Simulated IGEP Radar Lambda driving through a scene.
+
+    `config` overrides the scene's sensor configuration (radarmap.SensorConfig),
+    `seed` its seed. Same scene, config and seed give identical output.
+    """
+
+    def __init__(self, scene: Scene | str | os.PathLike | dict, config: Any = None, seed: int | None = None):
+        if not isinstance(scene, _core.Scene):
+            scene = builtin_scene(scene) if isinstance(scene, str) and scene in list_builtin_scenes() else load_scene(scene)
+        self.scene = scene
+        try:
+            self._sim = _core.Simulator(scene, config, seed)
+        except ValueError as e:
+            raise SceneError(str(e)) from None
+        self.config = self._sim.config
+        self._range_m = np.asarray(self.config.range_axis_m(), dtype=np.float32)
+        mx, my, mz, myaw, _tilt = self._sim.mount
+        self._mount = SensorMount(x_m=mx, y_m=my, z_m=mz, yaw_rad=myaw)
+
+    @property
+    def scene_name(self) -> str:
+        return self._sim.scene_name
+
+    @property
+    def rate_hz(self) -> float:
+        return self._sim.rate_hz
+
+    @property
+    def duration_s(self) -> float:
+        return self._sim.duration_s
+
+    @property
+    def seed(self) -> int:
+        return self._sim.seed
+
+    @property
+    def mount(self) -> SensorMount:
+        return self._mount
+
+    @property
+    def range_m(self) -> np.ndarray:
+        """Range axis of every profile (float32)."""
+        return self._range_m
+
+    def reset(self) -> None:
+        """Restart the run from t = 0 (same seed, same output)."""
+        self._sim.reset()
+
+    def next_measurement(self) -> Measurement:
+        d = self._sim.next_measurement()
+        return Measurement(
+            seq=d["seq"],
+            t_s=d["t_s"],
+            robot=Pose2D(*d["robot"]),
+            mount=self._mount,
+            pan_rad=d["pan_rad"],
+            beamwidth_rad=BEAMWIDTH_RAD,
+            range_m=self._range_m,
+            profile=d["profile"],
+            raw_if=d["raw_if"],
+        )
+
+    def laser_scan(self, t_s: float) -> LaserScan | None:
+        d = self._sim.laser_scan(t_s)
+        if d is None:
+            return None
+        return LaserScan(
+            t_s=d["t_s"],
+            robot=Pose2D(*d["robot"]),
+            angle_min_rad=d["angle_min_rad"],
+            angle_increment_rad=d["angle_increment_rad"],
+            ranges_m=d["ranges_m"],
+            max_range_m=d["max_range_m"],
+            mount_yaw_rad=d["mount_yaw_rad"],
+        )
+
+    def run(self, duration_s: float | None = None) -> Iterator[Measurement | LaserScan]:
+        """Measurements (and laser scans, if the scene has a laser) in time order,
+        from the current position of the run up to `duration_s` (default: the scene's).
+
+        Measurement.robot is the true pose; the odometry pose is in
+        `run_odometry()`/`simulate_batch()` (Measurement has no field for it).
+        """
+        end = self.duration_s if duration_s is None else float(duration_s)
+        laser_dt = None if self._sim.laser_rate_hz is None else 1.0 / self._sim.laser_rate_hz
+        t_laser = 0.0
+        while True:
+            t_next = self._sim.next_t_s
+            if t_next >= end - 1e-12:
+                break
+            while laser_dt is not None and t_laser <= t_next and t_laser < end:
+                scan = self.laser_scan(t_laser)
+                if scan is not None:
+                    yield scan
+                t_laser += laser_dt
+            yield self.next_measurement()
+
+    def measure_at(self, x_m: float, y_m: float, z_m: float, yaw_rad: float, tilt_rad: float = 0.0, t_s: float = 0.0) -> np.ndarray:
+        """Raw IF (int16) of a static sensor at a world pose (pan/tilt meshes, mm moves)."""
+        return self._sim.measure_at(x_m, y_m, z_m, yaw_rad, tilt_rad, t_s)
+
+    def returns_at(self, x_m: float, y_m: float, z_m: float, yaw_rad: float, tilt_rad: float = 0.0, t_s: float = 0.0) -> list[dict]:
+        """Propagation returns at a world pose: dicts with range_m, amplitude (IF
+        amplitude before filter/AGC, ADC codes at 0 dB gain), range_rate_mps,
+        kind ('direct' / 'multipath') and source (e.g. 'wall[3].specular', 'target[0]')."""
+        return self._sim.returns_at(x_m, y_m, z_m, yaw_rad, tilt_rad, t_s)
+
+    def simulate_batch(self, n: int) -> dict[str, np.ndarray]:
+        """The next `n` measurements as arrays, without per-measurement Python objects:
+        raw_if (n, samples) int16, profile (n, n_bins) float32, t_s, seq, pan_rad (n,),
+        robot and odometry (n, 3) as (x_m, y_m, theta_rad)."""
+        return self._sim.simulate_batch(int(n))
+
+    def __repr__(self) -> str:
+        return f"Simulator(scene='{self.scene_name}', rate_hz={self.rate_hz}, duration_s={self.duration_s:.1f}, seed={self.seed})"
