@@ -61,7 +61,12 @@ def load_scene(source: str | os.PathLike | dict) -> Scene:
 def list_builtin_scenes() -> list[str]:
     """Names of the scenes shipped with the package."""
     root = resources.files(_SCENES_PACKAGE)
-    return sorted(p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml"))
+    names = [p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml")]
+    # One level of sub-folders (e.g. thesis/entrance-hall).
+    for d in root.iterdir():
+        if d.is_dir() and not d.name.startswith(("_", ".")):
+            names += [f"{d.name}/{p.name[: -len('.yaml')]}" for p in d.iterdir() if p.name.endswith(".yaml")]
+    return sorted(names)
 
 
 def builtin_scene(name: str) -> Scene:
@@ -69,7 +74,7 @@ def builtin_scene(name: str) -> Scene:
     names = list_builtin_scenes()
     if name not in names:
         raise SceneError(f"scene: unknown built-in '{name}' (known: {', '.join(names)})")
-    res = resources.files(_SCENES_PACKAGE) / f"{name}.yaml"
+    res = resources.files(_SCENES_PACKAGE).joinpath(*f"{name}.yaml".split("/"))
     with resources.as_file(res) as p:
         return _parse(Path(p).read_text(), Path(p).parent)
 
