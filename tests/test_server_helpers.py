@@ -45,6 +45,7 @@ class Collector:
     seqs: list = field(default_factory=list)
     marks: list = field(default_factory=list)
     revisions: list = field(default_factory=list)
+    channel_options: list = field(default_factory=list)
     client_id: int | None = None
     error: BaseException | None = None
     stop: threading.Event = field(default_factory=threading.Event)
@@ -56,7 +57,7 @@ class Collector:
 
     def _run(self) -> None:
         try:
-            with RadarClient(self.address, timeout_s=10.0) as c:
+            with RadarClient(self.address, timeout_s=10.0, channel_options=self.channel_options) as c:
                 it = c.stream(self.kind, queue_capacity=self.queue_capacity, duration_s=self.duration_s, reconnect=False)
                 for f in it:
                     self.seqs.append(f.seq)

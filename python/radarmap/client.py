@@ -192,6 +192,7 @@ class RadarClient:
     `timeout_s` bounds connecting and every unary call. Read-only calls are
     retried with exponential backoff while the server is unavailable (up to
     `retry_s` in total); `stream(reconnect=True)` resumes after a server restart.
+    `channel_options` are extra grpc channel arguments.
     """
 
     def __init__(
@@ -202,12 +203,14 @@ class RadarClient:
         timeout_s: float = 5.0,
         tls_ca: str | bytes | None = None,
         retry_s: float = 10.0,
+        channel_options: list[tuple[str, Any]] | None = None,
     ) -> None:
         self.address = address
         self.timeout_s = float(timeout_s)
         self.retry_s = float(retry_s)
         self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
         self._tls_ca = tls_ca
+        self._channel_options = list(channel_options or [])
         self._channel: grpc.Channel | None = None
         self._stub: sgrpc.RadarSensorStub | None = None
         self._connect()
@@ -218,6 +221,7 @@ class RadarClient:
             ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
             ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
             ("grpc.enable_retries", 0),
+            *self._channel_options,
         ]
         if self._tls_ca is not None:
             ca = self._tls_ca if isinstance(self._tls_ca, bytes) else open(self._tls_ca, "rb").read()
