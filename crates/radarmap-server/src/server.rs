@@ -14,7 +14,7 @@ use tonic::transport::{Identity, Server, ServerTlsConfig};
 use tonic::{Request, Status};
 
 /// Largest request message accepted (requests are small; anything larger is
-/// rejected with RESOURCE_EXHAUSTED before it reaches a handler).
+/// rejected by tonic with OUT_OF_RANGE, naming the limit, before it reaches a handler).
 pub const MAX_REQUEST_BYTES: usize = 64 * 1024;
 /// Largest response message (a Measure of many big frames is refused up front).
 pub const MAX_RESPONSE_BYTES: usize = 32 * 1024 * 1024;
