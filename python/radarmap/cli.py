@@ -31,6 +31,7 @@ COMMAND_MODULES = [
     "serve",
     "record",
     "status",
+    "gui",
 ]
 
 for _name in COMMAND_MODULES:
