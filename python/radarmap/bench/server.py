@@ -1,0 +1,83 @@
+"""Sensor-server throughput and latency on loopback: the real `radarmap-server`
+binary with the sim front end (built-in `indoor` scene, Table 4.1) running as
+fast as possible, and Python `RadarClient`s streaming range profiles.
+
+Keys:
+- stream_frames_per_s_1: frames/s one client receives (and decodes to numpy);
+- stream_frames_per_s_8: frames/s received by 8 clients together (threads of one
+  process, so the Python side is usually the limit);
+- latency_p50_ms / latency_p99_ms: host-clock delay from the start of a frame's
+  acquisition (FrameHeader.acquired_unix_ns) to its receipt by one client that
+  keeps up (queue of 4 frames, so the numbers are pipeline + transport, not
+  queueing behind a slow reader).
+The server runs in its own process; it is skipped (no keys) when the binary is
+not built (`cargo build --release -p radarmap-server`).
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+
+import numpy as np
+
+
+def _stream_rate(address: str, n_clients: int, duration_s: float) -> float:
+    from radarmap.client import RadarClient
+
+    counts = [0] * n_clients
+    start = threading.Barrier(n_clients + 1)
+
+    def run(i: int) -> None:
+        with RadarClient(address, timeout_s=10) as c:
+            start.wait()
+            for _ in c.stream("profile", queue_capacity=256, duration_s=duration_s, reconnect=False):
+                counts[i] += 1
+
+    threads = [threading.Thread(target=run, args=(i,), daemon=True) for i in range(n_clients)]
+    for t in threads:
+        t.start()
+    start.wait()
+    t0 = time.perf_counter()
+    for t in threads:
+        t.join(duration_s + 30)
+    return sum(counts) / max(time.perf_counter() - t0, 1e-9)
+
+
+def _latency(address: str, n_frames: int) -> tuple[float, float]:
+    from radarmap.client import RadarClient
+
+    lat = []
+    with RadarClient(address, timeout_s=10) as c:
+        for i, f in enumerate(c.stream("profile", queue_capacity=4, duration_s=60, reconnect=False)):
+            if i >= 50:  # warm-up
+                lat.append(f.latency_s * 1e3)
+            if len(lat) >= n_frames:
+                break
+    a = np.asarray(lat)
+    return float(np.percentile(a, 50)), float(np.percentile(a, 99))
+
+
+def bench(quick: bool = False) -> dict[str, float]:
+    from radarmap.commands.serve import find_server_binary, start_server
+
+    try:
+        find_server_binary(build=False)
+    except Exception as exc:  # noqa: BLE001
+        print(f"bench server: skipped ({exc})", file=sys.stderr)
+        return {}
+    duration = 0.5 if quick else 3.0
+    srv = start_server("indoor", "127.0.0.1:0", as_fast_as_possible=True)
+    try:
+        r1 = _stream_rate(srv.address, 1, duration)
+        r8 = _stream_rate(srv.address, 8, duration)
+        p50, p99 = _latency(srv.address, 200 if quick else 2000)
+    finally:
+        srv.stop()
+    return {
+        "stream_frames_per_s_1": r1,
+        "stream_frames_per_s_8": r8,
+        "latency_p50_ms": max(p50, 1e-6),
+        "latency_p99_ms": max(p99, 1e-6),
+    }
