@@ -4,14 +4,12 @@
 /// log2(x) for finite x > 0 (normal numbers).
 #[inline(always)]
 pub fn log2(x: f32) -> f32 {
-    let bits = x.to_bits();
-    // Split x = 2^e · m with m ∈ [√½, √2) so the series below converges fast.
-    let mut e = ((bits >> 23) & 0xff) as i32 - 127;
-    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
-    if m > std::f32::consts::SQRT_2 {
-        m *= 0.5;
-        e += 1;
-    }
+    // Split x = 2^e · m with m ∈ [√½, √2) without a branch (a data-dependent
+    // branch here mispredicts half the time): offset the bits by √½'s bits.
+    const SQRT_HALF_BITS: u32 = 0x3f35_04f3;
+    let ix = x.to_bits().wrapping_sub(SQRT_HALF_BITS);
+    let e = (ix as i32) >> 23;
+    let m = f32::from_bits((ix & 0x007f_ffff).wrapping_add(SQRT_HALF_BITS));
     // ln m = 2 atanh t, t = (m − 1)/(m + 1), |t| ≤ 0.1716.
     let t = (m - 1.0) / (m + 1.0);
     let t2 = t * t;

@@ -179,11 +179,11 @@ impl Beam<'_> {
     }
 }
 
-/// Visits every cell of the beam, tile chunk by tile chunk, with `cell(tile,
-/// index, dx, dy)`; returns cells visited.
-fn sweep(grid: &mut TileGrid, sector: &Sector, beam_sx: f64, mut cell: impl FnMut(&mut Tile, usize, f32, f32)) -> u64 {
+/// Visits the beam as chunks of one row inside one tile: `chunk(tile, offset,
+/// len, dx0, dy)` with cell k at offset + k and dx = dx0 + k·res (len ≤ 64).
+/// Returns cells visited.
+fn sweep(grid: &mut TileGrid, sector: &Sector, beam_sx: f64, mut chunk: impl FnMut(&mut Tile, usize, usize, f32, f32)) -> u64 {
     let res = grid.resolution_m;
-    let res32 = res as f32;
     let mut count = 0u64;
     sector.for_each_span(res, |row, c0, c1, dy| {
         let dy = dy as f32;
@@ -193,16 +193,15 @@ fn sweep(grid: &mut TileGrid, sector: &Sector, beam_sx: f64, mut cell: impl FnMu
             let (tile, off) = grid.span_mut(row, c, end);
             let dx0 = ((c as f64 + 0.5) * res - beam_sx) as f32;
             let len = (end - c + 1) as usize;
-            for k in 0..len {
-                // The mask proves i < TILE_CELLS, so indexing has no bounds check.
-                cell(tile, (off + k) & (TILE_CELLS - 1), dx0 + k as f32 * res32, dy);
-            }
+            chunk(tile, off, len, dx0, dy);
             count += len as u64;
             c = end + 1;
         }
     });
     count
 }
+
+const CHUNK: usize = 1 << TILE_SHIFT; // cells per tile row
 
 impl Mapper {
     pub fn new(resolution_m: f64, algo: Algorithm) -> Result<Self, String> {
@@ -213,8 +212,13 @@ impl Mapper {
             Algorithm::Thesis(p) => p.p_min_table(),
             Algorithm::Bayes(_) => vec![],
         };
+        // bayes keeps log-odds in the value layer: unknown = 0.
+        let p_init = match &algo {
+            Algorithm::Thesis(_) => crate::tiles::P_UNKNOWN,
+            Algorithm::Bayes(_) => 0.0,
+        };
         Ok(Mapper {
-            grid: TileGrid::new(resolution_m),
+            grid: TileGrid::new(resolution_m, p_init),
             algo,
             stats: Stats::default(),
             scratch: Scratch::default(),
@@ -236,8 +240,15 @@ impl Mapper {
     pub fn grid(&self) -> &TileGrid {
         &self.grid
     }
+    /// Dense layers; `p` is always p(O) (bayes log-odds are converted).
     pub fn export(&self) -> DenseMap {
-        self.grid.export()
+        let mut m = self.grid.export();
+        if let Algorithm::Bayes(_) = self.algo {
+            for v in m.p.iter_mut() {
+                *v = 1.0 / (1.0 + (-*v).exp());
+            }
+        }
+        m
     }
     /// Layer bytes a cell update reads and may write (for bandwidth estimates).
     pub fn bytes_touched_per_cell_update(&self) -> usize {
@@ -388,8 +399,12 @@ impl Mapper {
         let row = (y_m / res).floor() as i32;
         let t = self.grid.tile(col >> TILE_SHIFT, row >> TILE_SHIFT)?;
         let i = ((row & 63) as usize) * 64 + (col & 63) as usize;
+        let p = match self.algo {
+            Algorithm::Thesis(_) => t.p[i],
+            Algorithm::Bayes(_) => 1.0 / (1.0 + (-t.p[i]).exp()),
+        };
         Some(CellView {
-            p: t.p[i],
+            p,
             normal: (t.normal_x[i], t.normal_y[i]),
             a_max: t.a_max[i],
             dir_mask: t.dir_mask[i],
@@ -423,63 +438,87 @@ fn sweep_thesis(
     let it = beam.it;
     let exponent = p.normal_exponent;
     let p_max = p.p_max;
-    sweep(grid, sector, beam.sx, |t, i, dx, dy| {
-        let dist = (dx * dx + dy * dy).sqrt();
-        let j = beam.bin(dx, dy, dist);
-        let p_occ = it.p_occ[j];
-        let p_free = it.p_free[j];
-        let inv_d = if dist > 1e-6 { 1.0 / dist } else { 0.0 };
-        // Strongest return so far: the normal points from the cell to the sensor.
-        let amp = it.amp[j];
-        if p_occ > 0.5 && amp > t.a_max[i] && inv_d > 0.0 {
-            t.a_max[i] = amp;
-            t.normal_x[i] = -dx * inv_d;
-            t.normal_y[i] = -dy * inv_d;
-        }
-        let cos_w = if t.a_max[i] > 0.0 && inv_d > 0.0 {
-            let c = ((t.normal_x[i] * dx + t.normal_y[i] * dy) * inv_d).abs().min(1.0);
-            if exponent == 10 {
-                let c2 = c * c;
-                let c4 = c2 * c2;
-                c4 * c4 * c2
-            } else {
-                c.powi(exponent)
+    let res = sector_res(grid);
+    // Per chunk: pass 1 (scalar, branchy) computes each cell's update factor and
+    // weight; pass 2 raises them, a straight-line loop the compiler vectorizes
+    // (the polynomial chains are latency-bound one cell at a time); pass 3 merges.
+    let mut upd = [1.0f32; CHUNK];
+    let mut wgt = [0.0f32; CHUNK];
+    sweep(grid, sector, beam.sx, |t, off, len, dx0, dy| {
+        for k in 0..len {
+            // The mask proves i < TILE_CELLS, so indexing has no bounds check.
+            let i = (off + k) & (TILE_CELLS - 1);
+            let dx = dx0 + k as f32 * res;
+            let dist = (dx * dx + dy * dy).sqrt();
+            let j = beam.bin(dx, dy, dist);
+            let p_occ = it.p_occ[j];
+            let p_free = it.p_free[j];
+            let inv_d = if dist > 1e-6 { 1.0 / dist } else { 0.0 };
+            // Strongest return so far: the normal points from the cell to the sensor.
+            let amp = it.amp[j];
+            if p_occ > 0.5 && amp > t.a_max[i] && inv_d > 0.0 {
+                t.a_max[i] = amp;
+                t.normal_x[i] = -dx * inv_d;
+                t.normal_y[i] = -dy * inv_d;
             }
-        } else {
-            1.0 // no normal yet: nothing to weight against
-        };
-        let w = cos_w * w_range[j];
-        let p0 = t.p[i];
-        let upd = p_occ / (p_occ * p0 + p_free * (1.0 - p0));
-        let mut p1 = if w > 0.0 { p0 * fastmath::pow(upd, w) } else { p0 };
-        let bit = dirs.bit(dx, dy);
-        let mask = t.dir_mask[i];
-        if mask & bit == 0 {
-            let m = mask | bit;
-            t.dir_mask[i] = m;
-            t.p_min[i] = p_min_table[m.count_ones() as usize];
+            let cos_w = if t.a_max[i] > 0.0 && inv_d > 0.0 {
+                let c = ((t.normal_x[i] * dx + t.normal_y[i] * dy) * inv_d).abs().min(1.0);
+                if exponent == 10 {
+                    let c2 = c * c;
+                    let c4 = c2 * c2;
+                    c4 * c4 * c2
+                } else {
+                    c.powi(exponent)
+                }
+            } else {
+                1.0 // no normal yet: nothing to weight against
+            };
+            wgt[k] = cos_w * w_range[j];
+            let p0 = t.p[i];
+            upd[k] = p_occ / (p_occ * p0 + p_free * (1.0 - p0));
+            let bit = dirs.bit(dx, dy);
+            let mask = t.dir_mask[i];
+            if mask & bit == 0 {
+                let m = mask | bit;
+                t.dir_mask[i] = m;
+                t.p_min[i] = p_min_table[m.count_ones() as usize];
+            }
         }
-        p1 = p1.max(t.p_min[i]).min(p_max);
-        t.p[i] = p1;
-        t.known[i] = 1;
+        let n8 = (len + 7) & !7;
+        for k in 0..n8.min(CHUNK) {
+            upd[k] = fastmath::pow(upd[k], wgt[k]);
+        }
+        for k in 0..len {
+            let i = (off + k) & (TILE_CELLS - 1);
+            t.p[i] = (t.p[i] * upd[k]).max(t.p_min[i]).min(p_max);
+            t.known[i] = 1;
+        }
     })
 }
 
-/// Log-odds occupancy filter with a binary inverse sensor model.
+fn sector_res(grid: &TileGrid) -> f32 {
+    grid.resolution_m as f32
+}
+
+/// Log-odds occupancy filter with a binary inverse sensor model. The value
+/// layer holds log-odds l for this algorithm (0 = unknown); `export` converts.
 fn sweep_bayes(grid: &mut TileGrid, sector: &Sector, beam: &Beam, p: &BayesParams) -> u64 {
     let it = beam.it;
     let (l_occ, l_free, l_min, l_max) = (p.l_occ, p.l_free, p.l_min, p.l_max);
-    sweep(grid, sector, beam.sx, |t, i, dx, dy| {
-        let dist = (dx * dx + dy * dy).sqrt();
-        let j = beam.bin(dx, dy, dist);
-        let (p_occ, p_free) = (it.p_occ[j], it.p_free[j]);
-        if p_occ == p_free {
-            return;
+    let res = sector_res(grid);
+    sweep(grid, sector, beam.sx, |t, off, len, dx0, dy| {
+        for k in 0..len {
+            let i = (off + k) & (TILE_CELLS - 1);
+            let dx = dx0 + k as f32 * res;
+            let dist = (dx * dx + dy * dy).sqrt();
+            let j = beam.bin(dx, dy, dist);
+            let (p_occ, p_free) = (it.p_occ[j], it.p_free[j]);
+            if p_occ == p_free {
+                continue;
+            }
+            let l_meas = if p_occ > p_free { l_occ } else { l_free };
+            t.p[i] = (t.p[i] + l_meas).clamp(l_min, l_max);
+            t.known[i] = 1;
         }
-        let l_meas = if p_occ > p_free { l_occ } else { l_free };
-        let p0 = t.p[i];
-        let l = (fastmath::ln(p0 / (1.0 - p0)) + l_meas).clamp(l_min, l_max);
-        t.p[i] = 1.0 / (1.0 + fastmath::exp(-l));
-        t.known[i] = 1;
     })
 }

@@ -26,10 +26,10 @@ pub struct Tile {
 }
 
 impl Tile {
-    fn new() -> Self {
+    fn new(p_init: f32) -> Self {
         let f = |v: f32| Box::new([v; TILE_CELLS]);
         Tile {
-            p: f(P_UNKNOWN),
+            p: f(p_init),
             normal_x: f(0.0),
             normal_y: f(0.0),
             a_max: f(0.0),
@@ -78,14 +78,16 @@ pub struct CellBox {
 
 pub struct TileGrid {
     pub resolution_m: f64,
+    /// Initial value of the value layer (p = ½, or log-odds 0 for bayes).
+    p_init: f32,
     tiles: Vec<Tile>,
     index: TileMap,
     bbox: Option<CellBox>,
 }
 
 impl TileGrid {
-    pub fn new(resolution_m: f64) -> Self {
-        TileGrid { resolution_m, tiles: Vec::new(), index: TileMap::default(), bbox: None }
+    pub fn new(resolution_m: f64, p_init: f32) -> Self {
+        TileGrid { resolution_m, p_init, tiles: Vec::new(), index: TileMap::default(), bbox: None }
     }
 
     pub fn tile_count(&self) -> usize {
@@ -110,7 +112,7 @@ impl TileGrid {
         let next = self.tiles.len() as u32;
         let idx = *self.index.entry(k).or_insert(next);
         if idx == next {
-            self.tiles.push(Tile::new());
+            self.tiles.push(Tile::new(self.p_init));
         }
         let off = ((row & TILE_MASK) as usize) * TILE_SIZE + (col0 & TILE_MASK) as usize;
         (&mut self.tiles[idx as usize], off)
@@ -166,7 +168,7 @@ impl TileGrid {
             resolution_m: res,
             width: w,
             height: h,
-            p: vec![P_UNKNOWN; n],
+            p: vec![self.p_init; n],
             normal_x: vec![0.0; n],
             normal_y: vec![0.0; n],
             a_max: vec![0.0; n],
