@@ -219,3 +219,27 @@ def test_tls(tmp_path):
             RadarClient(srv.address, timeout_s=2)  # plaintext to a TLS port never becomes ready
     finally:
         srv.stop()
+
+
+def test_serve_command_runs_the_server():
+    proc = subprocess.Popen(
+        [*RADARMAP, "serve", "--bind", "127.0.0.1:0", "--as-fast-as-possible"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = proc.stdout.readline()
+        assert "listening on 127.0.0.1:" in line, proc.stderr.read() if proc.poll() is not None else line
+        address = line.strip().rsplit(" ", 1)[1]
+        with RadarClient(address, timeout_s=10) as c:
+            st = c.status()
+            assert st["as_fast_as_possible"] and st["frontend"] == "sim:indoor"
+            assert len(c.measure(5)) == 5
+        proc.terminate()
+        assert proc.wait(timeout=10) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    bad = subprocess.run([*RADARMAP, "serve", "--scene", "no-such-scene"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "scene: 'no-such-scene'" in bad.stderr

@@ -189,6 +189,11 @@ def register(app: typer.Typer) -> None:
             extra += ["--tls-cert", str(tls_cert), "--tls-key", str(tls_key)]
         exe = find_server_binary()
         args = server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        if os.name == "posix":
+            # Become the server: signals (Ctrl-C, SIGTERM from a supervisor) reach it directly.
+            os.execv(str(exe), [str(exe), *args])
         proc = subprocess.Popen([str(exe), *args])
         try:
             rc = proc.wait()
