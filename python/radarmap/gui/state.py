@@ -1,0 +1,300 @@
+"""What the GUI shows, built from every record a source delivers: the latest
+profile, a ring of waterfall rows, the map (a Mapper fed every measurement),
+the trajectory, the last laser scan and the counters of the status panel.
+
+Sources call `ingest()` from their own thread at the full sensor rate; the
+web side takes `tick(cursor)` snapshots (all rows since the connection's
+cursor, the latest profile with its detections) and `map_image()` at its own,
+slower pace. Drawing is decimated, data is not: every measurement reaches the
+mapper, the recorder and the waterfall ring.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+import threading
+import time
+from collections import deque
+from typing import Any
+
+import numpy as np
+
+from radarmap._core import SensorConfig
+from radarmap.measurement import LaserScan, Measurement
+
+DB_FLOOR = -10.0   # waterfall colour scale: DB_FLOOR → 0, DB_CEIL → 255
+DB_CEIL = 70.0
+RING_ROWS = 2048   # waterfall rows kept for slow connections (≈ 8 s at 256/s)
+MAX_TRAJECTORY = 20000
+MAP_MAX_PIXELS = 640  # longest side of the map image sent to the page
+DETECTOR = {"method": "os-cfar", "pfa": 1e-3}
+
+
+def amplitude_db(profile: np.ndarray) -> np.ndarray:
+    a = np.asarray(profile, dtype=np.float32)
+    return (20.0 * np.log10(np.maximum(a, 1e-2))).astype(np.float32)
+
+
+def derived(config: SensorConfig) -> dict[str, float]:
+    """The quantities the configuration form shows (crates/radarmap-core/src/config.rs)."""
+    return {
+        "range_bin_m": config.range_bin_m,
+        "min_range_m": config.min_range_m,
+        "max_range_m": config.max_range_m,
+        "max_measurement_rate_hz": config.max_measurement_rate_hz,
+        "measurement_duration_s": config.measurement_duration_s,
+        "sweep_duration_s": config.sweep_duration_s,
+        "sample_rate_hz": config.sample_rate_hz,
+        "n_bins": config.n_bins,
+    }
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+class GuiState:
+    def __init__(self, mapper_options: dict | None = None, viewer: Any = None, recorder: Any = None) -> None:
+        self.lock = threading.RLock()
+        self.mapper_options = dict(mapper_options or {})
+        self.viewer = viewer
+        self.recorder = recorder
+        self.config = SensorConfig()
+        self.revision = 0
+        self.config_version = 0   # bumps on every change the page must show
+        self.server_status: dict[str, Any] = {}
+        self.source_info: dict[str, Any] = {}
+        self.error: str = ""
+        self.reset()
+
+    # -- lifecycle -----------------------------------------------------------
+    def reset(self) -> None:
+        """Forget everything drawn (a replay seek, a new source)."""
+        from radarmap.mapping import Mapper
+
+        with self.lock:
+            o = self.mapper_options
+            self.mapper = Mapper(
+                resolution_m=o.get("resolution_m") or 0.05, algorithm=o.get("algorithm") or "thesis",
+                **(o.get("params") or {}),
+            )
+            self.ring: deque[tuple[int, np.ndarray]] = deque(maxlen=RING_ROWS)
+            self.row_seq = 0
+            self.latest: Measurement | None = None
+            self.latest_db: np.ndarray | None = None
+            self.trajectory: list[tuple[float, float]] = []
+            self.laser_xy: np.ndarray | None = None
+            self.laser_version = 0
+            self.map_version = 0
+            self._map_cache: tuple[int, dict] | None = None
+            self.frames = 0
+            self.laser_scans = 0
+            self.gaps = 0             # frames missing from seq (dropped before they reached us)
+            self.server_dropped = 0   # the server's count of frames it dropped for us
+            self._last_seq: int | None = None
+            self._arrivals: deque[float] = deque(maxlen=600)
+            self.t_s = 0.0
+
+    def set_config(self, config: SensorConfig, revision: int, t_s: float | None = None) -> None:
+        with self.lock:
+            changed = revision != self.revision or config.to_dict() != self.config.to_dict()
+            self.config = config
+            self.revision = int(revision)
+            if changed:
+                self.config_version += 1
+                self._last_seq = None
+                t = self.t_s if t_s is None else t_s
+                if self.recorder is not None:
+                    self.recorder.write_config(config, revision, t)
+                if self.viewer is not None:
+                    self.viewer.write_config(config, revision, t)
+
+    # -- input (source threads) ----------------------------------------------
+    def ingest(self, rec: Measurement | LaserScan, *, dropped_total: int | None = None, quiet: bool = False) -> None:
+        """One record from the source. `quiet` (replay seeks) feeds the map and
+        the trajectory but not the waterfall, recorder or viewers."""
+        with self.lock:
+            if isinstance(rec, LaserScan):
+                self.laser_scans += 1
+                r = np.asarray(rec.ranges_m, dtype=np.float64)
+                a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
+                ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
+                self.laser_xy = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], 1)
+                self.laser_version += 1
+            elif isinstance(rec, Measurement):
+                self.frames += 1
+                self.t_s = rec.t_s
+                if self._last_seq is not None and rec.seq > self._last_seq + 1:
+                    self.gaps += rec.seq - self._last_seq - 1
+                self._last_seq = rec.seq
+                if dropped_total is not None:
+                    self.server_dropped = int(dropped_total)
+                self._arrivals.append(time.monotonic())
+                self.mapper.integrate(rec)
+                self.map_version += 1
+                p = rec.robot
+                if math.isfinite(p.x_m) and math.isfinite(p.y_m) and len(self.trajectory) < MAX_TRAJECTORY:
+                    last = self.trajectory[-1] if self.trajectory else None
+                    if last is None or math.hypot(p.x_m - last[0], p.y_m - last[1]) >= 0.02:
+                        self.trajectory.append((p.x_m, p.y_m))
+                self.latest = rec
+                if not quiet:
+                    db = amplitude_db(rec.profile)
+                    self.latest_db = db
+                    q = np.clip((db - DB_FLOOR) * (255.0 / (DB_CEIL - DB_FLOOR)), 0, 255).astype(np.uint8)
+                    self.row_seq += 1
+                    self.ring.append((self.row_seq, q))
+            else:
+                return
+            if not quiet:
+                if self.recorder is not None:
+                    self.recorder.write(rec)
+                if self.viewer is not None:
+                    self.viewer.write(rec)
+
+    # -- output (web side) ---------------------------------------------------
+    def rate_hz(self) -> float:
+        with self.lock:
+            now = time.monotonic()
+            recent = [t for t in self._arrivals if now - t <= 2.0]
+            if len(recent) < 2:
+                return 0.0
+            return (len(recent) - 1) / max(recent[-1] - recent[0], 1e-6) if now - recent[-1] < 1.0 else 0.0
+
+    def tick(self, cursor: int) -> tuple[int, dict[str, Any] | None]:
+        """(new cursor, message) with every waterfall row after `cursor` and the
+        latest profile; None when nothing new arrived."""
+        with self.lock:
+            if self.latest is None or self.row_seq <= cursor:
+                return cursor, None
+            rows = [q for s, q in self.ring if s > cursor]
+            skipped = max(0, self.row_seq - cursor - len(rows)) if cursor else 0
+            m = self.latest
+            db = self.latest_db if self.latest_db is not None else amplitude_db(m.profile)
+            cfg = self.config
+            cursor = self.row_seq
+        rng = np.asarray(m.range_m, dtype=np.float64)
+        bin_m = float(rng[1] - rng[0]) if rng.size > 1 else cfg.range_bin_m
+        det_ranges: list[float] = []
+        det_db: list[float] = []
+        threshold_db: list[float | None] = []
+        try:
+            from radarmap import processing as P
+
+            same = len(m.profile) == cfg.n_bins
+            d = P.detect(
+                m.profile, cfg if same else None, range_bin_m=None if same else bin_m, **DETECTOR
+            )
+            det_ranges = [float(x) for x in d.range_m]
+            det_db = [float(x) for x in amplitude_db(d.amplitude)]
+            thr = np.asarray(d.threshold, dtype=np.float64)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tdb = 20.0 * np.log10(thr)
+            threshold_db = [_finite(round(v, 2)) for v in tdb]
+        except Exception:  # a detector failure must not stop the live view
+            pass
+        if rows:
+            width = len(rows[-1])
+            rows = [r for r in rows if len(r) == width]
+            block = np.stack(rows) if rows else np.zeros((0, 0), np.uint8)
+        else:
+            block = np.zeros((0, 0), np.uint8)
+        msg = {
+            "type": "frames",
+            "seq": m.seq,
+            "t_s": m.t_s,
+            "revision": m.config_revision,
+            "range_start_m": float(rng[0]) if rng.size else 0.0,
+            "range_bin_m": bin_m,
+            "profile_db": [round(float(v), 2) for v in db],
+            "threshold_db": threshold_db,
+            "detections": [{"range_m": r, "db": a} for r, a in zip(det_ranges, det_db)],
+            "rows": base64.b64encode(block.tobytes()).decode("ascii"),
+            "n_rows": int(block.shape[0]),
+            "row_bins": int(block.shape[1]) if block.ndim == 2 else 0,
+            "rows_skipped": skipped,
+            "db_floor": DB_FLOOR,
+            "db_ceil": DB_CEIL,
+            "pose": {"x_m": m.robot.x_m, "y_m": m.robot.y_m, "theta_rad": m.robot.theta_rad},
+            "sensor_xy_m": list(m.sensor_xy_m),
+            "bearing_rad": m.bearing_rad,
+            "beamwidth_rad": m.beamwidth_rad,
+            "max_range_m": float(rng[-1]) if rng.size else 0.0,
+        }
+        return cursor, msg
+
+    def status(self) -> dict[str, Any]:
+        with self.lock:
+            st = self.mapper.stats
+            return {
+                "type": "status",
+                "rate_hz": round(self.rate_hz(), 1),
+                "frames": self.frames,
+                "laser_scans": self.laser_scans,
+                "drops": self.gaps,
+                "server_dropped": self.server_dropped,
+                "revision": self.revision,
+                "t_s": self.t_s,
+                "integrated": st.get("integrated", 0),
+                "recording": self.recorder.info() if self.recorder is not None else None,
+                "source": dict(self.source_info),
+                "server": dict(self.server_status),
+                "error": self.error,
+            }
+
+    def config_message(self) -> dict[str, Any]:
+        with self.lock:
+            return {"type": "config", "config": self.config.to_dict(), "revision": self.revision,
+                    "derived": derived(self.config), "version": self.config_version}
+
+    def overlay_message(self, laser_version: int) -> tuple[int, dict | None]:
+        """Trajectory (and the laser scan when it changed since `laser_version`)."""
+        with self.lock:
+            msg: dict[str, Any] = {"type": "overlay", "trajectory": [[round(x, 3), round(y, 3)] for x, y in self.trajectory[-4000:]]}
+            if self.laser_xy is not None and self.laser_version != laser_version:
+                msg["laser"] = np.round(self.laser_xy, 3).tolist()
+            return self.laser_version, msg
+
+    def map_data(self, overlays: bool = True):
+        with self.lock:
+            ov = {"trajectory_xy_m": np.asarray(self.trajectory)} if overlays and self.trajectory else {}
+            if overlays and self.laser_xy is not None and len(self.laser_xy):
+                ov["laser_xy_m"] = self.laser_xy
+            return self.mapper.map(overlays=ov) if self.mapper.stats.get("integrated", 0) else None
+
+    def map_image(self) -> dict[str, Any] | None:
+        """{"png": base64, "extent_m": [x0, x1, y0, y1], "version"} of the map,
+        downsampled to MAP_MAX_PIXELS (cached per map version)."""
+        with self.lock:
+            version = self.map_version
+            if self._map_cache is not None and self._map_cache[0] == version:
+                return self._map_cache[1]
+            m = self.map_data(overlays=False)
+        if m is None or not all(m.shape):
+            return None
+        from PIL import Image
+
+        from radarmap.sinks.mappng import occupancy_rgb
+
+        rgb = np.round(occupancy_rgb(m) * 255).astype(np.uint8)[::-1]  # top row = largest y
+        img = Image.fromarray(rgb, "RGB")
+        h, w = m.shape
+        scale = min(1.0, MAP_MAX_PIXELS / max(h, w))
+        if scale < 1.0:
+            img = img.resize((max(1, round(w * scale)), max(1, round(h * scale))), Image.Resampling.BOX)
+        buf = io.BytesIO()
+        img.save(buf, "PNG", optimize=False, compress_level=3)
+        x0, x1, y0, y1 = m.extent_m()
+        out = {"type": "map", "png": base64.b64encode(buf.getvalue()).decode("ascii"), "extent_m": [x0, x1, y0, y1],
+               "shape": [h, w], "resolution_m": m.resolution_m, "version": version,
+               "known_cells": int(np.count_nonzero(m.known))}
+        with self.lock:
+            self._map_cache = (version, out)
+        if self.viewer is not None:
+            self.viewer.map(m)
+        return out
+
+
+__all__ = ["GuiState", "derived", "amplitude_db", "DB_FLOOR", "DB_CEIL"]
