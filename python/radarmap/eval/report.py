@@ -18,6 +18,7 @@ simulated laser is dropped (no mapper uses it), CARMEN drives are cut to
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import time
@@ -53,8 +54,10 @@ class Budget:
     scenes: tuple[str, ...] | None = None  # None = all thesis scenes
 
 
-FULL = Budget(scene_rate_hz=10.0, carmen_rate_hz=2.0, carmen_max_s=None, oxford_scans=None)
-QUICK = Budget(scene_rate_hz=2.0, carmen_rate_hz=0.5, carmen_max_s=300.0, oxford_scans=4)
+# The thesis scenes simulate in well under a second at their own 50 measurements/s;
+# the CARMEN scenes (≈1000 wall pieces) cost ≈6.5 ms per measurement, hence 2/s.
+FULL = Budget(scene_rate_hz=50.0, carmen_rate_hz=2.0, carmen_max_s=None, oxford_scans=None)
+QUICK = Budget(scene_rate_hz=5.0, carmen_rate_hz=0.5, carmen_max_s=300.0, oxford_scans=4)
 
 
 def algorithms() -> list[tuple[str, str, dict]]:
@@ -206,6 +209,7 @@ def score_case(case: Case, g: Grid) -> dict[str, Any]:
     if "behind_see_through" in case.masks:
         # map-occupied cells where only a see-through wall (glass, wooden door) let the radar look
         s["see_through_cells"] = int((m_occ & case.masks["behind_see_through"]).sum())
+        s["see_through_region_cells"] = int(case.masks["behind_see_through"].sum())
     return s
 
 
@@ -250,34 +254,53 @@ def claims_markdown(rows: list[dict]) -> str:
                    f"{verdict} here: the thesis algorithm has fewer holes in {fewer} of {len(pairs)} cases, "
                    f"{tot_a} vs {tot_b} hole cells in total (thesis vs bayes: {detail}).")
     # 2. sweeping vs stationary
-    hs = {a: (_get(rows, "atrium-sweep", a, "holes"), _get(rows, "atrium-stationary", a, "holes"),
-              _get(rows, "atrium-sweep", a, "recall"), _get(rows, "atrium-stationary", a, "recall"))
+    keys = ("holes", "recall", "auc", "coverage")
+    hs = {a: {k: (_get(rows, "atrium-sweep", a, k), _get(rows, "atrium-stationary", a, k)) for k in keys}
           for a in ("thesis", "thesis-line", "bayes", "octomap")}
-    hs = {a: v for a, v in hs.items() if v[0] is not None and v[1] is not None}
+    hs = {a: v for a, v in hs.items() if v["holes"][0] is not None and v["holes"][1] is not None}
     if hs:
         t = hs.get("thesis") or next(iter(hs.values()))
-        verdict = "holds" if t[0] < t[1] else "does not hold"
-        detail = "; ".join(f"{a}: holes {v[0]} vs {v[1]}, recall {_fmt(v[2])} vs {_fmt(v[3])}" for a, v in hs.items())
+        (hw, hs0) = t["holes"]
+        if hw < hs0:
+            verdict = "holds for the thesis algorithm"
+        elif hw == hs0:
+            verdict = (f"cannot be decided by holes for the thesis algorithm (both {hw}); sweeping "
+                       f"{'raises' if (t['auc'][0] or 0) > (t['auc'][1] or 0) else 'does not raise'} its AUC "
+                       f"({_fmt(t['auc'][0])} vs {_fmt(t['auc'][1])}) and coverage "
+                       f"({_fmt(t['coverage'][0])} vs {_fmt(t['coverage'][1])})")
+        else:
+            verdict = "does not hold for the thesis algorithm"
+        others = [a for a in hs if a not in ("thesis", "thesis-line")]
+        worse = [a for a in others if hs[a]["holes"][0] > hs[a]["holes"][1]]
+        detail = "; ".join(f"{a}: holes {v['holes'][0]} vs {v['holes'][1]}, recall {_fmt(v['recall'][0])} vs "
+                           f"{_fmt(v['recall'][1])}, AUC {_fmt(v['auc'][0])} vs {_fmt(v['auc'][1])}"
+                           for a, v in hs.items())
+        tail = (f" Without confidence limiting ({', '.join(worse)}) sweeping *adds* holes: walls swept at "
+                "grazing angles return nothing and are cleared." if worse else "")
         out.append(f"- **Sweeping the sensor (±70°) reduces holes compared with a stationary sensor** — "
-                   f"{verdict} for the thesis algorithm (atrium-sweep vs atrium-stationary: {detail}).")
+                   f"{verdict} (atrium-sweep vs atrium-stationary: {detail}).{tail}")
     # 3. glass and see-through returns
     glass = []
     for c in scenes:
         g, b = _get(rows, c, "thesis", "recall_glass"), _get(rows, c, "thesis", "recall_brick")
         st = _get(rows, c, "thesis", "see_through_cells")
-        if g is not None or st is not None:
+        if g is not None and isinstance(g, float) and math.isfinite(g):
             glass.append((c, g, b, st))
     if glass:
-        detail = "; ".join(f"{c}: glass recall {_fmt(g)}, brick recall {_fmt(b)}, "
-                           f"{_fmt(st)} occupied cells seen only through glass/doors" for c, g, b, st in glass)
-        any_st = any((st or 0) > 0 for *_, st in glass)
-        reg = [(g, b) for _, g, b, _ in glass if g is not None and b is not None and math.isfinite(g)
-               and math.isfinite(b)]
-        as_well = sum(g >= 0.8 * b for g, b in reg)
-        out.append(f"- **Glass is registered like brick, and returns show through glass and doors** — "
-                   f"{'holds' if any_st and as_well else 'partly holds' if any_st or as_well else 'does not hold'}"
-                   f" (thesis algorithm; glass recall ≥ 0.8 × brick recall in {as_well} of {len(reg)} scenes "
-                   f"with both; {detail}).")
+        detail = "; ".join(f"{c}: glass recall {_fmt(g)} vs brick {_fmt(b)}" for c, g, b, _ in glass)
+        as_well = sum(b is not None and g >= 0.8 * b for _, g, b, _ in glass)
+        out.append(f"- **Glass-filled doors are registered as well as brick walls** (6.4.1) — "
+                   f"{'holds' if as_well > len(glass) / 2 else 'partly holds: glass is registered, but weaker than brick (as thesis 7.1 says)'}"
+                   f" (thesis algorithm, wall cells found within the tolerance; {detail}).")
+    st_rows = [(c, _get(rows, c, "thesis", "see_through_cells")) for c in scenes
+               if (_get(rows, c, "thesis", "see_through_region_cells") or 0) > 0]
+    st_rows = [(c, v) for c, v in st_rows if v is not None]
+    if st_rows:
+        n_with = sum(v > 0 for _, v in st_rows)
+        out.append(f"- **Returns show through glass and closed doors** (6.4.1 F/D, 6.4.2 D, 6.4.3 E) — "
+                   f"{'holds' if n_with else 'does not hold'}: occupied map cells (thesis algorithm) in the region "
+                   f"the robot sees only through see-through walls: "
+                   + "; ".join(f"{c}: {v}" for c, v in st_rows) + ".")
     return "\n".join(out) if out else "- no case ran, nothing to check."
 
 
@@ -368,7 +391,7 @@ def run_report(out_dir: Path, *, quick: bool = False, budget: Budget | None = No
           "## The thesis's claims, here", "", claims_markdown(rows), "",
           "## Subsampling", "",
           f"- thesis scenes: the sensor simulated at {budget.scene_rate_hz:g} measurements/s "
-          "(scenes say 50/s); the reference laser is not simulated.",
+          "(the scenes' own rate is 50/s); the reference laser is not simulated.",
           f"- CARMEN buildings: {budget.carmen_rate_hz:g} measurements/s along the corrected poses"
           + (f", first {budget.carmen_max_s:.0f} s of each drive" if budget.carmen_max_s else ", whole drive") + ".",
           "- Oxford: " + (f"first {budget.oxford_scans} scans, " if budget.oxford_scans else "all scans, ")
@@ -377,6 +400,8 @@ def run_report(out_dir: Path, *, quick: bool = False, budget: Budget | None = No
         md += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
     md += ["## Cases", ""] + sections
     path = out_dir / "report.md"
+    _write_text(out_dir / "scores.json", json.dumps([{k: (None if isinstance(v, float) and not math.isfinite(v)
+                                                          else v) for k, v in r.items()} for r in rows], indent=1))
     _write_text(path, "\n".join(md) + "\n")
     import shutil
 
