@@ -170,6 +170,9 @@ def register(app: typer.Typer) -> None:
         config: Optional[Path] = typer.Option(None, "--config", help="Mapper config YAML (e.g. a previous config.yaml)."),
         arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes)."),
         quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
+        rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
+        rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
+        foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a live Foxglove WebSocket (port 8765)."),
     ) -> None:
         """Build an occupancy map from a log."""
         from rich.console import Console
@@ -188,9 +191,17 @@ def register(app: typer.Typer) -> None:
             if algo == "octomap":
                 raise InputError("--arc: is invalid with --algorithm octomap (expected thesis or bayes)")
             params["arc"] = arc
+        from radarmap.sinks.viewers import attach_viewers
+
         source = open_source(log)
+        viewer = attach_viewers(rerun, rerun_save, foxglove, build_map=True,
+                                mapper_options={"algorithm": algo, "resolution_m": float(res), "params": params})
+        source = viewer.tee(source)
         console = Console(stderr=True)
-        s = run_map(source, outdir, algo, float(res), params, input_name=str(log), progress=not quiet, console=console)
+        try:
+            s = run_map(source, outdir, algo, float(res), params, input_name=str(log), progress=not quiet, console=console)
+        finally:
+            viewer.close()
         out = Console()
         h, w = s["shape"]
         rate = s["integrated"] / s["seconds"] if s["seconds"] > 0 else float("nan")

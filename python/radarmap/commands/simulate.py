@@ -121,6 +121,7 @@ def simulate(
     seed: int | None = None,
     config_path: Path | None = None,
     write_raw: bool = True,
+    viewer: Any = None,
 ) -> str:
     """Runs the simulation into `out`; returns the one-line summary."""
     from radarmap.measurement import LaserScan
@@ -143,6 +144,8 @@ def simulate(
             task = bar.add_task("sim", total=total_s or None)
             for item in sim.run(duration_s):
                 rec.write(item)
+                if viewer is not None:
+                    viewer.write(item)
                 if isinstance(item, LaserScan):
                     n_scan += 1
                 else:
@@ -171,7 +174,14 @@ def register(app: typer.Typer) -> None:
         seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (default: the scene's)."),
         config: Optional[Path] = typer.Option(None, "--config", help="Sensor config YAML overriding the scene's."),
         no_raw: bool = typer.Option(False, "--no-raw", help="Do not log raw IF samples (profiles only)."),
+        rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
+        rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
+        foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a live Foxglove WebSocket (port 8765)."),
     ) -> None:
         """Simulate a scene and record the run as an MCAP log."""
-        line = simulate(scene, output, duration_s=duration, seed=seed, config_path=config, write_raw=not no_raw)
+        from radarmap.sinks.viewers import attach_viewers
+
+        with attach_viewers(rerun, rerun_save, foxglove, build_map=True) as viewer:
+            line = simulate(scene, output, duration_s=duration, seed=seed, config_path=config, write_raw=not no_raw,
+                            viewer=viewer)
         typer.echo(line)
