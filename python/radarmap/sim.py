@@ -69,14 +69,25 @@ def list_builtin_scenes() -> list[str]:
     return sorted(names)
 
 
-def builtin_scene(name: str) -> Scene:
-    """A scene shipped with the package (see list_builtin_scenes())."""
+def builtin_scene_path(name: str) -> Path:
+    """File of a scene shipped with the package (see list_builtin_scenes())."""
     names = list_builtin_scenes()
     if name not in names:
         raise SceneError(f"scene: unknown built-in '{name}' (known: {', '.join(names)})")
     res = resources.files(_SCENES_PACKAGE).joinpath(*f"{name}.yaml".split("/"))
-    with resources.as_file(res) as p:
-        return _parse(Path(p).read_text(), Path(p).parent)
+    # The package is installed as files (editable or wheel), never zipped.
+    return Path(str(res))
+
+
+def builtin_scene_yaml(name: str) -> str:
+    """The YAML text of a built-in scene."""
+    return builtin_scene_path(name).read_text()
+
+
+def builtin_scene(name: str) -> Scene:
+    """A scene shipped with the package (see list_builtin_scenes())."""
+    path = builtin_scene_path(name)
+    return _parse(path.read_text(), path.parent)
 
 
 class Simulator:

@@ -27,7 +27,7 @@ def write_comparison_png(path: Path, map_npz: Path, scene_dict: dict, title: str
     from radarmap.sinks.mappng import occupancy_rgb
 
     m = read_map(map_npz)
-    x0, x1, y0, y1 = m.extent_m
+    x0, x1, y0, y1 = m.extent_m()
     traj = m.overlays.get("trajectory_xy_m")
     fig, (ax_map, ax_plan) = plt.subplots(1, 2, figsize=(13, 6), sharex=True, sharey=True)
     ax_map.imshow(occupancy_rgb(m), origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")

@@ -53,12 +53,16 @@ class Grid:
 
 
 def as_grid(obj: Any, origin_xy_m=None, resolution_m=None, known=None) -> Grid:
-    """Accept a Grid, anything with p/known/origin_xy_m/resolution_m attributes or
-    keys, or a bare p array (then origin and resolution are required)."""
+    """Accept a Grid, a MapData, anything with p/known/origin_xy_m/resolution_m
+    attributes or keys, or a bare p array (then origin and resolution are required)."""
     if isinstance(obj, Grid):
         return obj
     if isinstance(obj, dict):
         get = obj.get
+    elif hasattr(obj, "occupancy") and hasattr(obj, "known") and hasattr(obj, "origin_xy_m"):
+        # radarmap.mapping.MapData (a map read back from map.npz / map.yaml).
+        p = np.asarray(obj.occupancy, dtype=np.float64)
+        return Grid(p, np.asarray(obj.known, dtype=bool), tuple(obj.origin_xy_m), float(obj.resolution_m))
     elif hasattr(obj, "p") and hasattr(obj, "resolution_m"):
         def get(k, d=None):
             return getattr(obj, k, d)
