@@ -26,7 +26,7 @@ def synthetic_records(n=40, rate_hz=50.0, laser_every=5, seed=0, config=None, ra
                 mount=mount,
                 pan_rad=0.4 * math.sin(t),
                 beamwidth_rad=math.radians(26.0),
-                range_m=cfg.range_axis_m(),
+                range_m=cfg.range_axis_m().astype(np.float32),  # records are float32
                 profile=P.range_profile(block, cfg),
                 raw_if=block if raw else None,
                 config_revision=0,

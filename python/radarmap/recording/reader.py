@@ -299,7 +299,7 @@ class McapSource(Source):
             mount=cv.mount_from_proto(h.mount),
             pan_rad=h.pan_rad,
             beamwidth_rad=h.beamwidth_rad,
-            range_m=m.range_start_m + np.arange(m.n_bins) * m.range_bin_m,
+            range_m=(m.range_start_m + np.arange(m.n_bins) * m.range_bin_m).astype(np.float32),
             profile=prof,
             raw_if=raw,
             config_revision=h.config_revision,

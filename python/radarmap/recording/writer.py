@@ -73,16 +73,18 @@ def run_info_to_proto(info: RunInfo) -> pb.RunInfo:
     )
 
 
-def _uniform_axis(range_m: np.ndarray) -> tuple[float, float]:
+def _uniform_axis(range_m: np.ndarray, config: SensorConfig) -> tuple[float, float]:
     """(range_start_m, range_bin_m) of an evenly spaced axis; the records store
-    only these two numbers, so anything else cannot be logged faithfully."""
+    only these two numbers (readers rebuild a float32 axis), so an uneven axis
+    cannot be logged faithfully. The configuration's exact bin is preferred."""
     r = np.asarray(range_m, dtype=np.float64)
     if r.size == 0:
         return 0.0, 0.0
+    if r.size == config.n_bins and np.allclose(r, config.range_axis_m(), rtol=1e-6, atol=1e-6):
+        return 0.0, config.range_bin_m
     start = float(r[0])
-    step = float(r[1] - r[0]) if r.size > 1 else 0.0
-    rebuilt = start + np.arange(r.size) * step
-    if not np.allclose(rebuilt, r, rtol=1e-9, atol=1e-9):
+    step = float(r[-1] - r[0]) / (r.size - 1) if r.size > 1 else 0.0
+    if not np.allclose(start + np.arange(r.size) * step, r, rtol=1e-6, atol=1e-6):
         raise InputError("range_m: not evenly spaced (expected start + i·range_bin_m for the log)")
     return start, step
 
@@ -234,7 +236,7 @@ class McapRecorder:
                 m.t_s,
             )
         prof = np.ascontiguousarray(m.profile, dtype="<f4")
-        start, step = _uniform_axis(m.range_m)
+        start, step = _uniform_axis(m.range_m, self.run_info.config)
         self._put(
             T.PROFILE,
             pb.RangeProfile(
