@@ -8,7 +8,7 @@ export class WaterfallPanel {
     this.canvas = canvas; this.ctx = canvas.getContext('2d');
     this.buf = document.createElement('canvas'); this.bctx = this.buf.getContext('2d');
     this.bins = 0; this.rows = 0; this.pending = []; this.rangeMax = 1; this.rowsTotal = 0;
-    this.buf.height = 256;
+    this.buf.height = 768;  // 3 s at 256 frames/s
   }
   add(frame) {
     if (!frame.n_rows) return;
