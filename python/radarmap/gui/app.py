@@ -10,7 +10,7 @@ Routes
 - `POST /api/map/save` {"name": "dir"}: map files (radarmap.sinks.mapfiles) in the output directory
 - `WS /ws`: server → page messages `frames` (≈30/s, every waterfall row since the
   last message plus the latest profile), `status` (2/s), `config` (on change),
-  `overlay` (trajectory, laser; 2/s) and `map` (a downsampled PNG, 1/s)
+  `overlay` (trajectory, laser; 2/s) and `map` (a downsampled PNG, 2/s)
 
 Cross-origin requests are refused: the Host header must name this server on a
 loopback name, and an Origin header, when present (always, for WebSockets and
@@ -44,7 +44,7 @@ STATIC_DIR = Path(__file__).resolve().parent / "static"
 LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 FRAME_PERIOD_S = 1 / 30
 STATUS_PERIOD_S = 0.5
-MAP_PERIOD_S = 1.0
+MAP_PERIOD_S = 0.5
 _DIR_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,120}$")
 
 

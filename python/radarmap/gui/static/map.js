@@ -25,6 +25,7 @@ export class MapPanel {
     if (this.extent) { add(this.extent[0], this.extent[2]); add(this.extent[1], this.extent[3]); }
     for (const [x, y] of this.traj) add(x, y);
     if (this.frame) add(this.frame.pose.x_m, this.frame.pose.y_m);
+    if (this.showLaser && this.laser) for (const [x, y] of this.laser) add(x, y);
     if (!Number.isFinite(x0)) return [-5, 5, -5, 5];
     if (this.follow && this.frame) {
       const { x_m, y_m } = this.frame.pose; return [x_m - 6, x_m + 6, y_m - 6, y_m + 6];

@@ -1,15 +1,4 @@
-// Canvas helpers: device-pixel sizing, nice ticks, axes.
-export function fit(canvas) {
-  const dpr = window.devicePixelRatio || 1;
-  const w = Math.round(canvas.clientWidth * dpr) || canvas.width;
-  const h = Math.round((canvas.clientWidth * canvas.height / canvas.width) * dpr) || canvas.height;
-  if (canvas._w !== w || canvas._h !== h) {
-    canvas._w = w; canvas._h = h;
-    canvas.style.height = `${h / dpr}px`;
-  }
-  return { dpr, w: canvas.width, h: canvas.height };
-}
-
+// Canvas helpers: nice ticks and axes.
 export function ticks(lo, hi, n = 6) {
   const span = hi - lo;
   if (!(span > 0)) return [lo];

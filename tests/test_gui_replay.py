@@ -1,0 +1,81 @@
+"""`radarmap gui LOG` in headless Chromium: replay with play, pause, seek and
+speed, the laser overlay on demand, and the read-only configuration."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_gui_helpers import GuiProcess, launch, require_browser, screenshot, write_indoor_log  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def replay(tmp_path_factory):
+    sync_playwright = require_browser()
+    tmp = tmp_path_factory.mktemp("gui-replay")
+    log = write_indoor_log(tmp / "indoor.mcap", duration_s=20.0)
+    gui = GuiProcess([str(log), "--speed", "4", "--output-dir", str(tmp)], cwd=tmp)
+    try:
+        with sync_playwright() as pw:
+            ctx, page = launch(pw, tmp)
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(gui.url)
+            page.wait_for_selector("#conn.on")
+            yield {"gui": gui, "page": page, "errors": errors}
+            ctx.close()
+    finally:
+        gui.stop()
+
+
+def _pos(page) -> float:
+    return float(page.eval_on_selector("#seek", "el => el.value"))
+
+
+def test_replay_plays_pauses_seeks_and_changes_speed(replay):
+    page = replay["page"]
+    page.wait_for_selector("#replay-panel:not([hidden])")
+    page.wait_for_function("() => Number(document.getElementById('profile').dataset.seq) > 0")
+    page.click("#pause")
+    page.wait_for_function("() => document.getElementById('replay-pos').textContent.includes('paused')")
+    p0 = _pos(page)
+    time.sleep(1.0)
+    assert abs(_pos(page) - p0) < 0.05  # paused: time stands still
+    # seek back to 2 s: the map is rebuilt from the log up to there
+    page.eval_on_selector("#seek", "el => { el.value = 2; el.dispatchEvent(new Event('change')); }")
+    page.wait_for_function("() => document.getElementById('replay-pos').textContent.startsWith('2.0 /')")
+    page.select_option("#speed", "2")
+    page.wait_for_function("() => document.getElementById('replay-pos').textContent.includes('2×')")
+    page.click("#play")
+    t0 = time.monotonic()
+    page.wait_for_function("() => document.getElementById('replay-pos').textContent.includes('playing')")
+    time.sleep(1.5)
+    advanced = _pos(page) - 2.0
+    elapsed = time.monotonic() - t0
+    rate = advanced / elapsed  # log seconds per wall second at 2×
+    assert 1.2 <= rate <= 2.6, (advanced, elapsed)
+    assert not replay["errors"], replay["errors"]
+
+
+def test_laser_overlay_on_demand(replay):
+    page = replay["page"]
+    page.wait_for_function("() => Number(document.getElementById('map').dataset.maps) > 0")
+    page.check("#show-laser")
+    time.sleep(0.6)
+    screenshot(page, "map-replay-laser", "#map-panel")
+    screenshot(page, "gui-replay")
+    page.uncheck("#show-laser")
+
+
+def test_replay_configuration_is_read_only(replay):
+    page = replay["page"]
+    page.fill("#f-divisor", "4")
+    page.click("#apply")
+    page.wait_for_function("() => document.getElementById('cfg-msg').textContent.length > 0 && "
+                           "document.getElementById('cfg-msg').textContent !== 'applying…'")
+    assert "fixed" in page.text_content("#cfg-msg")
+    page.click("#revert")
