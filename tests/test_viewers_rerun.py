@@ -59,3 +59,17 @@ def test_map_command_rerun_save(tmp_path):
     assert found.get("/radar/profile") == 60
     assert found.get("/world/map", 0) >= 1
     assert "/world/trajectory" in found
+
+
+def test_render_rrd_png_draws_the_map_read_back(tmp_path):
+    from PIL import Image
+
+    from radarmap.sinks.rerun_sink import render_rrd_png
+
+    rrd = tmp_path / "run.rrd"
+    with attach_viewers(rerun_save=rrd, build_map=True) as v:
+        for r in synthetic_records(n=30, raw=False):
+            v.write(r)
+    png = render_rrd_png(rrd, tmp_path / "map.png")
+    img = Image.open(png)
+    assert img.size[0] > 300 and img.size[1] > 300

@@ -191,4 +191,63 @@ def rrd_entities(path: str | Path) -> dict[str, int]:
     return counts
 
 
-__all__ = ["RerunSink", "ENTITIES", "TIMELINE", "rrd_entities", "amplitude_db"]
+def _last_row(path: str | Path, entity: str, column: str):
+    from rerun.chunk import RrdReader
+
+    last = None
+    for chunk in RrdReader(str(path)).stream():
+        if str(chunk.entity_path) == entity:
+            rb = chunk.to_record_batch()
+            if column in rb.schema.names and rb.num_rows:
+                last = rb.column(column)[rb.num_rows - 1].as_py()
+    return last
+
+
+def render_rrd_png(path: str | Path, png: str | Path, title: str = "") -> Path:
+    """A picture of what an .rrd holds, drawn with matplotlib from the data read
+    back with the Rerun SDK: the last `world/map` GridMap, `world/trajectory`
+    and `world/laser`. (Not a screenshot of the Rerun viewer, which needs a
+    display; the docs say so.)"""
+    _require_rerun()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    data = _last_row(path, "/world/map", "GridMap:data")
+    fmt = _last_row(path, "/world/map", "GridMap:format")
+    cell = _last_row(path, "/world/map", "GridMap:cell_size")
+    origin = _last_row(path, "/world/map", "GridMap:translation")
+    if data is None or fmt is None:
+        raise InputError(f"{path}: no world/map GridMap in the recording")
+    fmt = fmt[0] if isinstance(fmt, list) else fmt
+    data = data[0] if isinstance(data, list) and data and isinstance(data[0], (list, bytes)) else data
+    cell = float(cell[0] if isinstance(cell, list) else cell)
+    origin = origin[0] if isinstance(origin, list) and origin and isinstance(origin[0], list) else origin
+    w, h = int(fmt["width"]), int(fmt["height"])
+    rgba = np.frombuffer(bytes(bytearray(data)), dtype=np.uint8).reshape(h, w, 4)
+    x0, y0 = float(origin[0]), float(origin[1])
+    fig = Figure(figsize=(7, 7 * h / max(w, 1) + 0.6), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.imshow(rgba, origin="lower", extent=(x0, x0 + w * cell, y0, y0 + h * cell), interpolation="nearest")
+    traj = _last_row(path, "/world/trajectory", "LineStrips3D:strips")
+    if traj:
+        t = np.asarray(traj[0], dtype=float)
+        ax.plot(t[:, 0], t[:, 1], "-", color=(0.1, 0.3, 0.9), lw=1.2, label="world/trajectory")
+    laser = _last_row(path, "/world/laser", "Points3D:positions")
+    if laser:
+        p = np.asarray(laser, dtype=float)
+        ax.plot(p[:, 0], p[:, 1], ".", ms=2, color=(0.0, 0.75, 0.9), label="world/laser (last scan)")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    ax.set_title(title or f"{Path(path).name}: world/map (GridMap) read back from the .rrd", fontsize=9)
+    if traj or laser:
+        ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    png = Path(png)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png)
+    return png
+
+
+__all__ = ["RerunSink", "ENTITIES", "TIMELINE", "rrd_entities", "amplitude_db", "render_rrd_png"]
