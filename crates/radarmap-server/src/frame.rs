@@ -82,15 +82,15 @@ impl Frame {
             })
         };
         proto::StreamFrame {
-            header: Some(header.clone()),
+            header: Some(header),
             raw: kind.wants_raw().then(|| proto::RawFrame {
-                header: Some(header.clone()),
+                header: Some(header),
                 samples_le_i16: self.raw_le.clone(),
                 n_samples: self.n_samples,
                 sample_rate_hz: self.sample_rate_hz,
             }),
             profile: kind.wants_profile().then(|| proto::RangeProfile {
-                header: Some(header.clone()),
+                header: Some(header),
                 amplitude_le_f32: self.profile_le.clone(),
                 n_bins: self.n_bins,
                 range_start_m: 0.0,

@@ -51,7 +51,8 @@ pub fn validate_sweep(amplitude_rad: f64, period_s: f64) -> Result<(), PanError>
         });
     }
     let stationary = amplitude_rad == 0.0 && period_s == 0.0;
-    if !stationary && !(period_s.is_finite() && (MIN_PERIOD_S..=MAX_PERIOD_S).contains(&period_s)) {
+    let period_ok = period_s.is_finite() && (MIN_PERIOD_S..=MAX_PERIOD_S).contains(&period_s);
+    if !(stationary || period_ok) {
         return Err(PanError::Invalid {
             field: "period_s",
             value: period_s.to_string(),

@@ -214,7 +214,7 @@ fn configuration_changes_take_effect_at_a_measurement_boundary() {
         .iter()
         .filter(|e| matches!(e, Event::Configure { .. }))
         .count();
-    assert!(configures >= 2 && configures <= 41, "{configures}");
+    assert!((2..=41).contains(&configures), "{configures}");
 }
 
 #[test]

@@ -45,7 +45,7 @@ fn set(
 
 fn rejected(svc: &RadarService, req: proto::SetConfigRequest, field: &str, needle: &str) {
     let before = svc.shared.current();
-    let e = set(svc, req.clone()).expect_err(&format!("{req:?} should be rejected"));
+    let e = set(svc, req).expect_err(&format!("{req:?} should be rejected"));
     assert_eq!(e.code(), Code::InvalidArgument, "{e:?}");
     assert!(
         e.message().starts_with(&format!("{field}: ")),
@@ -489,7 +489,7 @@ fn fuzz_set_config() {
         FUZZ_INPUTS.fetch_add(1, Ordering::Relaxed);
         let before = svc.shared.current();
         let expect = model(&before.config, &req);
-        let got = set(&svc, req.clone());
+        let got = set(&svc, req);
         let after = svc.shared.current();
         match (expect, got) {
             (Ok(c), Ok(wire)) => {
@@ -514,7 +514,7 @@ fn fuzz_set_config() {
             }
             (e, g) => prop_assert!(false, "model {:?} vs server {:?}", e, g.map(|w| w.revision)),
         }
-        if FUZZ_INPUTS.load(Ordering::Relaxed) % 50 == 0 {
+        if FUZZ_INPUTS.load(Ordering::Relaxed).is_multiple_of(50) {
             svc.shared
                 .set_config(SensorConfig::default(), None)
                 .unwrap();

@@ -274,7 +274,7 @@ impl SpiPort for EmulatedSpi {
     }
 
     fn read(&mut self, rx: &mut [u8]) -> io::Result<()> {
-        if rx.len() % ADC_FRAME_BYTES != 0 {
+        if !rx.len().is_multiple_of(ADC_FRAME_BYTES) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
                 "ADC reads are whole 16-bit frames",
