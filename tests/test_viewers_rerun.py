@@ -73,3 +73,15 @@ def test_render_rrd_png_draws_the_map_read_back(tmp_path):
     png = render_rrd_png(rrd, tmp_path / "map.png")
     img = Image.open(png)
     assert img.size[0] > 300 and img.size[1] > 300
+
+
+def test_simulate_command_rerun_save(tmp_path):
+    pytest.importorskip("radarmap.sim")
+    rrd = tmp_path / "sim.rrd"
+    exe = Path(sys.executable).with_name("radarmap")
+    out = subprocess.run([str(exe), "simulate", "indoor", "-o", str(tmp_path / "s.mcap"), "--duration", "2",
+                          "--rerun-save", str(rrd)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    found = rrd_entities(rrd)
+    assert found.get("/radar/profile", 0) > 0 and found.get("/world/laser", 0) > 0
+    assert found.get("/world/map", 0) >= 1
