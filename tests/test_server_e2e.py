@@ -243,3 +243,29 @@ def test_serve_command_runs_the_server():
             proc.kill()
     bad = subprocess.run([*RADARMAP, "serve", "--scene", "no-such-scene"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "scene: 'no-such-scene'" in bad.stderr
+
+
+def test_stream_reconnects_after_a_server_restart():
+    from radarmap.commands.serve import start_server
+
+    srv = launch()
+    port = srv.port
+    got = []
+    try:
+        with RadarClient(srv.address, timeout_s=10) as c:
+            it = c.stream("profile", duration_s=40, max_reconnect_s=20)
+            for f in it:
+                got.append((f.seq, f.client_id))
+                if len(got) == 10:
+                    srv.stop()  # the server goes away mid-stream ...
+                    srv = None
+                    srv = start_server("indoor", f"127.0.0.1:{port}")  # ... and comes back on the same port
+                if len(got) == 25:
+                    break
+            it.close()
+    finally:
+        if srv is not None:
+            srv.stop()
+    assert len(got) == 25
+    # The second server numbers from 1 again; the client went on by itself.
+    assert got[10][0] < got[9][0] or got[10][1] != got[9][1]

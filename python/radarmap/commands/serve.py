@@ -182,7 +182,8 @@ def register(app: typer.Typer) -> None:
             raise InputError(f"frontend: '{frontend}' is invalid (expected sim, spidev or tone)")
         extra: list[str] = []
         if token:
-            extra += ["--token", token]
+            # Through the environment, not argv: argv is visible to every user in `ps`.
+            os.environ["RADARMAP_TOKEN"] = token
         if (tls_cert is None) != (tls_key is None):
             raise InputError("tls-cert/tls-key: give both or neither")
         if tls_cert is not None:
