@@ -9,6 +9,9 @@ pub struct Throughput {
     pub measurements: u64,
     pub cells_updated: u64,
     pub seconds: f64,
+    /// CPU time of the measuring thread (Linux schedstat), when available:
+    /// on a shared machine, n / cpu_seconds is the rate an idle core would give.
+    pub cpu_seconds: Option<f64>,
     pub measurements_per_s: f64,
     pub cell_updates_per_s: f64,
     pub bytes_touched_per_cell_update: usize,
@@ -42,6 +45,7 @@ pub fn measure_throughput(algo: Algorithm, resolution_m: f64, target_m: Option<f
     let mut mapper = Mapper::new(resolution_m, algo).expect("valid resolution");
     let profiles: Vec<_> = (0..16).map(|s| synthetic_profile(target_m, s)).collect();
     let start = Instant::now();
+    let cpu0 = thread_cpu_ns();
     let mut cells = 0u64;
     for i in 0..n {
         let (range, profile) = &profiles[(i % 16) as usize];
@@ -55,12 +59,23 @@ pub fn measure_throughput(algo: Algorithm, resolution_m: f64, target_m: Option<f
         cells += mapper.integrate(&m).unwrap_or(0);
     }
     let seconds = start.elapsed().as_secs_f64().max(1e-9);
+    let cpu_seconds = match (cpu0, thread_cpu_ns()) {
+        (Some(a), Some(b)) if b > a => Some((b - a) as f64 * 1e-9),
+        _ => None,
+    };
     Throughput {
         measurements: n,
         cells_updated: cells,
         seconds,
+        cpu_seconds,
         measurements_per_s: n as f64 / seconds,
         cell_updates_per_s: cells as f64 / seconds,
         bytes_touched_per_cell_update: mapper.bytes_touched_per_cell_update(),
     }
+}
+
+/// Nanoseconds this thread has run on a CPU (first field of schedstat).
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
 }

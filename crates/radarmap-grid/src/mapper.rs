@@ -439,30 +439,58 @@ fn sweep_thesis(
     let exponent = p.normal_exponent;
     let p_max = p.p_max;
     let res = sector_res(grid);
-    // Per chunk: pass 1 (scalar, branchy) computes each cell's update factor and
-    // weight; pass 2 raises them, a straight-line loop the compiler vectorizes
-    // (the polynomial chains are latency-bound one cell at a time); pass 3 merges.
-    let mut upd = [1.0f32; CHUNK];
+    let last = beam.last as f32;
+    // Per chunk (one tile row piece): straight-line passes the compiler
+    // vectorizes (geometry; update factor and upd^w, whose polynomial chains
+    // are latency-bound one cell at a time) around one scalar, branchy pass
+    // (gathers, normals, direction bits).
+    let mut dist = [0.0f32; CHUNK];
+    let mut inv_d = [0.0f32; CHUNK];
+    let mut jf = [0.0f32; CHUNK];
+    let mut p_occ = [0.5f32; CHUNK];
+    let mut p_free = [0.5f32; CHUNK];
+    let mut p0 = [0.5f32; CHUNK];
     let mut wgt = [0.0f32; CHUNK];
     sweep(grid, sector, beam.sx, |t, off, len, dx0, dy| {
+        let n8 = ((len + 7) & !7).min(CHUNK);
+        // A: distance, 1/distance and interpolated bin of every cell.
+        for k in 0..n8 {
+            let dx = dx0 + k as f32 * res;
+            let d = (dx * dx + dy * dy).sqrt();
+            dist[k] = d;
+            inv_d[k] = 1.0 / d.max(1e-6);
+        }
+        if beam.line {
+            for k in 0..n8 {
+                let dx = dx0 + k as f32 * res;
+                let s = (beam.ux * dx + beam.uy * dy) * beam.inv_k;
+                jf[k] = ((s - beam.rho0) * beam.inv_step + 0.5).max(0.0).min(last);
+            }
+        } else {
+            for k in 0..n8 {
+                jf[k] = ((dist[k] - beam.rho0) * beam.inv_step + 0.5).max(0.0).min(last);
+            }
+        }
+        // B: per-cell state.
         for k in 0..len {
             // The mask proves i < TILE_CELLS, so indexing has no bounds check.
             let i = (off + k) & (TILE_CELLS - 1);
+            let j = jf[k] as usize;
             let dx = dx0 + k as f32 * res;
-            let dist = (dx * dx + dy * dy).sqrt();
-            let j = beam.bin(dx, dy, dist);
-            let p_occ = it.p_occ[j];
-            let p_free = it.p_free[j];
-            let inv_d = if dist > 1e-6 { 1.0 / dist } else { 0.0 };
+            // The sensor's own cell has no direction.
+            let inv = if dist[k] > 1e-6 { inv_d[k] } else { 0.0 };
+            let po = it.p_occ[j];
+            p_occ[k] = po;
+            p_free[k] = it.p_free[j];
             // Strongest return so far: the normal points from the cell to the sensor.
             let amp = it.amp[j];
-            if p_occ > 0.5 && amp > t.a_max[i] && inv_d > 0.0 {
+            if po > 0.5 && amp > t.a_max[i] && inv > 0.0 {
                 t.a_max[i] = amp;
-                t.normal_x[i] = -dx * inv_d;
-                t.normal_y[i] = -dy * inv_d;
+                t.normal_x[i] = -dx * inv;
+                t.normal_y[i] = -dy * inv;
             }
-            let cos_w = if t.a_max[i] > 0.0 && inv_d > 0.0 {
-                let c = ((t.normal_x[i] * dx + t.normal_y[i] * dy) * inv_d).abs().min(1.0);
+            let cos_w = if t.a_max[i] > 0.0 && inv > 0.0 {
+                let c = ((t.normal_x[i] * dx + t.normal_y[i] * dy) * inv).abs().min(1.0);
                 if exponent == 10 {
                     let c2 = c * c;
                     let c4 = c2 * c2;
@@ -474,8 +502,7 @@ fn sweep_thesis(
                 1.0 // no normal yet: nothing to weight against
             };
             wgt[k] = cos_w * w_range[j];
-            let p0 = t.p[i];
-            upd[k] = p_occ / (p_occ * p0 + p_free * (1.0 - p0));
+            p0[k] = t.p[i];
             let bit = dirs.bit(dx, dy);
             let mask = t.dir_mask[i];
             if mask & bit == 0 {
@@ -484,14 +511,16 @@ fn sweep_thesis(
                 t.p_min[i] = p_min_table[m.count_ones() as usize];
             }
         }
-        let n8 = (len + 7) & !7;
-        for k in 0..n8.min(CHUNK) {
-            upd[k] = fastmath::pow(upd[k], wgt[k]);
+        // C: eq. 5.4 and 5.6, p · upd^w.
+        for k in 0..n8 {
+            let upd = p_occ[k] / (p_occ[k] * p0[k] + p_free[k] * (1.0 - p0[k]));
+            p0[k] *= fastmath::pow(upd, wgt[k]);
         }
+        // D: confidence bound (5.1.2) and the optional upper clamp.
+        let (ps, pm, kn) = (&mut t.p[off..off + len], &t.p_min[off..off + len], &mut t.known[off..off + len]);
         for k in 0..len {
-            let i = (off + k) & (TILE_CELLS - 1);
-            t.p[i] = (t.p[i] * upd[k]).max(t.p_min[i]).min(p_max);
-            t.known[i] = 1;
+            ps[k] = p0[k].max(pm[k]).min(p_max);
+            kn[k] = 1;
         }
     })
 }

@@ -245,6 +245,7 @@ fn grid_throughput<'py>(
     d.set_item("cells_updated", t.cells_updated)?;
     d.set_item("seconds", t.seconds)?;
     d.set_item("measurements_per_s", t.measurements_per_s)?;
+    d.set_item("cpu_seconds", t.cpu_seconds)?;
     d.set_item("cell_updates_per_s", t.cell_updates_per_s)?;
     d.set_item("bytes_touched_per_cell_update", t.bytes_touched_per_cell_update)?;
     Ok(d)
