@@ -113,6 +113,19 @@ def interpolate_peak(profile: np.ndarray, bin: int, interpolation: str = "gaussi
     return _core.interpolate_peak_bin(np.ascontiguousarray(profile, dtype=np.float32), int(bin), interpolation)
 
 
+def ramp_mean_profile(raw: np.ndarray, config: SensorConfig, *, padding: int = 4,
+                      window: str = "hann") -> tuple[np.ndarray, np.ndarray]:
+    """(range_m, profile) from the mean of the whole ramps' magnitude spectra of a
+    saw block (1-D) or blocks (n, samples). Every ramp restarts the sweep, so the
+    block spectrum is a comb of lines 1/T apart and its peak can sit up to 1.5
+    bins off the target; this profile's peak does not (docs/processing.md)."""
+    raw = np.ascontiguousarray(raw, dtype=np.int16)
+    blocks = raw.reshape(1, -1) if raw.ndim == 1 else raw
+    prof, bin_m = _core.ramp_mean_profiles(config, blocks, padding=padding, window=window)
+    range_m = (np.arange(prof.shape[1]) * bin_m).astype(np.float32)
+    return range_m, (prof[0] if raw.ndim == 1 else prof)
+
+
 def triangle_ramps(config: SensorConfig) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
     """Sample ranges [(start, stop)] of the whole rising and falling ramps."""
     return _core.triangle_ramps(config)

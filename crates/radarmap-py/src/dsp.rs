@@ -237,12 +237,16 @@ fn interpolate_peak_bin(profile: PyReadonlyArray1<'_, f32>, bin: usize, interpol
     Ok(interpolate_peak(prof, bin, method))
 }
 
+fn parse_window(window: &str) -> PyResult<Window> {
+    match window {
+        "none" => Ok(Window::None),
+        "hann" => Ok(Window::Hann),
+        other => Err(PyValueError::new_err(format!("window: '{other}' is invalid (expected none or hann)"))),
+    }
+}
+
 fn triangle_processor(config: &PySensorConfig, padding: u32, window: &str, combine: &str) -> PyResult<TriangleProcessor> {
-    let window = match window {
-        "none" => Window::None,
-        "hann" => Window::Hann,
-        other => return Err(PyValueError::new_err(format!("window: '{other}' is invalid (expected none or hann)"))),
-    };
+    let window = parse_window(window)?;
     let combine = match combine {
         "concatenate" => Combine::Concatenate,
         "mean" => Combine::MeanMagnitude,
@@ -350,5 +354,32 @@ pub fn register_detect(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(triangle_ramps, m)?)?;
     m.add_function(wrap_pyfunction!(triangle_profiles, m)?)?;
     m.add_function(wrap_pyfunction!(triangle_range_rate, m)?)?;
+    m.add_function(wrap_pyfunction!(ramp_mean_profiles, m)?)?;
     Ok(())
+}
+
+/// Saw blocks (shape (n, samples)) -> the mean of their whole ramps' magnitude
+/// spectra, shape (n, bins), and that profile's range bin (m). Removes the
+/// ramp-restart comb, so the peak sits at the target (docs/processing.md).
+#[pyfunction]
+#[pyo3(signature = (config, blocks, *, padding=4, window="hann"))]
+fn ramp_mean_profiles<'py>(
+    py: Python<'py>,
+    config: &PySensorConfig,
+    blocks: PyReadonlyArray2<'py, i16>,
+    padding: u32,
+    window: &str,
+) -> PyResult<(Bound<'py, PyArray2<f32>>, f64)> {
+    let mut proc = radarmap_core::dsp::RampMeanProcessor::new(&config.inner, padding, parse_window(window)?)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    check_block_len(blocks.shape()[1], config)?;
+    let blocks = blocks.as_array();
+    let mut out = numpy::ndarray::Array2::<f32>::zeros((blocks.shape()[0], proc.n_bins()));
+    let mut row_buf = vec![0i16; config.inner.samples as usize];
+    for (i, row) in blocks.rows().into_iter().enumerate() {
+        row_buf.iter_mut().zip(row.iter()).for_each(|(d, s)| *d = *s);
+        let prof = proc.process(&row_buf);
+        out.row_mut(i).iter_mut().zip(prof).for_each(|(d, s)| *d = s);
+    }
+    Ok((out.into_pyarray(py), proc.range_bin_m()))
 }

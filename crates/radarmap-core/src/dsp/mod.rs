@@ -2,6 +2,7 @@
 //! target detection over profiles, and triangle-sweep range/Doppler separation.
 
 pub mod detect;
+pub mod ramp_mean;
 pub mod range;
 pub mod triangle;
 
@@ -9,5 +10,6 @@ pub use detect::{
     ca_cfar, fixed_threshold, max_response, os_cfar, CfarParams, Detection, DetectionResult, DetectOptions,
     Detector, Interpolation, OsCfarParams,
 };
+pub use ramp_mean::RampMeanProcessor;
 pub use range::RangeProcessor;
 pub use triangle::{Combine, TriangleEstimate, TriangleOptions, TriangleProcessor, TriangleProfiles};

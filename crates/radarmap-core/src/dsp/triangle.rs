@@ -120,7 +120,7 @@ pub struct TriangleProcessor {
 }
 
 /// Mean magnitude of each ramp's profile; ramps are cut to their common length.
-fn mean_of_ramps<T: Copy + Into<f32>>(
+pub(crate) fn mean_of_ramps<T: Copy + Into<f32>>(
     proc: &mut RangeProcessor,
     ramps: &[Range<usize>],
     block: &[T],
@@ -139,7 +139,7 @@ fn mean_of_ramps<T: Copy + Into<f32>>(
     acc
 }
 
-fn half_config(config: &SensorConfig, n: usize, opts: &TriangleOptions) -> SensorConfig {
+pub(crate) fn half_config(config: &SensorConfig, n: usize, opts: &TriangleOptions) -> SensorConfig {
     SensorConfig { samples: n as u32, padding: opts.padding, window: opts.window, ..config.clone() }
 }
 

@@ -1,0 +1,130 @@
+//! Saw sweeps: the non-coherent mean of per-ramp spectra.
+//!
+//! Every ramp restarts the sweep, so a static scene's IF repeats with the ramp
+//! period T and the spectrum of a block of several ramps is a comb of lines
+//! 1/T apart (≈ 3 bins at Table 4.1; the thesis's "stripey" bins). A
+//! max-response detector on the block then lands on the comb line nearest
+//! the target, up to ±1.5 bins off. Transforming each whole ramp alone and
+//! averaging the magnitudes removes the comb: the envelope's peak is at the
+//! target's beat frequency. This is the "better detection" the thesis asks
+//! for in 4.4.2; the server's block profile stays as the thesis computes it.
+
+use crate::config::{ConfigError, SensorConfig, Window};
+use crate::dsp::triangle::{half_config, mean_of_ramps, split_ramps, TriangleOptions};
+use crate::dsp::RangeProcessor;
+use std::ops::Range;
+
+/// Averages the magnitude spectra of the whole ramps of a saw block.
+pub struct RampMeanProcessor {
+    ramps: Vec<Range<usize>>,
+    proc: RangeProcessor,
+    range_bin_m: f64,
+    buf: Vec<f32>,
+    samples: usize,
+}
+
+impl RampMeanProcessor {
+    /// `padding` zero-pads each ramp's FFT (a ramp is short: ≈ 97 samples at
+    /// Table 4.1). Fails unless the block holds at least one whole ramp.
+    pub fn new(config: &SensorConfig, padding: u32, window: Window) -> Result<Self, ConfigError> {
+        if padding == 0 || padding > crate::constants::MAX_PADDING {
+            return Err(ConfigError {
+                field: "padding".into(),
+                value: padding.to_string(),
+                expected: format!("an integer in 1..={}", crate::constants::MAX_PADDING),
+            });
+        }
+        let split = split_ramps(config);
+        let mut ramps: Vec<Range<usize>> = split.up.iter().chain(&split.down).cloned().collect();
+        ramps.sort_by_key(|r| r.start);
+        let ramp_len = split.min_ramp_len();
+        if ramps.is_empty() || ramp_len < 2 {
+            let per_ramp = config.sweep_duration_s() * config.sample_rate_hz();
+            return Err(ConfigError {
+                field: "samples".into(),
+                value: config.samples.to_string(),
+                expected: format!("at least {} samples (one whole ramp)", per_ramp.ceil()),
+            });
+        }
+        let opts = TriangleOptions { padding, window, ..Default::default() };
+        let ramp_cfg = half_config(config, ramp_len, &opts);
+        Ok(RampMeanProcessor {
+            proc: RangeProcessor::new(&ramp_cfg),
+            range_bin_m: ramp_cfg.range_bin_m(),
+            buf: Vec::with_capacity(ramp_len),
+            samples: config.samples as usize,
+            ramps,
+        })
+    }
+
+    /// Range spacing of the averaged profile (m).
+    pub fn range_bin_m(&self) -> f64 {
+        self.range_bin_m
+    }
+
+    /// Bins in the averaged profile.
+    pub fn n_bins(&self) -> usize {
+        self.proc.n_bins()
+    }
+
+    /// Number of whole ramps averaged per block.
+    pub fn n_ramps(&self) -> usize {
+        self.ramps.len()
+    }
+
+    /// Averaged profile of one block of `config.samples` values.
+    pub fn process<T: Copy + Into<f32>>(&mut self, block: &[T]) -> Vec<f32> {
+        assert_eq!(block.len(), self.samples, "block length must equal configured samples");
+        mean_of_ramps(&mut self.proc, &self.ramps, block, &mut self.buf)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SensorConfig;
+
+    /// The IF of one static target: a beat tone restarting with every ramp.
+    fn ramp_periodic_tone(cfg: &SensorConfig, range_m: f64) -> Vec<f32> {
+        let fs = cfg.sample_rate_hz();
+        let t_ramp = cfg.sweep_duration_s();
+        let f_beat = range_m / cfg.range_per_beat_hz_m();
+        (0..cfg.samples)
+            .map(|i| {
+                let t = i as f64 / fs;
+                let tr = t % t_ramp;
+                (1000.0 * (2.0 * std::f64::consts::PI * f_beat * tr + 0.7).cos()) as f32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn ramp_mean_peak_is_within_one_bin_where_the_block_peak_is_not() {
+        let cfg = SensorConfig::default();
+        let mut block_proc = RangeProcessor::new(&cfg);
+        let mut mean_proc = RampMeanProcessor::new(&cfg, 4, Window::Hann).unwrap();
+        assert_eq!(mean_proc.n_ramps(), 2);
+        let bin = cfg.range_bin_m();
+        let mut worst_block = 0.0f64;
+        let mut worst_mean = 0.0f64;
+        for i in 0..60 {
+            let r = 2.0 + 0.29 * i as f64;
+            let x = ramp_periodic_tone(&cfg, r);
+            let argmax = |p: &[f32]| p.iter().enumerate().skip(3).max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
+            let b = block_proc.process(&x);
+            worst_block = worst_block.max((argmax(&b) as f64 * bin - r).abs());
+            let m = mean_proc.process(&x);
+            worst_mean = worst_mean.max((argmax(&m) as f64 * mean_proc.range_bin_m() - r).abs());
+        }
+        assert!(worst_mean <= bin, "ramp mean worst error {worst_mean:.3} m");
+        // The comb: the block's peak can be more than a bin off.
+        assert!(worst_block > bin, "block worst error {worst_block:.3} m");
+    }
+
+    #[test]
+    fn too_few_samples_for_a_ramp_is_named() {
+        let cfg = SensorConfig { samples: 50, ..Default::default() };
+        let e = RampMeanProcessor::new(&cfg, 4, Window::Hann).err().unwrap();
+        assert_eq!(e.field, "samples");
+    }
+}
