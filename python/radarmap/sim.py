@@ -36,6 +36,11 @@ def _parse(text: str, base_dir: str | os.PathLike | None) -> Scene:
         raise SceneError(str(e)) from None
 
 
+def load_scene_text(text: str, base_dir: str | os.PathLike | None = None) -> Scene:
+    """A scene from YAML text whose relative file names resolve against `base_dir`."""
+    return _parse(text, base_dir)
+
+
 def load_scene(source: str | os.PathLike | dict) -> Scene:
     """A scene from a file path, YAML text or a dict (same structure as the file).
 

@@ -9,10 +9,12 @@ docs/logs.md.)
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
-from dataclasses import dataclass
+import heapq
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Optional
 
@@ -30,6 +32,13 @@ class SimInput:
     scene_yaml: str
     name: str
     seed: int
+    # Records of the input log kept in the output (a CARMEN log's own laser scans).
+    log_records: list = field(default_factory=list)
+
+    def records(self, duration_s: float | None):
+        """The simulator's records merged in time order with the log's own."""
+        own = [r for r in self.log_records if duration_s is None or r.t_s <= duration_s]
+        return heapq.merge(self.simulator.run(duration_s), own, key=lambda r: r.t_s)
 
 
 def load_sensor_config(path: Path):
@@ -62,40 +71,86 @@ def load_sensor_config(path: Path):
         raise InputError(f"{path}: {prefix}{exc}") from None
 
 
-def _builtin_yaml(sim_mod, name: str, scene) -> str:
-    for attr in ("yaml", "scene_yaml", "source_yaml"):
-        text = getattr(scene, attr, None)
-        if isinstance(text, str):
-            return text
-    for fn in ("builtin_scene_yaml", "builtin_scene_path"):
-        f = getattr(sim_mod, fn, None)
-        if f is not None:
-            out = f(name)
-            return out if fn.endswith("yaml") else Path(out).read_text()
-    return ""
+CARMEN_SUFFIXES = (".log", ".log.gz", ".clf", ".clf.gz")
 
 
-def open_input(spec: str, config=None, seed: Optional[int] = None) -> SimInput:
-    """The one place that turns the SCENE argument into a simulator (scene file
-    or built-in name; later also recorded logs such as CARMEN)."""
+def _mount_overrides(scene_dict: dict, sweep_deg: float | None, mount_yaw_deg: float | None) -> dict:
+    """The scene with the radar's mount yaw and sweep amplitude replaced (degrees)."""
+    sensor = dict(scene_dict.get("sensor") or {})
+    if mount_yaw_deg is not None:
+        if not math.isfinite(mount_yaw_deg):
+            raise InputError(f"--mount-yaw: {mount_yaw_deg} is invalid (expected a finite angle in degrees)")
+        sensor["mount"] = {**(sensor.get("mount") or {}), "yaw_deg": float(mount_yaw_deg)}
+    if sweep_deg is not None:
+        if not 0.0 <= sweep_deg <= 180.0:
+            raise InputError(f"--sweep: {sweep_deg} is invalid (expected an amplitude in 0…180 degrees)")
+        if sweep_deg == 0:
+            sensor.pop("sweep", None)
+        else:
+            sensor["sweep"] = {"period_s": 6.0, **(sensor.get("sweep") or {}), "amplitude_deg": float(sweep_deg)}
+    return {**scene_dict, "sensor": sensor}
+
+
+def _carmen_input(path: Path, sweep_deg: float | None, mount_yaw_deg: float | None) -> tuple[dict, list]:
+    """Scene dict for the radar riding a CARMEN log's corrected trajectory through
+    the walls of its lidar map, and the log's own laser scans on the same clock."""
+    from radarmap.eval.carmen_sim import carmen_scene
+    from radarmap.measurement import LaserScan
+    from radarmap.sources import open_source
+
+    scene = carmen_scene(path, sweep_deg=sweep_deg or None,
+                         mount_yaw_deg=90.0 if mount_yaw_deg is None else float(mount_yaw_deg))
+    scans = [r for r in open_source(path).measurements() if isinstance(r, LaserScan)]
+    # carmen_scene's trajectory starts at t = 0 at the first corrected pose.
+    t_first = scans[0].t_s if scans else 0.0
+    scans = [replace(s, t_s=s.t_s - t_first) for s in scans]
+    return scene, scans
+
+
+def open_input(spec: str, config=None, seed: Optional[int] = None, *,
+               sweep_deg: float | None = None, mount_yaw_deg: float | None = None) -> SimInput:
+    """The one place that turns the SCENE argument into a simulator: a scene
+    file, a built-in name, or a CARMEN log (the radar rides its real corrected
+    trajectory through walls taken from its lidar map). `sweep_deg` and
+    `mount_yaw_deg` override the radar's sweep amplitude and mount yaw."""
+    import yaml
+
     from radarmap import sim as sim_mod
 
     path = Path(spec)
-    if path.exists():
-        scene = sim_mod.load_scene(path)
-        text = path.read_text()
-    elif path.suffix in (".yaml", ".yml") or os.sep in spec:
-        raise SceneError(f"{spec}: no such scene file")
+    log_records: list = []
+    if path.exists() and path.name.endswith(CARMEN_SUFFIXES):
+        scene_dict, log_records = _carmen_input(path, sweep_deg, mount_yaw_deg)
+        text = yaml.safe_dump(scene_dict, sort_keys=False)
+        scene = sim_mod.load_scene(scene_dict)
+        name = path.name.split(".")[0]
     else:
-        try:
+        if path.exists():
+            text = path.read_text()
+        elif path.suffix in (".yaml", ".yml") or os.sep in spec:
+            raise SceneError(f"{spec}: no such scene file")
+        else:
+            try:
+                text = sim_mod.builtin_scene_yaml(spec)
+            except (KeyError, ValueError, SceneError) as exc:
+                raise SceneError(f"{spec}: neither a scene file nor a built-in scene ({exc})") from None
+        if sweep_deg is not None or mount_yaw_deg is not None:
+            d = yaml.safe_load(text)
+            if not isinstance(d, dict):
+                raise SceneError(f"{spec}: {type(d).__name__} is invalid (expected a scene mapping)")
+            text = yaml.safe_dump(_mount_overrides(d, sweep_deg, mount_yaw_deg), sort_keys=False)
+            # Relative trajectory files stay relative to the scene's folder.
+            base = path.parent if path.exists() else sim_mod.builtin_scene_path(spec).parent
+            scene = sim_mod.load_scene_text(text, base)
+        elif path.exists():
+            scene = sim_mod.load_scene(path)
+        else:
             scene = sim_mod.builtin_scene(spec)
-        except (KeyError, ValueError, SceneError) as exc:
-            raise SceneError(f"{spec}: neither a scene file nor a built-in scene ({exc})") from None
-        text = _builtin_yaml(sim_mod, spec, scene)
+        name = None
     simulator = sim_mod.Simulator(scene, config=config, seed=seed)
-    name = getattr(simulator, "scene_name", None) or path.stem
+    name = name or getattr(simulator, "scene_name", None) or path.stem
     run_seed = seed if seed is not None else int(getattr(simulator, "seed", 0) or 0)
-    return SimInput(simulator=simulator, scene_yaml=text, name=name, seed=run_seed)
+    return SimInput(simulator=simulator, scene_yaml=text, name=name, seed=run_seed, log_records=log_records)
 
 
 def _progress(total_s: float | None):
@@ -122,6 +177,8 @@ def simulate(
     config_path: Path | None = None,
     write_raw: bool = True,
     viewer: Any = None,
+    sweep_deg: float | None = None,
+    mount_yaw_deg: float | None = None,
 ) -> str:
     """Runs the simulation into `out`; returns the one-line summary."""
     from radarmap.measurement import LaserScan
@@ -130,7 +187,8 @@ def simulate(
     if duration_s is not None and not duration_s > 0:
         raise InputError(f"--duration: {duration_s} is invalid (expected a positive number of seconds)")
     config = load_sensor_config(config_path) if config_path is not None else None
-    inp = open_input(spec, config, seed)  # a bad scene fails here, before any file exists
+    # A bad scene fails here, before any file exists.
+    inp = open_input(spec, config, seed, sweep_deg=sweep_deg, mount_yaw_deg=mount_yaw_deg)
     sim = inp.simulator
     info = RunInfo(source="simulate", scene_name=inp.name, seed=inp.seed, scene_yaml=inp.scene_yaml, config=sim.config)
     total_s = duration_s if duration_s is not None else getattr(sim, "duration_s", None)
@@ -142,7 +200,7 @@ def simulate(
     try:
         with McapRecorder(partial, info, write_raw=write_raw) as rec, _progress(total_s) as bar:
             task = bar.add_task("sim", total=total_s or None)
-            for item in sim.run(duration_s):
+            for item in inp.records(duration_s):
                 rec.write(item)
                 if viewer is not None:
                     viewer.write(item)
@@ -168,12 +226,14 @@ def simulate(
 def register(app: typer.Typer) -> None:
     @app.command("simulate")
     def _cmd(
-        scene: str = typer.Argument(..., help="Scene file (YAML) or built-in scene name, e.g. indoor."),
+        scene: str = typer.Argument(..., help="Scene file (YAML), built-in scene name (e.g. indoor) or CARMEN log (.log/.log.gz)."),
         output: Path = typer.Option(..., "-o", "--output", help="MCAP log to write."),
         duration: Optional[float] = typer.Option(None, "--duration", help="Seconds to simulate (default: the trajectory)."),
         seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (default: the scene's)."),
         config: Optional[Path] = typer.Option(None, "--config", help="Sensor config YAML overriding the scene's."),
         no_raw: bool = typer.Option(False, "--no-raw", help="Do not log raw IF samples (profiles only)."),
+        sweep: Optional[float] = typer.Option(None, "--sweep", help="Sweep the radar ±DEG about its mount yaw (0 = fixed)."),
+        mount_yaw: Optional[float] = typer.Option(None, "--mount-yaw", help="Radar mount yaw in degrees (90 = facing left; CARMEN default 90)."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
         foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a live Foxglove WebSocket (port 8765)."),
@@ -183,5 +243,5 @@ def register(app: typer.Typer) -> None:
 
         with attach_viewers(rerun, rerun_save, foxglove, build_map=True) as viewer:
             line = simulate(scene, output, duration_s=duration, seed=seed, config_path=config, write_raw=not no_raw,
-                            viewer=viewer)
+                            viewer=viewer, sweep_deg=sweep, mount_yaw_deg=mount_yaw)
         typer.echo(line)
