@@ -99,6 +99,8 @@ pub fn interpret(
             (p.threshold_k * median(sort)).max(f32::MIN_POSITIVE)
         }
     };
+    let peak = sharp[first..end].iter().fold(0.0f32, |m, &v| m.max(v));
+    let t = t.max(p.threshold_rel * peak);
     out.threshold = t;
 
     // Count targets N (runs above T) among valid bins.

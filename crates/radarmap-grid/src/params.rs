@@ -30,6 +30,9 @@ pub struct InterpretParams {
     pub threshold: Option<f32>,
     /// T = threshold_k · median of the profile's amplitudes (its own noise floor).
     pub threshold_k: f32,
+    /// T is at least this fraction of the vector's largest sharpened value
+    /// (suppresses sidelobes and the "stripey" comb of multi-ramp captures).
+    pub threshold_rel: f32,
     /// Bins closer than this are not used (near field, IF high-pass).
     pub min_range_m: f64,
     /// r_max of eq. 5.5 and the last range used: the configuration's maximum range.
@@ -46,6 +49,7 @@ impl Default for InterpretParams {
             sharpen_bins: 4,
             threshold: None,
             threshold_k: 3.0,
+            threshold_rel: 0.3,
             min_range_m: 0.0,
             r_max_m: SensorConfig::default().max_range_m(),
             no_target: NoTarget::Free,
@@ -198,7 +202,7 @@ fn int_in(name: &str, v: &ParamValue, lo: i64, hi: i64) -> Result<i64, String> {
 }
 
 pub const INTERPRET_KEYS: &[&str] = &[
-    "sharpen_bins", "threshold", "threshold_k", "min_range_m", "r_max_m", "no_target", "arc", "interp_step_m",
+    "sharpen_bins", "threshold", "threshold_k", "threshold_rel", "min_range_m", "r_max_m", "no_target", "arc", "interp_step_m",
 ];
 pub const THESIS_KEYS: &[&str] = &[
     "hit_occ", "hit_free", "miss_occ", "miss_free", "normal_exponent", "r_falloff", "direction_bins",
@@ -218,6 +222,13 @@ impl InterpretParams {
                 }
             }
             "threshold_k" => self.threshold_k = positive(name, v)? as f32,
+            "threshold_rel" => {
+                let x = num(name, v)?;
+                if !(0.0..1.0).contains(&x) {
+                    return Err(format!("{name}: {x} is invalid (expected 0 <= value < 1)"));
+                }
+                self.threshold_rel = x as f32
+            }
             "min_range_m" => {
                 let x = num(name, v)?;
                 if x < 0.0 {
@@ -257,6 +268,7 @@ impl InterpretParams {
             ("sharpen_bins", Num(self.sharpen_bins as f64)),
             ("threshold", self.threshold.map_or(Null, f32n)),
             ("threshold_k", f32n(self.threshold_k)),
+            ("threshold_rel", f32n(self.threshold_rel)),
             ("min_range_m", Num(self.min_range_m)),
             ("r_max_m", Num(self.r_max_m)),
             ("no_target", Text(match self.no_target { NoTarget::Free => "free", NoTarget::Ignore => "ignore" }.into())),

@@ -23,6 +23,7 @@ OCTOMAP_DEFAULTS: dict[str, Any] = {
     "sharpen_bins": 4,
     "threshold": None,
     "threshold_k": 3.0,
+    "threshold_rel": 0.3,
     "min_range_m": 0.0,
     "r_max_m": SensorConfig().max_range_m,  # Table 4.1 maximum range
     "beam_rays": 1,
@@ -57,6 +58,7 @@ def detections(range_m: np.ndarray, profile: np.ndarray, p: dict[str, Any]) -> n
     r, a = range_m[valid], profile[valid]
     s = sharpen(a, int(p["sharpen_bins"]))
     t = p["threshold"] if p["threshold"] is not None else max(p["threshold_k"] * float(np.median(a)), 1e-30)
+    t = max(t, float(p["threshold_rel"]) * float(s.max(initial=0.0)))
     hit = s > t
     out = []
     i = 0
