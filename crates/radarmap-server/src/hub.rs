@@ -74,6 +74,7 @@ struct Inner {
     total_clients: u64,
     departed_sent: u64,
     departed_dropped: u64,
+    closed: bool,
 }
 
 pub struct Hub {
@@ -118,7 +119,7 @@ impl Hub {
         let counters = Arc::new(ClientCounters::default());
         let id = {
             let mut g = self.inner.lock().unwrap();
-            if g.clients.len() >= self.max_clients {
+            if g.closed || g.clients.len() >= self.max_clients {
                 return Err(TooManyClients(self.max_clients));
             }
             g.next_id += 1;
@@ -149,6 +150,20 @@ impl Hub {
         if let Some(e) = g.clients.remove(&id) {
             g.departed_sent += e.counters.sent.load(Ordering::Relaxed);
             g.departed_dropped += e.counters.dropped.load(Ordering::Relaxed);
+        }
+    }
+
+    /// Ends every subscription (their streams finish) and refuses new ones:
+    /// used at shutdown so graceful connection draining completes.
+    pub fn close_all(&self) {
+        let mut g = self.inner.lock().unwrap();
+        g.closed = true;
+        let ids: Vec<u64> = g.clients.keys().copied().collect();
+        for id in ids {
+            if let Some(e) = g.clients.remove(&id) {
+                g.departed_sent += e.counters.sent.load(Ordering::Relaxed);
+                g.departed_dropped += e.counters.dropped.load(Ordering::Relaxed);
+            }
         }
     }
 

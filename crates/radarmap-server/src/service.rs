@@ -58,6 +58,7 @@ fn peer<T>(req: &Request<T>) -> String {
 pub struct ClientStream {
     sub: Subscription,
     kind: Kind,
+    ended: bool,
 }
 
 impl tokio_stream::Stream for ClientStream {
@@ -75,6 +76,12 @@ impl tokio_stream::Stream for ClientStream {
                     dropped_before,
                     self.sub.id,
                 ))))
+            }
+            // The hub closed the subscription: the server is shutting down.
+            // UNAVAILABLE tells reconnecting clients to come back.
+            Poll::Ready(None) if !self.ended => {
+                self.ended = true;
+                Poll::Ready(Some(Err(Status::unavailable("server shutting down"))))
             }
             Poll::Ready(None) => Poll::Ready(None),
             Poll::Pending => Poll::Pending,
@@ -297,7 +304,7 @@ impl RadarSensor for RadarService {
             req.queue_capacity as usize
         };
         let sub = self.subscribe(peer, "Stream", kind, capacity)?;
-        Ok(Response::new(ClientStream { sub, kind }))
+        Ok(Response::new(ClientStream { sub, kind, ended: false }))
     }
 
     async fn get_status(

@@ -121,6 +121,18 @@ fn build_frontend(cli: &Cli) -> Box<dyn FrontEnd> {
     }
 }
 
+async fn wait_for_signal() {
+    #[cfg(unix)]
+    {
+        let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("SIGTERM handler");
+        tokio::select! { _ = tokio::signal::ctrl_c() => {}, _ = term.recv() => {} }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}
+
 fn main() {
     let cli = Cli::parse();
     if let Err(e) = check_bind(&cli.bind, cli.token.as_deref()) {
@@ -179,23 +191,29 @@ fn main() {
         let addr = listener.local_addr().map_err(|e| e.to_string())?;
         println!("radarmap-server listening on {addr}");
         let _ = std::io::stdout().flush();
-        let shutdown = async {
-            let ctrl_c = tokio::signal::ctrl_c();
-            #[cfg(unix)]
-            {
-                let mut term =
-                    tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
-                        .expect("SIGTERM handler");
-                tokio::select! { _ = ctrl_c => {}, _ = term.recv() => {} }
-            }
-            #[cfg(not(unix))]
-            {
-                let _ = ctrl_c.await;
-            }
+        let stop = std::sync::Arc::new(tokio::sync::Notify::new());
+        let stop_rx = stop.clone();
+        let hub = shared.hub.clone();
+        tokio::spawn(async move {
+            wait_for_signal().await;
+            // End every stream so graceful draining completes, then serve() returns.
+            hub.close_all();
+            stop.notify_waiters();
+            stop.notify_one();
+        });
+        let shutdown = {
+            let s = stop_rx.clone();
+            async move { s.notified().await }
         };
-        serve(shared, listener, serve_opts, shutdown)
-            .await
-            .map_err(|e| e.to_string())
+        let served = serve(shared, listener, serve_opts, shutdown);
+        tokio::pin!(served);
+        tokio::select! {
+            r = &mut served => r.map_err(|e| e.to_string()),
+            _ = async {
+                stop_rx.notified().await;
+                tokio::time::sleep(std::time::Duration::from_secs(3)).await;
+            } => Ok(()), // connections that do not drain within 3 s are dropped
+        }
     });
     engine.stop();
     if let Err(e) = result {
