@@ -100,6 +100,7 @@ def _carmen_input(path: Path, sweep_deg: float | None, mount_yaw_deg: float | No
 
     scene = carmen_scene(path, sweep_deg=sweep_deg or None,
                          mount_yaw_deg=90.0 if mount_yaw_deg is None else float(mount_yaw_deg))
+    scene.pop("laser", None)  # the log's real scans replace a simulated scanner
     scans = [r for r in open_source(path).measurements() if isinstance(r, LaserScan)]
     # carmen_scene's trajectory starts at t = 0 at the first corrected pose.
     t_first = scans[0].t_s if scans else 0.0
