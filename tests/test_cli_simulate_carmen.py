@@ -16,12 +16,12 @@ def test_carmen_log_simulates_along_the_corrected_trajectory(shared_data, tmp_pa
     recs = list(open_source(out).measurements())
     meas = [r for r in recs if isinstance(r, Measurement)]
     scans = [r for r in recs if isinstance(r, LaserScan)]
-    assert len(meas) > 50 and len(scans) > 10
+    assert len(meas) > 50 and len(scans) >= 3  # ACES scans at ~0.6 Hz
     # The log's own laser scans are kept, on the simulation's clock and poses.
     log_scans = [r for r in open_source(log).measurements() if isinstance(r, LaserScan)]
     t_first = log_scans[0].t_s
     by_t = {round(s.t_s - t_first, 6): s for s in log_scans}
-    for s in scans[:10]:
+    for s in scans:
         ref = by_t[round(s.t_s, 6)]
         assert np.allclose(s.ranges_m, ref.ranges_m, atol=1e-3)
         assert math.isclose(s.robot.x_m, ref.robot.x_m, abs_tol=1e-6)
