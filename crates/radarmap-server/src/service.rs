@@ -304,7 +304,11 @@ impl RadarSensor for RadarService {
             req.queue_capacity as usize
         };
         let sub = self.subscribe(peer, "Stream", kind, capacity)?;
-        Ok(Response::new(ClientStream { sub, kind, ended: false }))
+        Ok(Response::new(ClientStream {
+            sub,
+            kind,
+            ended: false,
+        }))
     }
 
     async fn get_status(
