@@ -103,10 +103,10 @@ def frame_from_proto(m: spb.StreamFrame, received_unix_ns: int | None = None) ->
     range_m = profile = raw = None
     rate = 0.0
     if m.HasField("profile"):
-        profile = np.frombuffer(m.profile.amplitude_le_f32, dtype="<f4").astype(np.float32, copy=False)
+        profile = np.frombuffer(m.profile.amplitude_le_f32, dtype="<f4").astype(np.float32)  # writable copy
         range_m = m.profile.range_start_m + np.arange(profile.size, dtype=np.float64) * m.profile.range_bin_m
     if m.HasField("raw"):
-        raw = np.frombuffer(m.raw.samples_le_i16, dtype="<i2").astype(np.int16, copy=False)
+        raw = np.frombuffer(m.raw.samples_le_i16, dtype="<i2").astype(np.int16)
         rate = m.raw.sample_rate_hz
     mt = h.mount
     return Frame(
