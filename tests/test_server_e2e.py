@@ -269,3 +269,18 @@ def test_stream_reconnects_after_a_server_restart():
     assert len(got) == 25
     # The second server numbers from 1 again; the client went on by itself.
     assert got[10][0] < got[9][0] or got[10][1] != got[9][1]
+
+
+def test_serial_sweeper_path_with_an_emulated_stepper():
+    srv = launch(extra=["--pan", "emulated"])
+    try:
+        with RadarClient(srv.address, timeout_s=10) as c:
+            assert c.status()["pan_source"] == "serial:emulated"
+            c.set_sweep(amplitude_rad=0.8, period_s=1.0)
+            pans = [f.pan_rad for f in c.stream("profile", duration_s=2.0)]
+            assert len(pans) > 50
+            assert max(pans) > 0.5 and min(pans) < -0.5 and max(abs(p) for p in pans) <= 0.8 + 0.01
+            c.set_sweep(amplitude_rad=0.0, period_s=0.0)
+            assert all(f.pan_rad == 0.0 for f in c.measure(3))
+    finally:
+        srv.stop()

@@ -11,7 +11,9 @@ use radarmap_server::engine::{Engine, EngineOptions};
 use radarmap_server::frontend::spi::SpiFrontEnd;
 use radarmap_server::frontend::tone::ToneFrontEnd;
 use radarmap_server::frontend::FrontEnd;
-use radarmap_server::pan::{PanSource, SerialPortLink, SerialSweeper, SimulatedSweeper};
+use radarmap_server::pan::{
+    EmulatedStepper, PanSource, SerialLink, SerialPortLink, SerialSweeper, SimulatedSweeper,
+};
 use radarmap_server::server::{check_bind, serve, ServeOptions};
 use std::io::Write;
 use std::net::SocketAddr;
@@ -33,6 +35,9 @@ enum PanKind {
     Sim,
     /// Stepper controller on --serial-port.
     Serial,
+    /// The serial sweeper driver talking to an emulated stepper controller
+    /// (exercises the serial path without hardware).
+    Emulated,
 }
 
 #[derive(Parser, Debug)]
@@ -148,10 +153,16 @@ fn main() {
             let (a, p) = frontend.initial_sweep().unwrap_or((0.0, 0.0));
             Box::new(SimulatedSweeper::new(a, p))
         }
-        PanKind::Serial => {
-            let link = SerialPortLink::open(&cli.serial_port)
-                .unwrap_or_else(|e| fail(format!("serial-port: {}: {e}", cli.serial_port)));
-            let mut s = SerialSweeper::new(Box::new(link), &cli.serial_port)
+        PanKind::Serial | PanKind::Emulated => {
+            let (link, name): (Box<dyn SerialLink>, &str) = if matches!(cli.pan, PanKind::Emulated)
+            {
+                (Box::new(EmulatedStepper::host_clock()), "emulated")
+            } else {
+                let link = SerialPortLink::open(&cli.serial_port)
+                    .unwrap_or_else(|e| fail(format!("serial-port: {}: {e}", cli.serial_port)));
+                (Box::new(link), &cli.serial_port)
+            };
+            let mut s = SerialSweeper::new(link, name)
                 .unwrap_or_else(|e| fail(format!("serial-port: {}: {e}", cli.serial_port)));
             if let Some((a, p)) = frontend.initial_sweep() {
                 if a > 0.0 {
