@@ -32,6 +32,7 @@ COMMAND_MODULES = [
     "record",
     "status",
     "gui",
+    "characterize",
 ]
 
 for _name in COMMAND_MODULES:
