@@ -2,6 +2,10 @@
 //! classification into p(M|O), p(M|F), and linear interpolation to the map
 //! resolution.
 
+// Index loops are deliberate in the hot paths (parallel arrays, vectorizable);
+// negated comparisons are deliberate so that NaN fails the check.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::params::{InterpretParams, NoTarget, SensorModel};
 
 /// Interpolated bins j = 0 … n−1 at ranges rho0_m + j·step_m.
@@ -164,7 +168,7 @@ pub fn interpret(
         while k + 1 < last_k && r[k + 1] <= rho {
             k += 1;
         }
-        let (w, k1) = if k + 1 <= last_k && r[k + 1] > r[k] {
+        let (w, k1) = if k < last_k && r[k + 1] > r[k] {
             (((rho - r[k]) / (r[k + 1] - r[k])).clamp(0.0, 1.0) as f32, k + 1)
         } else {
             (0.0, k)
@@ -228,5 +232,22 @@ mod tests {
         assert!((out.p_occ[60] - 0.8).abs() < 1e-5);
         assert!((out.p_occ[61] - (0.8 - 0.3 * 0.25)).abs() < 1e-5);
         assert_eq!(out.len(), 64); // up to 3.2 m exclusive
+    }
+
+    #[test]
+    fn threshold_rel_drops_returns_weaker_than_its_fraction_of_the_peak() {
+        let r = axis(60, 0.2);
+        let mut a = vec![1.0f32; 60];
+        a[10] = 100.0;
+        a[13] = 20.0; // a comb tooth / sidelobe at 0.2 of the peak
+        a[30] = 50.0; // a real second target at 0.5
+        let m = SensorModel::default();
+        let mut s = Scratch::default();
+        let mut out = Interpreted::default();
+        interpret(&r, &a, &InterpretParams::default(), &m, 0.2, &mut s, &mut out);
+        assert_eq!(out.n_targets, 2);
+        let p0 = InterpretParams { threshold_rel: 0.0, ..InterpretParams::default() };
+        interpret(&r, &a, &p0, &m, 0.2, &mut s, &mut out);
+        assert_eq!(out.n_targets, 3);
     }
 }

@@ -1,6 +1,10 @@
 //! The mapper: validates a measurement, interprets its vector, and updates the
 //! cells of its beam with the thesis's weighted Bayes rule or plain log-odds.
 
+// Index loops are deliberate in the hot paths (parallel arrays, vectorizable);
+// negated comparisons are deliberate so that NaN fails the check.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::interpret::{interpret, Interpreted, Scratch};
 use crate::params::{ArcMode, BayesParams, InterpretParams, SensorModel, ThesisParams};
 use crate::fastmath;
@@ -205,7 +209,7 @@ const CHUNK: usize = 1 << TILE_SHIFT; // cells per tile row
 
 impl Mapper {
     pub fn new(resolution_m: f64, algo: Algorithm) -> Result<Self, String> {
-        if !(resolution_m.is_finite() && resolution_m >= 1e-3 && resolution_m <= 10.0) {
+        if !(resolution_m.is_finite() && (1e-3..=10.0).contains(&resolution_m)) {
             return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10)"));
         }
         let p_min_table = match &algo {

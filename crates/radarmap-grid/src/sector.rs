@@ -1,6 +1,10 @@
 //! The cells of a beam: the wedge ±beamwidth/2 about the bearing, cut to the
 //! radial band of the interpolated bins, visited as row spans of cell centres.
 
+// Index loops are deliberate in the hot paths (parallel arrays, vectorizable);
+// negated comparisons are deliberate so that NaN fails the check.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::params::ArcMode;
 
 /// Radial coordinate of a cell: distance (exact arcs) or the chord's
