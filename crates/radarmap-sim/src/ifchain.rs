@@ -13,7 +13,7 @@
 //! F·τ(t) term keeps ṙ, which is the Doppler shift 2ṙ/λ.
 
 use crate::params::IfChainParams;
-use crate::propagation::Return;
+use crate::propagation::{Return, ReturnSource};
 use radarmap_core::constants::SPEED_OF_LIGHT_MPS;
 use radarmap_core::{Pattern, SensorConfig};
 use rand::Rng;
@@ -115,10 +115,12 @@ impl IfChain {
                 let f = k as f64 * df;
                 let mut h2 = 0.0;
                 let mut m = 0.0;
+                // Relative PSD shape: white plus mixer flicker noise.
+                let shape = |fa: f64| 1.0 + params.flicker_corner_hz / fa.abs().max(1.0);
                 while m * fs - f <= f_top {
-                    h2 += bandpass_response(params, f + m * fs).norm_sqr();
+                    h2 += bandpass_response(params, f + m * fs).norm_sqr() * shape(f + m * fs);
                     if m > 0.0 {
-                        h2 += bandpass_response(params, m * fs - f).norm_sqr();
+                        h2 += bandpass_response(params, m * fs - f).norm_sqr() * shape(m * fs - f);
                     }
                     m += 1.0;
                 }
@@ -162,9 +164,13 @@ impl IfChain {
     }
 
     /// Adds the filtered tones of `returns` to the internal buffer (code0).
-    fn add_tones(&mut self, returns: &[Return]) {
+    fn add_tones<R: Rng>(&mut self, returns: &[Return], rng: &mut R) {
         let c = SPEED_OF_LIGHT_MPS;
         for r in returns {
+            // A rough wall's diffuse return is the sum of many facets whose phases
+            // change with sub-wavelength motion: a new random phase per measurement,
+            // so averaged measurements add it in power (thesis 6.2.2's smooth −4 dB).
+            let speckle = if matches!(r.source, ReturnSource::WallDiffuse(_)) { rng.gen::<f64>() * TAU } else { 0.0 };
             for sp in &self.spans {
                 let tau = 2.0 * (r.range_m + r.range_rate_mps * sp.t_start_s) / c;
                 let (f0, sign) = if sp.rising { (self.f_start_hz, 1.0) } else { (self.f_stop_hz, -1.0) };
@@ -177,7 +183,7 @@ impl IfChain {
                 }
                 let carrier = (f0 * tau).fract() * TAU;
                 let w = TAU * f_beat;
-                let ph = carrier + w * sp.t_first_s + h.arg();
+                let ph = carrier + speckle + w * sp.t_first_s + h.arg();
                 let (mut zi, mut zr) = (amp * ph.sin(), amp * ph.cos());
                 let (si, cr) = (w * self.dt_s).sin_cos();
                 for x in &mut self.x[sp.n0..sp.n1] {
@@ -219,7 +225,7 @@ impl IfChain {
     pub fn synthesize<R: Rng>(&mut self, returns: &[Return], rng: &mut R, out: &mut [i16]) -> IfInfo {
         assert_eq!(out.len(), self.n, "output length must equal config.samples");
         self.x.iter_mut().for_each(|v| *v = 0.0);
-        self.add_tones(returns);
+        self.add_tones(returns, rng);
         self.add_noise(rng);
         // AGC: one gain per measurement, within its range, aiming the peak at the target level.
         let peak = self.x.iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -1,12 +1,14 @@
 //! Wall materials: Table 6.1 of the thesis plus the few properties the thesis
 //! describes only in words (opacity, visibility angle, diffuse level, laser).
 //!
-//! Interpretation of Table 6.1 (see docs/simulator.md): the "reflectivity" of a
-//! material is the reading at the sample's range (3 m) relative to the
-//! reference corner reflector (5 m); with no sample ("air") that reading is
-//! −5.963 dB, i.e. background. The physical echo of a material is therefore the
-//! *excess* over that background: `10^(refl/20) − 10^(air/20)` in amplitude.
-//! Transmittance is the one-way amplitude factor, applied there and back.
+//! Interpretation of Table 6.1 (see docs/simulator.md): both columns are
+//! readings of the mean range profile relative to the reference reflector's
+//! reading, in the thesis's setup (sample 3 m, reflector 5 m). "Reflectivity" is
+//! the reading at the sample's range; with no sample ("air") it is −5.963 dB,
+//! i.e. background, and a random-phase background adds in power, so the
+//! physical echo of a material is `sqrt(10^(refl/10) − 10^(air/10))`.
+//! "Transmittance" is the reflector's reading with the sample relative to
+//! without: the two-way factor, so the one-way amplitude factor is 10^(T/40).
 
 use serde::Deserialize;
 
@@ -158,16 +160,18 @@ impl Material {
 
     /// Physical echo amplitude relative to the reference reflector, both in the
     /// Table 6.1 setup (sample 3 m, reflector 5 m): the excess over background.
+    /// Power excess over the background (a random-phase background adds in power).
     pub fn echo_amplitude_ratio(&self) -> f64 {
-        (10f64.powf(self.reflectivity_db / 20.0) - 10f64.powf(BACKGROUND_REFLECTIVITY_DB / 20.0)).max(0.0)
+        (10f64.powf(self.reflectivity_db / 10.0) - 10f64.powf(BACKGROUND_REFLECTIVITY_DB / 10.0)).max(0.0).sqrt()
     }
 
-    /// One-way transmitted amplitude factor.
+    /// One-way transmitted amplitude factor: Table 6.1 measures the two-way
+    /// factor (reflector reading with / without the sample).
     pub fn transmittance_amplitude(&self) -> f64 {
         if self.opaque {
             0.0
         } else {
-            10f64.powf(self.transmittance_db / 20.0)
+            10f64.powf(self.transmittance_db / 40.0)
         }
     }
 
@@ -179,7 +183,7 @@ impl Material {
     /// For user materials without `mirror_coefficient`: the echo relative to a
     /// perfect (0 dB) reflector, a rough stand-in for the Fresnel coefficient.
     fn derived_mirror_coefficient(&self) -> f64 {
-        let perfect = 1.0 - 10f64.powf(BACKGROUND_REFLECTIVITY_DB / 20.0);
+        let perfect = (1.0 - 10f64.powf(BACKGROUND_REFLECTIVITY_DB / 10.0)).sqrt();
         (self.echo_amplitude_ratio() / perfect).clamp(0.0, 1.0) * 0.5
     }
 }

@@ -85,8 +85,11 @@ pub struct IfChainParams {
     pub lowpass_hz: f64,
     /// Butterworth order of the low-pass part.
     pub lowpass_order: u32,
-    /// One-sided thermal noise PSD at the IF input before the band-pass (code0²/Hz).
+    /// One-sided white (thermal) noise PSD at the IF input before the band-pass (code0²/Hz).
     pub noise_psd_code0_sq_per_hz: f64,
+    /// Mixer flicker (1/f) noise corner (Hz): the PSD is N0·(1 + f_c/|f|), so the
+    /// floor is higher for near ranges (low beat frequencies). 0 = white only.
+    pub flicker_corner_hz: f64,
     /// Lowest AGC gain from code0 to ADC codes (dB).
     pub agc_min_gain_db: f64,
     /// Adjustable AGC range above the minimum (dB), thesis 4.1.2.
@@ -106,6 +109,7 @@ impl Default for IfChainParams {
             lowpass_hz: radarmap_core::constants::IF_LOWPASS_HZ,
             lowpass_order: 8,
             noise_psd_code0_sq_per_hz: 3.0e-6,
+            flicker_corner_hz: 0.0,
             agc_min_gain_db: -6.0,
             agc_range_db: radarmap_core::constants::AGC_RANGE_DB,
             agc_target_fraction: 0.7,
@@ -155,6 +159,9 @@ impl IfChainParams {
         }
         if !(self.noise_psd_code0_sq_per_hz >= 0.0 && self.noise_psd_code0_sq_per_hz.is_finite()) {
             return bad("noise_psd_code0_sq_per_hz", self.noise_psd_code0_sq_per_hz.to_string(), "a non-negative number");
+        }
+        if !(self.flicker_corner_hz >= 0.0 && self.flicker_corner_hz.is_finite()) {
+            return bad("flicker_corner_hz", self.flicker_corner_hz.to_string(), "a non-negative frequency");
         }
         if !(self.agc_range_db >= 0.0 && self.agc_range_db <= 120.0) {
             return bad("agc_range_db", self.agc_range_db.to_string(), "a number of dB in 0..=120");

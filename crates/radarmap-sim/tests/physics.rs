@@ -175,7 +175,9 @@ fn millimetre_moves_interfere_with_half_wavelength_period() {
 
 #[test]
 fn same_seed_same_if_different_seed_different_noise() {
-    let yaml = "walls: [{material: brick, points: [[4, -3], [4, 3]]}]\ntargets: [{kind: point, position: [2.5, 0.4], rcs_dbsm: 0}]\nrobot: {trajectory: {waypoints: [[0, 0], [1, 0]], speed: 0.5}}\nsensor: {mount: {yaw_deg: 0}, rate_hz: 20}\n";
+    // Diffuse returns get a new speckle phase per measurement (seeded), so the
+    // "same signal" comparison uses a wall without a diffuse part.
+    let yaml = "materials: {brick: {diffuse: false}}\nwalls: [{material: brick, points: [[4, -3], [4, 3]]}]\ntargets: [{kind: point, position: [2.5, 0.4], rcs_dbsm: 0}]\nrobot: {trajectory: {waypoints: [[0, 0], [1, 0]], speed: 0.5}}\nsensor: {mount: {yaw_deg: 0}, rate_hz: 20}\n";
     let run = |seed: u64| {
         let mut sim = Simulator::new(scene(yaml), None, Some(seed)).unwrap();
         (0..5).map(|_| sim.next_measurement().raw_if).collect::<Vec<_>>()
@@ -203,9 +205,10 @@ fn agc_keeps_the_if_near_full_scale_within_40_db() {
 }
 
 /// Table 6.1 setup: material at 3 m, reference reflector at 5 m: the reflector
-/// behind a transmissive sample is down by twice the transmittance (there and back).
+/// behind a transmissive sample is down by the table's transmittance, which the
+/// thesis measured as the reflector's reading with / without the sample (two-way).
 #[test]
-fn table_6_1_transmittance_applies_twice() {
+fn table_6_1_transmittance_is_the_two_way_reading() {
     let get = |mat: &str| {
         let sc = scene(&format!(
             "walls: [{{material: {mat}, points: [[3.0, -3.0], [3.0, 3.0]]}}]\ntargets: [{{kind: corner_reflector, position: [5.0, 0.0], rcs_dbsm: 20}}]\n"
@@ -219,10 +222,10 @@ fn table_6_1_transmittance_applies_twice() {
     let (air, _) = get("air");
     let (glass, glass_wall) = get("glass");
     let (spruce, _) = get("spruce");
-    assert!((db(glass.unwrap() / air.unwrap()) - 2.0 * -2.688).abs() < 1e-6);
-    assert!((db(spruce.unwrap() / air.unwrap()) - 2.0 * -3.893).abs() < 1e-6);
-    // Glass echo relative to the reference reflector = excess of Table 6.1 over background.
-    let expect = 10f64.powf(-2.768 / 20.0) - 10f64.powf(-5.963 / 20.0);
+    assert!((db(glass.unwrap() / air.unwrap()) + 2.688).abs() < 1e-6);
+    assert!((db(spruce.unwrap() / air.unwrap()) + 3.893).abs() < 1e-6);
+    // Glass echo relative to the reference reflector = power excess of Table 6.1 over background.
+    let expect = (10f64.powf(-2.768 / 10.0) - 10f64.powf(-5.963 / 10.0)).sqrt();
     assert!((glass_wall.unwrap() / air.unwrap() - expect).abs() < 1e-9);
 }
 
