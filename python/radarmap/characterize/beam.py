@@ -79,5 +79,5 @@ def _plot(pan, tilt, db, h, v, bw, s1, s2, out_dir) -> None:
         ax.set_rlabel_position(60)
         ax.set_title(f"{title} [dB rel. boresight]\n{note}", fontsize=9)
         ax.legend(loc="lower left", fontsize=7)
-    fig.suptitle("Transceiver characteristic, polar (thesis Fig. 6.3); red x: thesis values")
+    fig.suptitle("Transceiver characteristic, polar (thesis Fig. 6.3); red x: thesis values", y=1.08)
     c.save(fig, out_dir, "beam_polar.png")
