@@ -47,6 +47,11 @@ pub struct PropagationParams {
     pub min_relative_amplitude_db: f64,
     /// Nothing beyond this range is traced (m); the IF low-pass kills it anyway.
     pub max_trace_range_m: f64,
+    /// Ground-range step of the patches that sample a rough floor/ceiling's
+    /// clutter (`clutter_db` of the plane), per ray of the fan (m).
+    pub clutter_patch_m: f64,
+    /// Plane clutter is sampled out to this horizontal range (m).
+    pub clutter_max_range_m: f64,
 }
 
 impl Default for PropagationParams {
@@ -69,6 +74,8 @@ impl Default for PropagationParams {
             min_mirror_coefficient: 0.05,
             min_relative_amplitude_db: -80.0,
             max_trace_range_m: 60.0,
+            clutter_patch_m: 0.1,
+            clutter_max_range_m: 25.0,
         }
     }
 }
@@ -134,6 +141,8 @@ impl PropagationParams {
         pos("material_sample_range_m", self.material_sample_range_m)?;
         pos("reference_amplitude_code0", self.reference_amplitude_code0)?;
         pos("max_trace_range_m", self.max_trace_range_m)?;
+        pos("clutter_patch_m", self.clutter_patch_m)?;
+        pos("clutter_max_range_m", self.clutter_max_range_m)?;
         if !(self.fan_floor_two_way_db < -3.0) {
             return Err(("fan_floor_two_way_db".into(), format!("{} is invalid (expected a number of dB below -3)", self.fan_floor_two_way_db)));
         }

@@ -87,7 +87,22 @@ pub struct Propagator {
     multipath_planes: bool,
     min_mirror: f64,
     self_refl: f64,
+    clutter_dx_m: f64,
+    clutter_max_m: f64,
+    seed: u64,
     hits: Vec<(f64, usize)>,
+}
+
+/// Carrier wavelength at 24 GHz (m): rough-surface facet heights are random on this scale.
+const WAVELENGTH_M: f64 = 0.0125;
+
+/// splitmix64 of a few integers, as a uniform number in [0, 1).
+fn hash01(seed: u64, a: i64, b: i64, c: u64) -> f64 {
+    let mut z = seed ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F) ^ c.wrapping_mul(0x1656_67B1_9E37_79F9);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn dbsm_to_m2(dbsm: f64) -> f64 {
@@ -150,6 +165,9 @@ impl Propagator {
             multipath_planes: p.multipath_planes,
             min_mirror: p.min_mirror_coefficient,
             self_refl: p.sensor_reflection_coefficient,
+            clutter_dx_m: p.clutter_patch_m,
+            clutter_max_m: p.clutter_max_range_m.min(p.max_trace_range_m),
+            seed: scene.seed,
             hits: Vec::with_capacity(64),
         }
     }
@@ -346,6 +364,73 @@ impl Propagator {
                 kind: ReturnKind::Direct,
                 source: src,
             });
+        }
+
+        // --- rough floor / ceiling: distributed clutter (scene `clutter_db`), sampled
+        // per ray of the fan × ground-range patch, seen through the vertical pattern
+        // (the strong sidelobes light the floor at 1.3 m below from ≈ 2.5 m on), and
+        // passed/blocked by the walls along the ray (walls are full height).
+        // Constant-γ model: σ⁰(ψ) = γ·sin ψ at grazing angle ψ. Facet heights are
+        // random on the wavelength scale but fixed to the floor: a deterministic
+        // sub-wavelength range offset per world patch (same pose → same echo, 6.3.1).
+        for (plane, src) in [(&scene.ceiling, ReturnSource::Ceiling), (&scene.floor, ReturnSource::Floor)] {
+            let Some(pl) = plane else { continue };
+            if pl.clutter_sigma0 <= 0.0 {
+                continue;
+            }
+            let h = pl.height_m - pose.z_m;
+            if h.abs() < 1e-3 {
+                continue;
+            }
+            let n = self.rays.len();
+            let dbeta = if n > 1 { 2.0 * half / (n - 1) as f64 } else { 2.0 * half };
+            let dx = self.clutter_dx_m;
+            for ri in 0..n {
+                let (beta, _) = self.rays[ri];
+                let g_h = self.antenna.horizontal(beta);
+                let dir = Vec2::from_angle(pose.yaw_rad + beta);
+                self.hits.clear();
+                for (si, seg) in segs.iter().enumerate() {
+                    if let Some(t) = ray_segment(s, dir, seg, 1e-6) {
+                        self.hits.push((t, si));
+                    }
+                }
+                self.hits.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+                let (mut tr, mut k) = (1.0, 0usize);
+                let mut i = 0i64;
+                loop {
+                    let x = (i as f64 + 0.5) * dx;
+                    i += 1;
+                    if x > self.clutter_max_m {
+                        break;
+                    }
+                    while k < self.hits.len() && self.hits[k].0 < x {
+                        tr *= self.mats[segs[self.hits[k].1].material].trans;
+                        k += 1;
+                    }
+                    if tr == 0.0 {
+                        break;
+                    }
+                    let rs = x.hypot(h);
+                    let elev = h.atan2(x);
+                    let g_v = self.antenna.vertical(elev - pose.tilt_rad);
+                    if g_v < 1e-6 {
+                        continue;
+                    }
+                    let sigma = pl.clutter_sigma0 * (h.abs() / rs) * x * dbeta * dx;
+                    let amp = self.point_amp(sigma, rs, rs) * (g_h * g_v).sqrt() * tr * tr;
+                    let p = s.add(dir.scale(x));
+                    let (qx, qy) = ((p.x / dx).floor() as i64, (p.y / dx).floor() as i64);
+                    let jitter = hash01(self.seed, qx, qy, ri as u64 ^ ((src == ReturnSource::Ceiling) as u64) << 32) * 0.5 * WAVELENGTH_M;
+                    out.push(Return {
+                        range_m: rs + jitter,
+                        amplitude: amp,
+                        range_rate_mps: -vel.dot(dir) * x / rs,
+                        kind: ReturnKind::Direct,
+                        source: src,
+                    });
+                }
+            }
         }
 
         // --- point targets: direct, via wall mirrors, via ceiling/floor images.

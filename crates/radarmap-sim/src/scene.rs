@@ -191,6 +191,8 @@ impl Default for RawLaser {
 struct RawPlane {
     height_m: Option<f64>,
     material: String,
+    /// Backscatter coefficient σ⁰ of the rough plane (dB m²/m²); absent = no clutter.
+    clutter_db: Option<f64>,
 }
 
 // ---------------------------------------------------------------- resolved
@@ -230,6 +232,9 @@ impl Target {
 pub struct Plane {
     pub height_m: f64,
     pub material: usize,
+    /// Distributed (rough-surface) backscatter σ⁰ in m²/m², linear; 0 = none
+    /// (scene `clutter_db`). See docs/simulator.md, "Floor/ceiling clutter".
+    pub clutter_sigma0: f64,
 }
 
 /// Where the radar sits on the robot.
@@ -463,7 +468,11 @@ impl Scene {
                 (None, Some(h)) => h,
                 (None, None) => return Err(serr(format!("{name}.height_m"), "missing (expected a height in m)")),
             };
-            Ok(Some(Plane { height_m, material }))
+            let clutter_sigma0 = match p.clutter_db {
+                None => 0.0,
+                Some(d) => 10f64.powf(finite(&format!("{name}.clutter_db"), d)? / 10.0),
+            };
+            Ok(Some(Plane { height_m, material, clutter_sigma0 }))
         };
         let ceiling = plane("ceiling", &raw.ceiling, None)?;
         let floor = plane("floor", &raw.floor, Some(0.0))?;

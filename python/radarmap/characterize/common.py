@@ -46,11 +46,13 @@ def config(samples: int = 288, **kw: Any) -> SensorConfig:
     return SensorConfig(samples=samples, **kw)
 
 
-def scene(settings: Settings, name: str, *, walls=(), targets=(), ceiling=None, materials=None, fixed_gain=True) -> Any:
+def scene(settings: Settings, name: str, *, walls=(), targets=(), ceiling=None, floor=None, materials=None, fixed_gain=True) -> Any:
     """A scene dict for `load_scene`, with the run's physics overrides merged in."""
     d: dict = {"name": f"characterize-{name}", "walls": list(walls), "targets": list(targets)}
     if ceiling is not None:
         d["ceiling"] = ceiling
+    if floor is not None:
+        d["floor"] = floor
     mats = dict(materials or {})
     mats.update(copy.deepcopy(settings.overrides.get("materials", {})))
     if mats:

@@ -41,7 +41,11 @@ def _profile(settings: c.Settings, material: str | None, n: int) -> tuple[np.nda
     walls = []
     if material is not None and material != "air":
         walls = [c.wall(material, (SAMPLE_RANGE_M, -SAMPLE_HALF_WIDTH_M), (SAMPLE_RANGE_M, SAMPLE_HALF_WIDTH_M))]
-    sc = c.scene(settings, f"materials-{material}", walls=walls, targets=[c.reflector(REFLECTOR_RANGE_M, 0.0)])
+    # Optional environment: `settings.overrides["floor"]`, e.g. a rough floor
+    # 1.3 m below the tripod {height_m: 0, material: concrete, clutter_db: γ}
+    # (docs/characterize.md evaluates it; off by default).
+    sc = c.scene(settings, f"materials-{material}", walls=walls, targets=[c.reflector(REFLECTOR_RANGE_M, 0.0)],
+                 floor=settings.overrides.get("floor"))
     inst = c.Instrument(sc, c.config(288), seed=settings.seed)
     return inst.range_m, inst.mean_profile(n, 0.0, 0.0, 0.0)
 
