@@ -21,9 +21,13 @@ pub fn log2(x: f32) -> f32 {
 #[inline(always)]
 pub fn exp2(y: f32) -> f32 {
     let y = y.clamp(-126.0, 127.0);
-    // Round half up by truncating a positive number: no libm call on baseline x86-64.
-    let n = (y + 128.5) as i32 - 128;
-    let f = (y - n as f32) * std::f32::consts::LN_2; // |f| ≤ 0.347
+    // Round to nearest with the 1.5·2²³ trick: adding it leaves round(y) in the
+    // low mantissa bits. Only float adds and integer bit operations, so the
+    // loop vectorizes (a float → int `as` cast is scalarized: it saturates).
+    const MAGIC: f32 = 12_582_912.0;
+    let t = y + MAGIC;
+    let n = (t.to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32);
+    let f = (y - (t - MAGIC)) * std::f32::consts::LN_2; // |f| ≤ ln2 / 2
     let p = 1.0 + f * (1.0 + f * (0.5 + f * (1.0 / 6.0 + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0))))));
     f32::from_bits(((n + 127) as u32) << 23) * p
 }

@@ -117,6 +117,8 @@ pub struct Mapper {
     interp: Interpreted,
     p_min_table: Vec<f32>,
     w_range: Vec<f32>,
+    bins: Vec<BinConst>,
+    portable: bool,
 }
 
 /// Direction bins a beam can fall into, resolved with cross products instead
@@ -148,15 +150,6 @@ impl DirBins {
             *b = 1u16.wrapping_shl((first + c as u32) % k);
         }
         DirBins { bounds, n_bounds, bits }
-    }
-
-    #[inline(always)]
-    fn bit(&self, dx: f32, dy: f32) -> u16 {
-        let mut c = 0usize;
-        for &(bx, by) in &self.bounds[..self.n_bounds] {
-            c += (bx * dy - by * dx >= 0.0) as usize;
-        }
-        self.bits[c]
     }
 }
 
@@ -229,7 +222,15 @@ impl Mapper {
             interp: Interpreted::default(),
             p_min_table,
             w_range: Vec::new(),
+            bins: Vec::new(),
+            portable: false,
         })
+    }
+
+    /// Use the portable (baseline x86-64 / other targets) build of the cell
+    /// kernel even where the AVX2 one could run (for tests; same results).
+    pub fn set_portable_kernel(&mut self, portable: bool) {
+        self.portable = portable;
     }
 
     pub fn algorithm(&self) -> &Algorithm {
@@ -332,8 +333,9 @@ impl Mapper {
             Algorithm::Thesis(p) => {
                 self.w_range.clear();
                 self.w_range.extend((0..n).map(|j| p.range_weight(rho0 + j as f64 * step).clamp(0.0, 1.0) as f32));
+                bin_consts(&self.interp, &self.w_range, &mut self.bins);
                 let dirs = DirBins::new(m.bearing_rad, sector.half_width_rad, p.direction_bins);
-                sweep_thesis(&mut self.grid, &sector, &beam, &self.w_range, &dirs, &self.p_min_table, p)
+                sweep_thesis(&mut self.grid, &sector, &beam, &self.bins, &dirs, &self.p_min_table, p, self.portable)
             }
             Algorithm::Bayes(p) => sweep_bayes(&mut self.grid, &sector, &beam, p),
         };
@@ -428,104 +430,292 @@ pub struct CellView {
     pub known: bool,
 }
 
+/// Per-bin constants of the thesis update, hoisted out of the cell loop:
+/// one 32-byte record per interpolated bin, so a cell's gather touches one
+/// cache line.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+struct BinConst {
+    /// p(M|O).
+    po: f32,
+    /// p(M|F).
+    pf: f32,
+    /// p(M|O) − p(M|F): the denominator of eq. 5.4 is pf + dpo·p.
+    dpo: f32,
+    /// log2 p(M|O): log2 upd = lpo − log2(pf + dpo·p).
+    lpo: f32,
+    /// Interpolated amplitude.
+    amp: f32,
+    /// Range weight of eq. 5.5 (the cos φ factor is per cell).
+    wr: f32,
+    /// 1 where the bin is target-like (p(M|O) > ½), else 0.
+    target: f32,
+    _pad: f32,
+}
+
+fn bin_consts(it: &Interpreted, w_range: &[f32], out: &mut Vec<BinConst>) {
+    out.clear();
+    out.extend((0..it.len()).map(|j| {
+        let (po, pf) = (it.p_occ[j], it.p_free[j]);
+        BinConst {
+            po,
+            pf,
+            dpo: po - pf,
+            lpo: fastmath::log2(po),
+            amp: it.amp[j],
+            wr: w_range[j],
+            target: if po > 0.5 { 1.0 } else { 0.0 },
+            _pad: 0.0,
+        }
+    }));
+}
+
+/// Per-measurement constants of the thesis cell kernel.
+struct ThesisCtx<'a> {
+    res: f32,
+    rho0: f32,
+    inv_step: f32,
+    last: usize,
+    line: bool,
+    ux: f32,
+    uy: f32,
+    inv_k: f32,
+    bins: &'a [BinConst],
+    dirs: &'a DirBins,
+    p_min_table: &'a [f32],
+    exponent: i32,
+    p_max: f32,
+}
+
+/// Scratch of one tile-row chunk (64 cells), struct of arrays.
+struct ChunkScratch {
+    dist: [f32; CHUNK],
+    inv_d: [f32; CHUNK],
+    j: [u32; CHUNK],
+    pf: [f32; CHUNK],
+    dpo: [f32; CHUNK],
+    lpo: [f32; CHUNK],
+    amp: [f32; CHUNK],
+    wr: [f32; CHUNK],
+    target: [f32; CHUNK],
+    p_new: [f32; CHUNK],
+    side: [u32; CHUNK],
+}
+
+impl ChunkScratch {
+    fn new() -> Box<Self> {
+        Box::new(ChunkScratch {
+            dist: [0.0; CHUNK],
+            inv_d: [0.0; CHUNK],
+            j: [0; CHUNK],
+            pf: [0.5; CHUNK],
+            dpo: [0.0; CHUNK],
+            lpo: [-1.0; CHUNK],
+            amp: [0.0; CHUNK],
+            wr: [0.0; CHUNK],
+            target: [0.0; CHUNK],
+            p_new: [0.5; CHUNK],
+            side: [0; CHUNK],
+        })
+    }
+}
+
+#[inline(always)]
+fn sel(c: bool, a: f32, b: f32) -> f32 {
+    if c {
+        a
+    } else {
+        b
+    }
+}
+
+/// |c|^e, with the default e = 10 as four multiplications.
+#[inline(always)]
+fn cos_pow(c: f32, e: i32) -> f32 {
+    if e == 10 {
+        let c2 = c * c;
+        let c4 = c2 * c2;
+        c4 * c4 * c2
+    } else {
+        c.powi(e)
+    }
+}
+
+/// The thesis update of one tile-row chunk: cell k at tile index off + k,
+/// sensor → cell vector (dx0 + k·res, dy). Passes over the chunk: straight-line
+/// (vectorizable) geometry, a gather of the per-bin constants, a branch-free
+/// normal / weight / eq. 5.4–5.6 pass, the direction bits (scalar, a branch
+/// that is rarely taken), and the clamp.
+#[inline(always)]
+fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
+    let len = len.min(CHUNK);
+    let off = off.min(TILE_CELLS - len);
+    let res = c.res;
+    let lastf = c.last as f32;
+    // 1: distance, 1/distance (0 for the sensor's own cell: no direction) and
+    // the interpolated bin of every cell.
+    for k in 0..CHUNK {
+        let dx = dx0 + k as f32 * res;
+        let d = (dx * dx + dy * dy).sqrt();
+        s.dist[k] = d;
+        s.inv_d[k] = sel(d > 1e-6, 1.0 / d, 0.0);
+    }
+    for k in 0..CHUNK {
+        let r = if c.line { (c.ux * (dx0 + k as f32 * res) + c.uy * dy) * c.inv_k } else { s.dist[k] };
+        let jf = ((r - c.rho0) * c.inv_step + 0.5).max(0.0).min(lastf);
+        // SAFETY: jf ∈ [0, last] (clamped above; r is finite), so it fits u32.
+        s.j[k] = unsafe { jf.to_int_unchecked::<u32>() };
+    }
+    // Whole vectors of 8 lanes; lanes len..n8 hold values of no cell.
+    let n8 = ((len + 7) & !7).min(CHUNK);
+    // 2: gather the bin constants into struct-of-arrays scratch.
+    let bins = &c.bins[..=c.last];
+    for k in 0..n8 {
+        let b = &bins[(s.j[k] as usize).min(c.last)];
+        s.pf[k] = b.pf;
+        s.dpo[k] = b.dpo;
+        s.lpo[k] = b.lpo;
+        s.amp[k] = b.amp;
+        s.wr[k] = b.wr;
+        s.target[k] = b.target;
+    }
+    // 3: normal estimate (5.1.1), weight (eq. 5.5), p · upd^w (eq. 5.4, 5.6),
+    // over whole vectors of the tile's (padded) layers: lanes ≥ len never set
+    // a normal, so they store back what they loaded.
+    {
+        let a_max = &mut t.a_max[off..off + n8];
+        let nx = &mut t.normal_x[off..off + n8];
+        let ny = &mut t.normal_y[off..off + n8];
+        let p = &t.p[off..off + n8];
+        let (inv_d, pf, dpo, lpo) = (&s.inv_d[..n8], &s.pf[..n8], &s.dpo[..n8], &s.lpo[..n8]);
+        let (amp, wr, target, p_new) = (&s.amp[..n8], &s.wr[..n8], &s.target[..n8], &mut s.p_new[..n8]);
+        for k in 0..n8 {
+            let dx = dx0 + k as f32 * res;
+            let inv = inv_d[k];
+            // Strongest target-like return so far: the normal points from the cell to the sensor.
+            let set = (target[k] > 0.0) & (amp[k] > a_max[k]) & (inv > 0.0) & (k < len);
+            let a = sel(set, amp[k], a_max[k]);
+            let nxk = sel(set, -dx * inv, nx[k]);
+            let nyk = sel(set, -dy * inv, ny[k]);
+            a_max[k] = a;
+            nx[k] = nxk;
+            ny[k] = nyk;
+            let cs = ((nxk * dx + nyk * dy) * inv).abs();
+            let cs = sel(cs < 1.0, cs, 1.0);
+            // No normal yet (or the sensor's own cell): nothing to weigh against.
+            let cos_w = sel((a > 0.0) & (inv > 0.0), cos_pow(cs, c.exponent), 1.0);
+            let w = cos_w * wr[k];
+            let pk = p[k];
+            let l = lpo[k] - fastmath::log2(pf[k] + dpo[k] * pk);
+            p_new[k] = pk * fastmath::exp2(w * l);
+        }
+    }
+    // 4: direction bit (5.1.2): bin = first + boundaries left of the cell.
+    let dirs = c.dirs;
+    s.side[..len].fill(0);
+    for &(bx, by) in &dirs.bounds[..dirs.n_bounds] {
+        for k in 0..len {
+            let dx = dx0 + k as f32 * res;
+            s.side[k] += (bx * dy - by * dx >= 0.0) as u32;
+        }
+    }
+    {
+        let dm = &mut t.dir_mask[off..off + len];
+        let pm = &mut t.p_min[off..off + len];
+        for k in 0..len {
+            let bit = dirs.bits[(s.side[k] as usize).min(32)];
+            let mask = dm[k];
+            if mask & bit == 0 {
+                let m = mask | bit;
+                dm[k] = m;
+                pm[k] = c.p_min_table[(m.count_ones() as usize).min(c.p_min_table.len() - 1)];
+            }
+        }
+    }
+    // 5: confidence bound and the optional upper clamp (lanes ≥ len keep their values).
+    let p_max = c.p_max;
+    let ps = &mut t.p[off..off + n8];
+    let pm = &t.p_min[off..off + n8];
+    let kn = &mut t.known[off..off + n8];
+    let p_new = &s.p_new[..n8];
+    for k in 0..n8 {
+        let v = sel(p_new[k] > pm[k], p_new[k], pm[k]);
+        let v = sel(v < p_max, v, p_max);
+        let inside = k < len;
+        ps[k] = sel(inside, v, ps[k]);
+        kn[k] = if inside { 1 } else { kn[k] };
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,popcnt")]
+unsafe fn thesis_chunk_avx2(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
+    thesis_chunk(t, off, len, dx0, dy, c, s)
+}
+
+fn thesis_chunk_base(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
+    thesis_chunk(t, off, len, dx0, dy, c, s)
+}
+
+/// Whether the AVX2 build of the cell kernel may run (checked once; the
+/// result is the same either way: no fused multiply-adds are used).
+fn use_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::sync::OnceLock;
+        static AVX2: OnceLock<bool> = OnceLock::new();
+        *AVX2.get_or_init(|| {
+            std::env::var_os("RADARMAP_NO_AVX2").is_none()
+                && is_x86_feature_detected!("avx2")
+                && is_x86_feature_detected!("fma")
+                && is_x86_feature_detected!("popcnt")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Thesis 5.5: normal estimate, weight (eq. 5.5), update (5.4, 5.6), then the
 /// confidence bound (5.1.2).
+#[allow(clippy::too_many_arguments)]
 fn sweep_thesis(
     grid: &mut TileGrid,
     sector: &Sector,
     beam: &Beam,
-    w_range: &[f32],
+    bins: &[BinConst],
     dirs: &DirBins,
     p_min_table: &[f32],
     p: &ThesisParams,
+    portable: bool,
 ) -> u64 {
-    let it = beam.it;
-    let exponent = p.normal_exponent;
-    let p_max = p.p_max;
-    let res = sector_res(grid);
-    let last = beam.last as f32;
-    // Per chunk (one tile row piece): straight-line passes the compiler
-    // vectorizes (geometry; update factor and upd^w, whose polynomial chains
-    // are latency-bound one cell at a time) around one scalar, branchy pass
-    // (gathers, normals, direction bits).
-    let mut dist = [0.0f32; CHUNK];
-    let mut inv_d = [0.0f32; CHUNK];
-    let mut jf = [0.0f32; CHUNK];
-    let mut p_occ = [0.5f32; CHUNK];
-    let mut p_free = [0.5f32; CHUNK];
-    let mut p0 = [0.5f32; CHUNK];
-    let mut wgt = [0.0f32; CHUNK];
+    let ctx = ThesisCtx {
+        res: sector_res(grid),
+        rho0: beam.rho0,
+        inv_step: beam.inv_step,
+        last: beam.last,
+        line: beam.line,
+        ux: beam.ux,
+        uy: beam.uy,
+        inv_k: beam.inv_k,
+        bins,
+        dirs,
+        p_min_table,
+        exponent: p.normal_exponent,
+        p_max: p.p_max,
+    };
+    let mut scratch = ChunkScratch::new();
+    let avx2 = !portable && use_avx2();
     sweep(grid, sector, beam.sx, |t, off, len, dx0, dy| {
-        let n8 = ((len + 7) & !7).min(CHUNK);
-        // A: distance, 1/distance and interpolated bin of every cell.
-        for k in 0..n8 {
-            let dx = dx0 + k as f32 * res;
-            let d = (dx * dx + dy * dy).sqrt();
-            dist[k] = d;
-            inv_d[k] = 1.0 / d.max(1e-6);
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: the CPU supports avx2, fma and popcnt (checked in use_avx2).
+            unsafe { thesis_chunk_avx2(t, off, len, dx0, dy, &ctx, &mut scratch) };
+            return;
         }
-        if beam.line {
-            for k in 0..n8 {
-                let dx = dx0 + k as f32 * res;
-                let s = (beam.ux * dx + beam.uy * dy) * beam.inv_k;
-                jf[k] = ((s - beam.rho0) * beam.inv_step + 0.5).max(0.0).min(last);
-            }
-        } else {
-            for k in 0..n8 {
-                jf[k] = ((dist[k] - beam.rho0) * beam.inv_step + 0.5).max(0.0).min(last);
-            }
-        }
-        // B: per-cell state.
-        for k in 0..len {
-            // The mask proves i < TILE_CELLS, so indexing has no bounds check.
-            let i = (off + k) & (TILE_CELLS - 1);
-            let j = jf[k] as usize;
-            let dx = dx0 + k as f32 * res;
-            // The sensor's own cell has no direction.
-            let inv = if dist[k] > 1e-6 { inv_d[k] } else { 0.0 };
-            let po = it.p_occ[j];
-            p_occ[k] = po;
-            p_free[k] = it.p_free[j];
-            // Strongest return so far: the normal points from the cell to the sensor.
-            let amp = it.amp[j];
-            if po > 0.5 && amp > t.a_max[i] && inv > 0.0 {
-                t.a_max[i] = amp;
-                t.normal_x[i] = -dx * inv;
-                t.normal_y[i] = -dy * inv;
-            }
-            let cos_w = if t.a_max[i] > 0.0 && inv > 0.0 {
-                let c = ((t.normal_x[i] * dx + t.normal_y[i] * dy) * inv).abs().min(1.0);
-                if exponent == 10 {
-                    let c2 = c * c;
-                    let c4 = c2 * c2;
-                    c4 * c4 * c2
-                } else {
-                    c.powi(exponent)
-                }
-            } else {
-                1.0 // no normal yet: nothing to weight against
-            };
-            wgt[k] = cos_w * w_range[j];
-            p0[k] = t.p[i];
-            let bit = dirs.bit(dx, dy);
-            let mask = t.dir_mask[i];
-            if mask & bit == 0 {
-                let m = mask | bit;
-                t.dir_mask[i] = m;
-                t.p_min[i] = p_min_table[m.count_ones() as usize];
-            }
-        }
-        // C: eq. 5.4 and 5.6, p · upd^w.
-        for k in 0..n8 {
-            let upd = p_occ[k] / (p_occ[k] * p0[k] + p_free[k] * (1.0 - p0[k]));
-            p0[k] *= fastmath::pow(upd, wgt[k]);
-        }
-        // D: confidence bound (5.1.2) and the optional upper clamp.
-        let (ps, pm, kn) = (&mut t.p[off..off + len], &t.p_min[off..off + len], &mut t.known[off..off + len]);
-        for k in 0..len {
-            ps[k] = p0[k].max(pm[k]).min(p_max);
-            kn[k] = 1;
-        }
+        let _ = avx2;
+        thesis_chunk_base(t, off, len, dx0, dy, &ctx, &mut scratch)
     })
 }
 

@@ -8,34 +8,38 @@ use std::hash::{BuildHasherDefault, Hasher};
 pub const TILE_SHIFT: u32 = 6;
 pub const TILE_SIZE: usize = 1 << TILE_SHIFT;
 pub const TILE_CELLS: usize = TILE_SIZE * TILE_SIZE;
+/// Allocated cells per layer: 8 beyond the tile so that a cell kernel may
+/// load and store (unchanged) whole 8-lane vectors past a row's last cell.
+pub const TILE_ALLOC: usize = TILE_CELLS + 8;
 const TILE_MASK: i32 = TILE_SIZE as i32 - 1;
 
 /// p(O) of a cell nobody has updated.
 pub const P_UNKNOWN: f32 = 0.5;
 
 /// The layers of thesis 5.3 for one tile, row-major within the tile.
-/// Fixed-size arrays so a masked index needs no bounds check in the cell loop.
+/// Fixed-size arrays so a masked index needs no bounds check in the cell loop;
+/// cells TILE_CELLS.. of each layer are padding and belong to no cell.
 pub struct Tile {
-    pub p: Box<[f32; TILE_CELLS]>,
-    pub normal_x: Box<[f32; TILE_CELLS]>,
-    pub normal_y: Box<[f32; TILE_CELLS]>,
-    pub a_max: Box<[f32; TILE_CELLS]>,
-    pub dir_mask: Box<[u16; TILE_CELLS]>,
-    pub p_min: Box<[f32; TILE_CELLS]>,
-    pub known: Box<[u8; TILE_CELLS]>,
+    pub p: Box<[f32; TILE_ALLOC]>,
+    pub normal_x: Box<[f32; TILE_ALLOC]>,
+    pub normal_y: Box<[f32; TILE_ALLOC]>,
+    pub a_max: Box<[f32; TILE_ALLOC]>,
+    pub dir_mask: Box<[u16; TILE_ALLOC]>,
+    pub p_min: Box<[f32; TILE_ALLOC]>,
+    pub known: Box<[u8; TILE_ALLOC]>,
 }
 
 impl Tile {
     fn new(p_init: f32) -> Self {
-        let f = |v: f32| Box::new([v; TILE_CELLS]);
+        let f = |v: f32| Box::new([v; TILE_ALLOC]);
         Tile {
             p: f(p_init),
             normal_x: f(0.0),
             normal_y: f(0.0),
             a_max: f(0.0),
-            dir_mask: Box::new([0u16; TILE_CELLS]),
+            dir_mask: Box::new([0u16; TILE_ALLOC]),
             p_min: f(P_UNKNOWN),
-            known: Box::new([0u8; TILE_CELLS]),
+            known: Box::new([0u8; TILE_ALLOC]),
         }
     }
 }
