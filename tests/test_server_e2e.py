@@ -260,15 +260,22 @@ def test_stream_reconnects_after_a_server_restart():
                     srv.stop()  # the server goes away mid-stream ...
                     srv = None
                     srv = start_server("indoor", f"127.0.0.1:{port}")  # ... and comes back on the same port
-                if len(got) == 25:
+                if len(got) == 60:
                     break
             it.close()
     finally:
         if srv is not None:
             srv.stop()
-    assert len(got) == 25
-    # The second server numbers from 1 again; the client went on by itself.
-    assert got[10][0] < got[9][0] or got[10][1] != got[9][1]
+    assert len(got) == 60
+    # Frames the old server had already sent may still arrive after the stop;
+    # then the second server numbers from 1 again (or gives a new client id):
+    # the client went on by itself, exactly once, in order within each server.
+    restarts = [i for i in range(9, len(got) - 1)
+                if got[i + 1][0] <= got[i][0] or got[i + 1][1] != got[i][1]]
+    assert len(restarts) == 1, got
+    k = restarts[0] + 1
+    assert all(b[0] > a[0] for a, b in zip(got[:k], got[1:k]))
+    assert all(b[0] > a[0] for a, b in zip(got[k:], got[k + 1:]))
 
 
 def test_serial_sweeper_path_with_an_emulated_stepper():
