@@ -2,7 +2,9 @@
 the thesis's sensor experiments in simulation (radarmap/characterize/).
 
 --config is a YAML file with optional `propagation:`, `if_chain:` and
-`materials:` sections merged into every experiment scene, and `seed:`.
+`materials:` sections merged into every experiment scene, `floor:` (the
+environment's floor, e.g. with `clutter_db`, used by experiments that model
+the room) and `seed:`.
 With --json the last line printed is one JSON object with the figures.
 """
 
@@ -31,11 +33,11 @@ def _settings(config: Optional[Path], quick: bool):
             raise InputError(f"--config: cannot read '{config}' ({e})") from None
         if not isinstance(d, dict):
             raise InputError(f"--config: '{config}' is invalid (expected a mapping)")
-        unknown = set(d) - {"propagation", "if_chain", "materials", "seed"}
+        unknown = set(d) - {"propagation", "if_chain", "materials", "floor", "seed"}
         if unknown:
-            raise InputError(f"--config: unknown key(s) {', '.join(sorted(unknown))} (expected propagation, if_chain, materials, seed)")
+            raise InputError(f"--config: unknown key(s) {', '.join(sorted(unknown))} (expected propagation, if_chain, materials, floor, seed)")
         s.seed = int(d.get("seed", s.seed))
-        s.overrides = {k: d[k] for k in ("propagation", "if_chain", "materials") if k in d}
+        s.overrides = {k: d[k] for k in ("propagation", "if_chain", "materials", "floor") if k in d}
     return s
 
 
