@@ -70,4 +70,25 @@ mod tests {
             assert!((exp(ln(x)) / x - 1.0).abs() < 2e-6);
         }
     }
+
+    #[test]
+    fn exp2_and_log2_match_libm_over_wide_ranges() {
+        // exp2: relative error ≤ 3e-7 over −20 … 20 (the round-to-nearest split).
+        let mut worst = 0.0f64;
+        for i in -200_000..=200_000 {
+            let y = i as f32 * 1e-4;
+            let e = (exp2(y) as f64 / 2f64.powf(y as f64) - 1.0).abs();
+            worst = worst.max(e);
+        }
+        assert!(worst < 3e-7, "exp2 worst relative error {worst}");
+        // log2: error ≤ 2.5e-7 · max(1, |log2 x|) over 1e-3 … 1e3 (f32 rounding
+        // of the result included; pow's accuracy rests on it).
+        let mut worst = 0.0f64;
+        for i in 0..=600_000 {
+            let x = 10f64.powf(-3.0 + i as f64 * 1e-5) as f32;
+            let exact = (x as f64).log2();
+            worst = worst.max((log2(x) as f64 - exact).abs() / exact.abs().max(1.0));
+        }
+        assert!(worst < 2.5e-7, "log2 worst scaled error {worst}");
+    }
 }

@@ -118,7 +118,7 @@ pub struct Mapper {
     p_min_table: Vec<f32>,
     w_range: Vec<f32>,
     bins: Vec<BinConst>,
-    portable: bool,
+    simd_cap: u8,
 }
 
 /// Direction bins a beam can fall into, resolved with cross products instead
@@ -223,14 +223,15 @@ impl Mapper {
             p_min_table,
             w_range: Vec::new(),
             bins: Vec::new(),
-            portable: false,
+            simd_cap: 2,
         })
     }
 
-    /// Use the portable (baseline x86-64 / other targets) build of the cell
-    /// kernel even where the AVX2 one could run (for tests; same results).
-    pub fn set_portable_kernel(&mut self, portable: bool) {
-        self.portable = portable;
+    /// Cap the build of the thesis cell kernel: 0 portable (baseline x86-64,
+    /// other targets), 1 AVX2, 2 AVX-512 (default: the best the CPU has). For
+    /// tests and comparisons; the results are the same.
+    pub fn set_simd_cap(&mut self, cap: u8) {
+        self.simd_cap = cap;
     }
 
     pub fn algorithm(&self) -> &Algorithm {
@@ -335,7 +336,7 @@ impl Mapper {
                 self.w_range.extend((0..n).map(|j| p.range_weight(rho0 + j as f64 * step).clamp(0.0, 1.0) as f32));
                 bin_consts(&self.interp, &self.w_range, &mut self.bins);
                 let dirs = DirBins::new(m.bearing_rad, sector.half_width_rad, p.direction_bins);
-                sweep_thesis(&mut self.grid, &sector, &beam, &self.bins, &dirs, &self.p_min_table, p, self.portable)
+                sweep_thesis(&mut self.grid, &sector, &beam, &self.bins, &dirs, &self.p_min_table, p, self.simd_cap)
             }
             Algorithm::Bayes(p) => sweep_bayes(&mut self.grid, &sector, &beam, p),
         };
@@ -653,27 +654,42 @@ unsafe fn thesis_chunk_avx2(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: 
     thesis_chunk(t, off, len, dx0, dy, c, s)
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt")]
+unsafe fn thesis_chunk_avx512(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
+    thesis_chunk(t, off, len, dx0, dy, c, s)
+}
+
 fn thesis_chunk_base(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
     thesis_chunk(t, off, len, dx0, dy, c, s)
 }
 
-/// Whether the AVX2 build of the cell kernel may run (checked once; the
-/// result is the same either way: no fused multiply-adds are used).
-fn use_avx2() -> bool {
+/// Which build of the cell kernel may run: 0 portable, 1 AVX2, 2 AVX-512
+/// (checked once; the results are the same: no fused multiply-adds are used).
+/// `RADARMAP_SIMD=portable|avx2` caps it.
+fn simd_level() -> u8 {
     #[cfg(target_arch = "x86_64")]
     {
         use std::sync::OnceLock;
-        static AVX2: OnceLock<bool> = OnceLock::new();
-        *AVX2.get_or_init(|| {
-            std::env::var_os("RADARMAP_NO_AVX2").is_none()
-                && is_x86_feature_detected!("avx2")
-                && is_x86_feature_detected!("fma")
-                && is_x86_feature_detected!("popcnt")
+        static LEVEL: OnceLock<u8> = OnceLock::new();
+        *LEVEL.get_or_init(|| {
+            let cap = match std::env::var("RADARMAP_SIMD").as_deref() {
+                Ok("portable") => 0,
+                Ok("avx2") => 1,
+                _ => 2,
+            };
+            let avx2 = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") && is_x86_feature_detected!("popcnt");
+            let avx512 = avx2
+                && is_x86_feature_detected!("avx512f")
+                && is_x86_feature_detected!("avx512vl")
+                && is_x86_feature_detected!("avx512bw")
+                && is_x86_feature_detected!("avx512dq");
+            cap.min(if avx512 { 2 } else if avx2 { 1 } else { 0 })
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        false
+        0
     }
 }
 
@@ -688,7 +704,7 @@ fn sweep_thesis(
     dirs: &DirBins,
     p_min_table: &[f32],
     p: &ThesisParams,
-    portable: bool,
+    simd_cap: u8,
 ) -> u64 {
     let ctx = ThesisCtx {
         res: sector_res(grid),
@@ -706,15 +722,16 @@ fn sweep_thesis(
         p_max: p.p_max,
     };
     let mut scratch = ChunkScratch::new();
-    let avx2 = !portable && use_avx2();
+    let level = simd_cap.min(simd_level());
     sweep(grid, sector, beam.sx, |t, off, len, dx0, dy| {
         #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: the CPU supports avx2, fma and popcnt (checked in use_avx2).
-            unsafe { thesis_chunk_avx2(t, off, len, dx0, dy, &ctx, &mut scratch) };
-            return;
+        match level {
+            // SAFETY: the CPU has the features (checked in simd_level).
+            2 => return unsafe { thesis_chunk_avx512(t, off, len, dx0, dy, &ctx, &mut scratch) },
+            1 => return unsafe { thesis_chunk_avx2(t, off, len, dx0, dy, &ctx, &mut scratch) },
+            _ => {}
         }
-        let _ = avx2;
+        let _ = level;
         thesis_chunk_base(t, off, len, dx0, dy, &ctx, &mut scratch)
     })
 }

@@ -143,10 +143,10 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
     (compared, skipped)
 }
 
-fn run(portable: bool) {
+fn run(simd_cap: u8) {
     let p = ThesisParams::default();
     let mut mapper = Mapper::new(RES, Algorithm::Thesis(p.clone())).unwrap();
-    mapper.set_portable_kernel(portable);
+    mapper.set_simd_cap(simd_cap);
     // A wall-like target seen head-on and obliquely (normals, weights < 1),
     // long free beams (range weight), several direction bins, a sensor off
     // the cell grid, and a second pass over the same cells (p ≠ ½ before).
@@ -178,10 +178,15 @@ fn run(portable: bool) {
 
 #[test]
 fn optimized_kernel_matches_the_reference_cell_by_cell() {
-    run(false);
+    run(2); // the best build this CPU runs (AVX-512, AVX2 or portable)
+}
+
+#[test]
+fn avx2_kernel_matches_the_reference_cell_by_cell() {
+    run(1); // portable where the CPU has no AVX2
 }
 
 #[test]
 fn portable_kernel_matches_the_reference_cell_by_cell() {
-    run(true);
+    run(0);
 }
