@@ -179,3 +179,27 @@ def test_flood_of_config_changes_during_streaming(server):
     assert frames[-1].revision == rev and frames[-1].raw.shape == (384,)
     st = _still_serving(server.address)
     assert st["config_revision"] == rev
+
+
+def test_record_keeps_what_it_got_when_the_server_dies(tmp_path):
+    """A server that goes away mid-recording: the frames received are kept."""
+    import subprocess
+    import sys
+    import time
+
+    from radarmap.recording.reader import McapSource
+
+    srv = launch()
+    out = tmp_path / "r.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "radarmap.cli", "record", "--server", srv.address,
+                             "-o", str(out), "--duration", "30"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)
+    finally:
+        srv.stop()
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    assert "ended early" in err
+    frames = [m for m in McapSource(out).measurements() if hasattr(m, "profile")]
+    assert len(frames) > 20
+    assert not out.with_name(out.name + ".partial").exists()

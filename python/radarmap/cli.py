@@ -45,6 +45,12 @@ def main() -> None:
     except RadarmapError as exc:
         print(f"radarmap: error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
+    except OSError as exc:
+        # A path the user named cannot be read or written (missing folder,
+        # permissions, a file where a folder is expected): one line, no traceback.
+        where = exc.filename if exc.filename is not None else "file system"
+        print(f"radarmap: error: {where}: {exc.strerror or exc}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 if __name__ == "__main__":

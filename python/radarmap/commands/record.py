@@ -12,13 +12,14 @@ sequence gaps; the summary line counts them.
 from __future__ import annotations
 
 import os
+import sys
 import time
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from radarmap.client import DEFAULT_ADDRESS, RadarClient
+from radarmap.client import DEFAULT_ADDRESS, RadarClient, ServerError
 from radarmap.errors import InputError
 
 
@@ -47,6 +48,7 @@ def record(
     out.parent.mkdir(parents=True, exist_ok=True)
     n = gaps = 0
     first_seq = last_seq = None
+    ended_early = None
     t0 = time.perf_counter()
     with RadarClient(server, token=token, timeout_s=timeout_s) as client:
         status = client.status()
@@ -79,6 +81,11 @@ def record(
                             break
                 except KeyboardInterrupt:
                     pass
+                except ServerError as exc:
+                    # The server went away mid-run: keep what was recorded.
+                    if n == 0:
+                        raise
+                    ended_early = str(exc)
             os.replace(partial, out)
         except BaseException:
             partial.unlink(missing_ok=True)
@@ -91,6 +98,7 @@ def record(
         "last_seq": last_seq,
         "wall_s": time.perf_counter() - t0,
         "frontend": frontend,
+        "ended_early": ended_early,
     }
 
 
@@ -113,3 +121,7 @@ def register(app: typer.Typer) -> None:
             f"wrote {s['path']}: {s['frames']} frames from {s['frontend']} (seq {s['first_seq']}–{s['last_seq']}, "
             f"{s['dropped']} dropped) in {s['wall_s']:.1f} s, {size_mb:.1f} MB"
         )
+        if s["ended_early"]:
+            print(f"radarmap: warning: the recording ended early, kept every frame received ({s['ended_early']})",
+                  file=sys.stderr)
+            raise typer.Exit(1)
