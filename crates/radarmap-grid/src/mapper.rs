@@ -492,7 +492,7 @@ struct ThesisCtx<'a> {
 struct ChunkScratch {
     dist: [f32; CHUNK],
     inv_d: [f32; CHUNK],
-    j: [u32; CHUNK],
+    j: [i32; CHUNK],
     pf: [f32; CHUNK],
     dpo: [f32; CHUNK],
     lpo: [f32; CHUNK],
@@ -500,6 +500,7 @@ struct ChunkScratch {
     wr: [f32; CHUNK],
     target: [f32; CHUNK],
     p_new: [f32; CHUNK],
+    w: [f32; CHUNK],
     side: [u32; CHUNK],
 }
 
@@ -516,6 +517,7 @@ impl ChunkScratch {
             wr: [0.0; CHUNK],
             target: [0.0; CHUNK],
             p_new: [0.5; CHUNK],
+            w: [0.0; CHUNK],
             side: [0; CHUNK],
         })
     }
@@ -545,7 +547,7 @@ fn cos_pow(c: f32, e: i32) -> f32 {
 /// The thesis update of one tile-row chunk: cell k at tile index off + k,
 /// sensor → cell vector (dx0 + k·res, dy). Passes over the chunk: straight-line
 /// (vectorizable) geometry, a gather of the per-bin constants, a branch-free
-/// normal / weight / eq. 5.4–5.6 pass, the direction bits (scalar, a branch
+/// normal / weight pass, the eq. 5.4–5.6 pass, the direction bits (scalar, a branch
 /// that is rarely taken), and the clamp.
 #[inline(always)]
 fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
@@ -564,8 +566,9 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
     for k in 0..CHUNK {
         let r = if c.line { (c.ux * (dx0 + k as f32 * res) + c.uy * dy) * c.inv_k } else { s.dist[k] };
         let jf = ((r - c.rho0) * c.inv_step + 0.5).max(0.0).min(lastf);
-        // SAFETY: jf ∈ [0, last] (clamped above; r is finite), so it fits u32.
-        s.j[k] = unsafe { jf.to_int_unchecked::<u32>() };
+        // SAFETY: jf ∈ [0, last] (clamped above; r is finite), so it fits i32
+        // (signed: SSE2 has no unsigned conversion, and it would be scalarized).
+        s.j[k] = unsafe { jf.to_int_unchecked::<i32>() };
     }
     // Whole vectors of 8 lanes; lanes len..n8 hold values of no cell.
     let n8 = ((len + 7) & !7).min(CHUNK);
@@ -580,6 +583,8 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
         s.wr[k] = b.wr;
         s.target[k] = b.target;
     }
+    // Lanes past the chunk never set a normal (so they store back what they load).
+    s.target[len..n8].fill(0.0);
     // 3: normal estimate (5.1.1), weight (eq. 5.5), p · upd^w (eq. 5.4, 5.6),
     // over whole vectors of the tile's (padded) layers: lanes ≥ len never set
     // a normal, so they store back what they loaded.
@@ -589,12 +594,12 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
         let ny = &mut t.normal_y[off..off + n8];
         let p = &t.p[off..off + n8];
         let (inv_d, pf, dpo, lpo) = (&s.inv_d[..n8], &s.pf[..n8], &s.dpo[..n8], &s.lpo[..n8]);
-        let (amp, wr, target, p_new) = (&s.amp[..n8], &s.wr[..n8], &s.target[..n8], &mut s.p_new[..n8]);
+        let (amp, wr, target, wgt) = (&s.amp[..n8], &s.wr[..n8], &s.target[..n8], &mut s.w[..n8]);
         for k in 0..n8 {
             let dx = dx0 + k as f32 * res;
             let inv = inv_d[k];
             // Strongest target-like return so far: the normal points from the cell to the sensor.
-            let set = (target[k] > 0.0) & (amp[k] > a_max[k]) & (inv > 0.0) & (k < len);
+            let set = (target[k] > 0.0) & (amp[k] > a_max[k]) & (inv > 0.0);
             let a = sel(set, amp[k], a_max[k]);
             let nxk = sel(set, -dx * inv, nx[k]);
             let nyk = sel(set, -dy * inv, ny[k]);
@@ -605,10 +610,15 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
             let cs = sel(cs < 1.0, cs, 1.0);
             // No normal yet (or the sensor's own cell): nothing to weigh against.
             let cos_w = sel((a > 0.0) & (inv > 0.0), cos_pow(cs, c.exponent), 1.0);
-            let w = cos_w * wr[k];
+            wgt[k] = cos_w * wr[k];
+        }
+        // upd^w = exp2(w · (log2 p(M|O) − log2(p(M|F) + (p(M|O) − p(M|F))·p))):
+        // a pass of its own, pure arithmetic, so even SSE2 vectorizes it.
+        let (wgt, p_new) = (&s.w[..n8], &mut s.p_new[..n8]);
+        for k in 0..n8 {
             let pk = p[k];
             let l = lpo[k] - fastmath::log2(pf[k] + dpo[k] * pk);
-            p_new[k] = pk * fastmath::exp2(w * l);
+            p_new[k] = pk * fastmath::exp2(wgt[k] * l);
         }
     }
     // 4: direction bit (5.1.2): bin = first + boundaries left of the cell.
@@ -633,19 +643,16 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
             }
         }
     }
-    // 5: confidence bound and the optional upper clamp (lanes ≥ len keep their values).
+    // 5: confidence bound and the optional upper clamp.
     let p_max = c.p_max;
-    let ps = &mut t.p[off..off + n8];
-    let pm = &t.p_min[off..off + n8];
-    let kn = &mut t.known[off..off + n8];
-    let p_new = &s.p_new[..n8];
-    for k in 0..n8 {
+    let ps = &mut t.p[off..off + len];
+    let pm = &t.p_min[off..off + len];
+    let p_new = &s.p_new[..len];
+    for k in 0..len {
         let v = sel(p_new[k] > pm[k], p_new[k], pm[k]);
-        let v = sel(v < p_max, v, p_max);
-        let inside = k < len;
-        ps[k] = sel(inside, v, ps[k]);
-        kn[k] = if inside { 1 } else { kn[k] };
+        ps[k] = sel(v < p_max, v, p_max);
     }
+    t.known[off..off + len].fill(1);
 }
 
 #[cfg(target_arch = "x86_64")]
