@@ -131,6 +131,9 @@ def run_map(
                 bar.update(task, completed=n_records)
         bar.update(task, completed=n_records)
     map_s = time.perf_counter() - t0
+    if overlays.n_meas == 0:
+        raise InputError(f"{input_name or 'input'}: no radar measurements in {n_records} records (expected range "
+                         "profiles; a lidar-only log such as CARMEN needs `radarmap simulate LOG` first)")
     m = mapper.map(overlays=overlays.as_dict())
     outdir = Path(outdir)
     paths = write_map(outdir, m)
@@ -183,7 +186,10 @@ def register(app: typer.Typer) -> None:
         algo = algorithm or cfg["algorithm"] or "thesis"
         if algo not in ALGORITHMS:
             raise InputError(f"--algorithm: {algo!r} is invalid (expected one of {', '.join(ALGORITHMS)})")
-        res = resolution if resolution is not None else (cfg["resolution_m"] or 0.05)
+        res = resolution if resolution is not None else cfg["resolution_m"]
+        res = 0.05 if res is None else res
+        if isinstance(res, bool) or not isinstance(res, (int, float)):
+            raise InputError(f"resolution_m: {res!r} is invalid (expected a number of metres, 0.001 … 10)")
         params = dict(cfg["params"])
         if arc is not None:
             if arc not in ("exact", "line"):

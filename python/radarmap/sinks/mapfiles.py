@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import json
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -80,10 +81,11 @@ def write_map_server(
 
 
 def _read_pgm(path: Path) -> np.ndarray:
+    """A binary 8-bit PGM (P5, maxval 255) as a (rows, cols) array, top row first."""
     data = path.read_bytes()
     tokens: list[bytes] = []
     i = 0
-    while len(tokens) < 4:
+    while len(tokens) < 4 and i < len(data):
         while data[i : i + 1].isspace():
             i += 1
         if data[i : i + 1] == b"#":
@@ -91,13 +93,15 @@ def _read_pgm(path: Path) -> np.ndarray:
                 i += 1
             continue
         j = i
-        while not data[j : j + 1].isspace():
+        while j < len(data) and not data[j : j + 1].isspace():
             j += 1
         tokens.append(data[i:j])
         i = j
-    if tokens[0] != b"P5" or int(tokens[3]) != 255:
-        raise InputError(f"{path}: header {tokens[0]!r} maxval {tokens[3]!r} is invalid (expected P5, 255)")
+    if len(tokens) < 4 or tokens[0] != b"P5" or not all(t.isdigit() for t in tokens[1:]) or int(tokens[3]) != 255:
+        raise InputError(f"{path}: header {b' '.join(tokens)!r} is invalid (expected a binary PGM: P5 width height 255)")
     w, h = int(tokens[1]), int(tokens[2])
+    if len(data) - (i + 1) < w * h:
+        raise InputError(f"{path}: {len(data) - (i + 1)} pixel bytes is invalid (expected {w} × {h} = {w * h}; truncated?)")
     pix = np.frombuffer(data, dtype=np.uint8, count=w * h, offset=i + 1)
     return pix.reshape(h, w)
 
@@ -105,16 +109,33 @@ def _read_pgm(path: Path) -> np.ndarray:
 def read_map_server(yaml_path: str | Path) -> MapData:
     """A map_server pair back as a MapData (occupancy quantized to 1/255)."""
     yaml_path = Path(yaml_path)
-    meta = yaml.safe_load(yaml_path.read_text())
-    pix = _read_pgm(yaml_path.parent / meta["image"])[::-1]
+    try:
+        meta = yaml.safe_load(yaml_path.read_text())
+    except yaml.YAMLError as exc:
+        raise InputError(f"{yaml_path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(meta, dict):
+        raise InputError(f"{yaml_path}: {type(meta).__name__} is invalid (expected a map_server mapping with image, resolution, origin)")
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise InputError(f"{yaml_path}: {key}: missing (expected a map_server map.yaml with image, resolution, origin)")
+    try:
+        resolution_m = float(meta["resolution"])
+        origin = [float(v) for v in meta["origin"][:2]]
+    except (TypeError, ValueError, IndexError):
+        raise InputError(f"{yaml_path}: resolution {meta['resolution']!r} / origin {meta['origin']!r} is invalid "
+                         "(expected a number and [x, y, theta])") from None
+    if not (np.isfinite(resolution_m) and resolution_m > 0) or len(origin) != 2:
+        raise InputError(f"{yaml_path}: resolution {meta['resolution']!r} / origin {meta['origin']!r} is invalid "
+                         "(expected a positive number and [x, y, theta])")
+    pix = _read_pgm(yaml_path.parent / str(meta["image"]))[::-1]
     if meta.get("negate", 0):
         pix = 255 - pix
     occ = (1.0 - pix.astype(np.float32) / 255.0).astype(np.float32)
     known = pix != PGM_UNKNOWN
     occ[~known] = 0.5
     return MapData(
-        resolution_m=float(meta["resolution"]),
-        origin_xy_m=(float(meta["origin"][0]), float(meta["origin"][1])),
+        resolution_m=resolution_m,
+        origin_xy_m=(origin[0], origin[1]),
         layers={"occupancy": occ, "known": known},
         algorithm="map_server",
     )
@@ -146,10 +167,19 @@ def write_npz(path: str | Path, m: MapData) -> Path:
 
 
 def read_npz(path: str | Path) -> MapData:
-    with np.load(path, allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        layers = {k[len("layer_"):]: z[k] for k in z.files if k.startswith("layer_")}
-        overlays = {k[len("overlay_"):]: z[k] for k in z.files if k.startswith("overlay_")}
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            layers = {k[len("layer_"):]: z[k] for k in z.files if k.startswith("layer_")}
+            overlays = {k[len("overlay_"):]: z[k] for k in z.files if k.startswith("overlay_")}
+        for key in ("resolution_m", "origin_xy_m"):
+            if key not in meta:
+                raise KeyError(key)
+        if "occupancy" not in layers:
+            raise KeyError("layer_occupancy")
+    except (zipfile.BadZipFile, ValueError, EOFError, KeyError, TypeError) as exc:
+        raise InputError(f"{path}: not a radarmap map.npz ({type(exc).__name__}: {exc}; "
+                         "expected the layers and metadata `radarmap map` writes)") from None
     return MapData(
         resolution_m=float(meta["resolution_m"]),
         origin_xy_m=(float(meta["origin_xy_m"][0]), float(meta["origin_xy_m"][1])),
