@@ -128,6 +128,9 @@ struct DirBins {
     n_bounds: usize,
     /// bits[c]: the mask bit of the bin c boundaries past the first.
     bits: [u16; 33],
+    /// The first bin and the number of bins (bit of c = 1 << ((first + c) mod k), mod 16).
+    first: u32,
+    k: u32,
 }
 
 impl DirBins {
@@ -149,7 +152,7 @@ impl DirBins {
         for (c, b) in bits.iter_mut().enumerate() {
             *b = 1u16.wrapping_shl((first + c as u32) % k);
         }
-        DirBins { bounds, n_bounds, bits }
+        DirBins { bounds, n_bounds, bits, first, k }
     }
 }
 
@@ -633,13 +636,30 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
     {
         let dm = &mut t.dir_mask[off..off + len];
         let pm = &mut t.p_min[off..off + len];
-        for k in 0..len {
-            let bit = dirs.bits[(s.side[k] as usize).min(32)];
-            let mask = dm[k];
-            if mask & bit == 0 {
-                let m = mask | bit;
-                dm[k] = m;
-                pm[k] = c.p_min_table[(m.count_ones() as usize).min(c.p_min_table.len() - 1)];
+        // Usually every cell has seen this direction before: check that in a
+        // vectorizable pass (the bit computed, not looked up) and skip the
+        // scalar pass then.
+        let mut fresh = dirs.n_bounds >= dirs.k as usize; // the shortcut needs first + c < 2k
+        if !fresh {
+            let (first, kb) = (dirs.first, dirs.k);
+            let mut any = 0u32;
+            for k in 0..len {
+                let x = first + s.side[k];
+                let x = if x >= kb { x - kb } else { x };
+                let bit = 1u32 << (x & 15);
+                any |= !(dm[k] as u32) & bit;
+            }
+            fresh = any != 0;
+        }
+        if fresh {
+            for k in 0..len {
+                let bit = dirs.bits[(s.side[k] as usize).min(32)];
+                let mask = dm[k];
+                if mask & bit == 0 {
+                    let m = mask | bit;
+                    dm[k] = m;
+                    pm[k] = c.p_min_table[(m.count_ones() as usize).min(c.p_min_table.len() - 1)];
+                }
             }
         }
     }
