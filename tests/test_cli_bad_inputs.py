@@ -78,3 +78,21 @@ def test_damaged_map_files(tmp_path, small_log):
     one_error_line(run("eval", str(bad / "empty.yaml"), "--truth", scene, "--json"), "empty.yaml")
     (bad / "noimage.yaml").write_text("resolution: 0.05\norigin: [0, 0, 0]\n")
     one_error_line(run("eval", str(bad / "noimage.yaml"), "--truth", scene, "--json"), "image")
+
+
+def test_truth_rejects_an_unknown_material_before_writing(tmp_path, shared_data):
+    log = shared_data("carmen", "intel-corrected.log.gz")
+    out = tmp_path / "t"
+    one_error_line(run("truth", str(log), "-o", str(out), "--material", "nosuch"), "--material", "'nosuch'", "brick")
+    assert not out.exists()
+
+
+def test_eval_accepts_the_builtin_demo_scene_as_truth(tmp_path, small_log):
+    import json
+
+    m = tmp_path / "m"
+    assert run("map", str(small_log), "-o", str(m), "--quiet").returncode == 0
+    p = run("eval", str(m / "map.yaml"), "--truth", "indoor", "--json")
+    assert p.returncode == 0, p.stderr
+    scores = json.loads(p.stdout.strip().splitlines()[-1])
+    assert scores["recall"] > 0.0

@@ -52,6 +52,14 @@ def make_truth(log: Path, out_dir: Path, *, resolution_m: float = 0.1, material:
     """Writes the truth files of `log` into `out_dir`; returns a summary dict."""
     import yaml
 
+    from radarmap.errors import SceneError
+    from radarmap.sim import load_scene
+
+    try:  # the simulator's own material table decides, before anything is written
+        load_scene({"walls": [{"material": material, "points": [[0, 0], [1, 0]]}]})
+    except SceneError as exc:
+        raise InputError(str(exc).replace("walls[0].material", "--material", 1)) from None
+
     from radarmap.eval.carmen_sim import log_trajectory, write_trajectory_csv
     from radarmap.eval.truth import lidar_truth_map, truth_scene
     from radarmap.measurement import LaserScan

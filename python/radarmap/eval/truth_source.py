@@ -94,12 +94,16 @@ def load_truth(spec: str | Path, *, resolution_m: float | None = None) -> Truth:
     """Truth grid and trajectory from a scene, a log or a map_server map."""
     from radarmap.eval.scene_io import THESIS_SCENE_DIR
 
+    from radarmap.sim import builtin_scene_path, list_builtin_scenes
+
     p = Path(str(spec))
     if not p.exists() and (THESIS_SCENE_DIR / f"{spec}.yaml").is_file():
         p = THESIS_SCENE_DIR / f"{spec}.yaml"
+    if not p.exists() and str(spec) in list_builtin_scenes():
+        p = builtin_scene_path(str(spec))  # e.g. indoor, the demo's scene
     if not p.exists():
-        raise InputError(f"--truth {spec}: does not exist; expected a scene YAML, a built-in thesis scene, "
-                         "a CARMEN log or a map_server map.yaml")
+        raise InputError(f"--truth {spec}: does not exist; expected a scene YAML, a built-in scene "
+                         f"({', '.join(list_builtin_scenes())}), a CARMEN log or a map_server map.yaml")
     doc = _yaml_doc(p)
     if doc is not None and "walls" in doc:
         from radarmap.eval.scene_truth import scene_truth
