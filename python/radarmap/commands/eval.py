@@ -40,8 +40,12 @@ def evaluate_files(map_path: Path, truth_spec: str, *, tol_m: float = 0.3, near_
     m = read_map_file(map_path)
     grid = map_to_grid(m)
     truth = load_truth(truth_spec, resolution_m=resolution_m or grid.resolution_m)
+    from radarmap.eval.truth_source import trajectory_beside
+
     traj = map_trajectory_xy_m(m)
     traj_from = "map"
+    if traj is None:  # map.yaml: `radarmap map` writes the trajectory beside it
+        traj = trajectory_beside(Path(map_path))
     if traj is None:
         traj, traj_from = truth.trajectory_xy_m, "truth"
     if traj is None:

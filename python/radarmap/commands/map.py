@@ -56,6 +56,7 @@ class _Overlays:
 
     def __init__(self) -> None:
         self.trajectory: list[tuple[float, float]] = []
+        self.trajectory_rows: list[tuple[float, float, float, float]] = []  # t, x, y, θ
         self.beams: list[tuple[float, float, float, float, float]] = []
         self.laser: list[np.ndarray] = []
         self.n_laser = 0
@@ -75,6 +76,7 @@ class _Overlays:
         self.n_meas += 1
         if len(self.trajectory) < MAX_TRAJECTORY_POINTS and math.isfinite(rec.robot.x_m) and math.isfinite(rec.robot.y_m):
             self.trajectory.append((rec.robot.x_m, rec.robot.y_m))
+            self.trajectory_rows.append((rec.t_s, rec.robot.x_m, rec.robot.y_m, rec.robot.theta_rad))
         if self.n_meas % 50 == 1 and len(self.beams) < 10 * MAX_BEAMS and len(rec.profile):
             sx, sy = rec.sensor_xy_m
             rng = float(np.asarray(rec.range_m)[int(np.argmax(rec.profile))])
@@ -142,6 +144,12 @@ def run_map(
         "input": input_name,
     }
     paths["config"] = write_text(outdir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+    if overlays.trajectory_rows:
+        # Beside map.yaml so `radarmap eval map.yaml` scores near the same
+        # trajectory as `radarmap eval map.npz` (which carries it inside).
+        from radarmap.eval.carmen_sim import write_trajectory_csv
+
+        paths["trajectory"] = write_trajectory_csv(np.asarray(overlays.trajectory_rows), outdir / "trajectory.csv")
     st = mapper.stats
     h, w = m.shape
     return {

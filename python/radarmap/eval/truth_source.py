@@ -81,7 +81,7 @@ def read_map_file(path: str | Path):
     return read_map(p)
 
 
-def _trajectory_beside(path: Path) -> np.ndarray | None:
+def trajectory_beside(path: Path) -> np.ndarray | None:
     csv = path.parent / "trajectory.csv"
     if not csv.is_file():
         return None
@@ -115,7 +115,7 @@ def load_truth(spec: str | Path, *, resolution_m: float | None = None) -> Truth:
     if doc is not None and "image" in doc:
         m = read_map_file(p)
         return Truth(map_to_grid(m), map_trajectory_xy_m(m) if map_trajectory_xy_m(m) is not None
-                     else _trajectory_beside(p), "map")
+                     else trajectory_beside(p), "map")
     if doc is not None:
         raise InputError(f"--truth {p}: YAML with neither 'walls' (scene) nor 'image' (map_server map)")
     from radarmap.eval.truth import lidar_truth_map
