@@ -64,11 +64,21 @@ def test_replay_plays_pauses_seeks_and_changes_speed(replay):
 def test_laser_overlay_on_demand(replay):
     page = replay["page"]
     page.wait_for_function("() => Number(document.getElementById('map').dataset.maps) > 0")
+    page.click("#pause")  # a still map, so only the overlay can change the picture
+    time.sleep(0.6)
+    canvas = "() => document.getElementById('map').toDataURL()"
+    off = page.evaluate(canvas)
     page.check("#show-laser")
     time.sleep(0.6)
+    on = page.evaluate(canvas)
     screenshot(page, "map-replay-laser", "#map-panel")
     screenshot(page, "gui-replay")
     page.uncheck("#show-laser")
+    time.sleep(0.6)
+    off_again = page.evaluate(canvas)
+    assert on != off, "the laser overlay draws nothing"
+    assert off_again == off, "unchecking the overlay does not restore the map"
+    page.click("#play")
 
 
 def test_replay_configuration_is_read_only(replay):
