@@ -448,12 +448,11 @@ struct BinConst {
     dpo: f32,
     /// log2 p(M|O): log2 upd = lpo − log2(pf + dpo·p).
     lpo: f32,
-    /// Interpolated amplitude.
+    /// Interpolated amplitude where the bin is target-like (p(M|O) > ½), else
+    /// 0: only those may set a normal, and a_max ≥ 0, so `amp > a_max` says both.
     amp: f32,
     /// Range weight of eq. 5.5 (the cos φ factor is per cell).
     wr: f32,
-    /// 1 where the bin is target-like (p(M|O) > ½), else 0.
-    target: f32,
     _pad: f32,
 }
 
@@ -466,9 +465,8 @@ fn bin_consts(it: &Interpreted, w_range: &[f32], out: &mut Vec<BinConst>) {
             pf,
             dpo: po - pf,
             lpo: fastmath::log2(po),
-            amp: it.amp[j],
+            amp: if po > 0.5 { it.amp[j] } else { 0.0 },
             wr: w_range[j],
-            target: if po > 0.5 { 1.0 } else { 0.0 },
             _pad: 0.0,
         }
     }));
@@ -501,7 +499,6 @@ struct ChunkScratch {
     lpo: [f32; CHUNK],
     amp: [f32; CHUNK],
     wr: [f32; CHUNK],
-    target: [f32; CHUNK],
     p_new: [f32; CHUNK],
     w: [f32; CHUNK],
     side: [u32; CHUNK],
@@ -518,7 +515,6 @@ impl ChunkScratch {
             lpo: [-1.0; CHUNK],
             amp: [0.0; CHUNK],
             wr: [0.0; CHUNK],
-            target: [0.0; CHUNK],
             p_new: [0.5; CHUNK],
             w: [0.0; CHUNK],
             side: [0; CHUNK],
@@ -584,10 +580,9 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
         s.lpo[k] = b.lpo;
         s.amp[k] = b.amp;
         s.wr[k] = b.wr;
-        s.target[k] = b.target;
     }
     // Lanes past the chunk never set a normal (so they store back what they load).
-    s.target[len..n8].fill(0.0);
+    s.amp[len..n8].fill(0.0);
     // 3: normal estimate (5.1.1), weight (eq. 5.5), p · upd^w (eq. 5.4, 5.6),
     // over whole vectors of the tile's (padded) layers: lanes ≥ len never set
     // a normal, so they store back what they loaded.
@@ -597,12 +592,12 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
         let ny = &mut t.normal_y[off..off + n8];
         let p = &t.p[off..off + n8];
         let (inv_d, pf, dpo, lpo) = (&s.inv_d[..n8], &s.pf[..n8], &s.dpo[..n8], &s.lpo[..n8]);
-        let (amp, wr, target, wgt) = (&s.amp[..n8], &s.wr[..n8], &s.target[..n8], &mut s.w[..n8]);
+        let (amp, wr, wgt) = (&s.amp[..n8], &s.wr[..n8], &mut s.w[..n8]);
         for k in 0..n8 {
             let dx = dx0 + k as f32 * res;
             let inv = inv_d[k];
             // Strongest target-like return so far: the normal points from the cell to the sensor.
-            let set = (target[k] > 0.0) & (amp[k] > a_max[k]) & (inv > 0.0);
+            let set = (amp[k] > a_max[k]) & (inv > 0.0);
             let a = sel(set, amp[k], a_max[k]);
             let nxk = sel(set, -dx * inv, nx[k]);
             let nyk = sel(set, -dy * inv, ny[k]);
