@@ -96,3 +96,12 @@ def test_eval_accepts_the_builtin_demo_scene_as_truth(tmp_path, small_log):
     assert p.returncode == 0, p.stderr
     scores = json.loads(p.stdout.strip().splitlines()[-1])
     assert scores["recall"] > 0.0
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--bind", "127.0.0.1:notaport"], "--bind"),
+    (["--bind", "127.0.0.1:0", "--tls-cert", "nosuch.pem", "--tls-key", "nosuch.pem"], "--tls-cert"),
+    (["--scene", "no-such-scene"], "no-such-scene"),
+])
+def test_serve_bad_arguments_are_one_line(args, needle):
+    one_error_line(run("serve", *args), needle)

@@ -43,11 +43,19 @@ def resolve_scene(scene: str | os.PathLike | None) -> Path:
     p = Path(scene)
     if p.is_file():
         return p.resolve()
-    builtin = scenes_dir() / f"{scene}.yaml"
-    if builtin.is_file():
-        return builtin
-    names = sorted(q.stem for q in scenes_dir().glob("*.yaml"))
+    from radarmap.sim import builtin_scene_path, list_builtin_scenes
+
+    names = list_builtin_scenes()
+    if str(scene) in names:
+        return builtin_scene_path(str(scene))
     raise InputError(f"scene: '{scene}' is not a file or a built-in scene (built-ins: {', '.join(names)})")
+
+
+def check_bind(bind: str) -> None:
+    """HOST:PORT with a port in 0…65535 (IPv6 hosts in brackets)."""
+    host, sep, port = bind.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
+        raise InputError(f"--bind: '{bind}' is invalid (expected HOST:PORT, e.g. 127.0.0.1:50051)")
 
 
 def find_server_binary(build: bool = True) -> Path:
@@ -187,7 +195,11 @@ def register(app: typer.Typer) -> None:
         if (tls_cert is None) != (tls_key is None):
             raise InputError("tls-cert/tls-key: give both or neither")
         if tls_cert is not None:
+            for name, path in (("--tls-cert", tls_cert), ("--tls-key", tls_key)):
+                if not Path(path).is_file():
+                    raise InputError(f"{name}: {path} does not exist (expected a PEM file)")
             extra += ["--tls-cert", str(tls_cert), "--tls-key", str(tls_key)]
+        check_bind(bind)
         exe = find_server_binary()
         args = server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)
         sys.stdout.flush()
