@@ -50,7 +50,10 @@ class _RustBackend:
             raise InputError(str(exc)) from None
 
     def integrate(self, xyz, bearing, beamwidth, range_m, profile) -> tuple[int, str | None]:
-        return self.grid.integrate(xyz, bearing, beamwidth, range_m, profile)
+        try:
+            return self.grid.integrate(xyz, bearing, beamwidth, range_m, profile)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
 
     def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles) -> tuple[int, int, int]:
         try:
