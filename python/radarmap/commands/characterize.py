@@ -27,10 +27,9 @@ def _settings(config: Optional[Path], quick: bool):
 
     s = Settings(quick=quick)
     if config is not None:
-        try:
-            d = yaml.safe_load(Path(config).read_text()) or {}
-        except (OSError, yaml.YAMLError) as e:
-            raise InputError(f"--config: cannot read '{config}' ({e})") from None
+        from radarmap.yamlio import read_yaml
+
+        d = read_yaml(config) or {}
         if not isinstance(d, dict):
             raise InputError(f"--config: '{config}' is invalid (expected a mapping)")
         unknown = set(d) - {"propagation", "if_chain", "materials", "floor", "seed"}

@@ -31,12 +31,9 @@ MAX_LASER_POINTS = 200000
 def load_map_config(path: Path) -> dict[str, Any]:
     """A mapper config: {mapper: {algorithm, resolution_m, params}} (what
     config.yaml holds) or those keys at the top level."""
-    try:
-        doc = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise InputError(f"{path}: cannot be read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    from radarmap.yamlio import read_yaml
+
+    doc = read_yaml(path)
     if isinstance(doc, dict) and isinstance(doc.get("mapper"), dict):
         doc = doc["mapper"]
     if not isinstance(doc, dict):

@@ -48,12 +48,9 @@ def load_sensor_config(path: Path):
 
     from radarmap import SensorConfig
 
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise InputError(f"{path}: cannot be read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    from radarmap.yamlio import read_yaml
+
+    doc = read_yaml(path)
     prefix = ""
     if isinstance(doc, dict) and isinstance(doc.get("sensor"), dict) and "config" in doc["sensor"]:
         doc, prefix = doc["sensor"]["config"], "sensor.config."

@@ -51,10 +51,9 @@ def scene_as_dict(scene: Any) -> tuple[dict, Path | None]:
         if not p.is_file() and (THESIS_SCENE_DIR / f"{s}.yaml").is_file():
             p = THESIS_SCENE_DIR / f"{s}.yaml"
         if p.is_file():
-            try:
-                d = yaml.safe_load(p.read_text())
-            except yaml.YAMLError as exc:
-                raise SceneError(f"{p}: malformed YAML ({str(exc).splitlines()[0]})") from None
+            from radarmap.yamlio import read_yaml
+
+            d = read_yaml(p, error=SceneError)
             if not isinstance(d, dict):
                 raise SceneError(f"{p}: {type(d).__name__} document, expected a YAML mapping (SPEC §4)")
             return d, p.parent

@@ -31,10 +31,9 @@ def _yaml_doc(path: Path) -> dict | None:
 
     if path.suffix.lower() not in (".yaml", ".yml") or not path.is_file():
         return None
-    try:
-        d = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path}: malformed YAML ({str(exc).splitlines()[0]})") from None
+    from radarmap.yamlio import read_yaml
+
+    d = read_yaml(path)
     return d if isinstance(d, dict) else None
 
 

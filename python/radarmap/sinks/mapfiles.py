@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from radarmap.errors import InputError
+from radarmap.yamlio import read_yaml
 from radarmap.mapping.mapdata import MapData
 from radarmap.sinks.atomic import atomic_path, write_bytes, write_text
 
@@ -109,10 +109,7 @@ def _read_pgm(path: Path) -> np.ndarray:
 def read_map_server(yaml_path: str | Path) -> MapData:
     """A map_server pair back as a MapData (occupancy quantized to 1/255)."""
     yaml_path = Path(yaml_path)
-    try:
-        meta = yaml.safe_load(yaml_path.read_text())
-    except yaml.YAMLError as exc:
-        raise InputError(f"{yaml_path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    meta = read_yaml(yaml_path)
     if not isinstance(meta, dict):
         raise InputError(f"{yaml_path}: {type(meta).__name__} is invalid (expected a map_server mapping with image, resolution, origin)")
     for key in ("image", "resolution", "origin"):
