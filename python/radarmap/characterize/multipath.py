@@ -70,6 +70,16 @@ def run(settings: c.Settings, out_dir: Path | None) -> dict:
     _, pb = ramp_envelope(inst_b, n, 0.0, 0.0)
     ghost_b = math.hypot(CORNER_REFLECTOR_M, 2 * SIDE_WALL_Y_M)
     est_b = _peak_near(axis, pb, ghost_b, [CORNER_REFLECTOR_M])
+    # Controls: each setup without the element only the ghost path needs (the
+    # reflector beside the sensor; the metal side wall). A ghost is only a ghost
+    # if that element creates it — not a sidelobe of the true echo.
+    sc = c.scene(settings, "multipath-ceiling-control",
+                 ceiling={"height_m": z + CEILING_ABOVE_M, "material": "concrete"})
+    _, pa0 = ramp_envelope(c.Instrument(sc, c.config(288), settings.seed), n, 0.0, math.pi / 2)
+    sc = c.scene(settings, "multipath-corner-control", targets=[c.reflector(CORNER_REFLECTOR_M, 0.0)])
+    _, pb0 = ramp_envelope(c.Instrument(sc, c.config(288), settings.seed), n, 0.0, 0.0)
+    gain_a = _gain_db(axis, pa, pa0, est_a)
+    gain_b = _gain_db(axis, pb, pb0, est_b)
     bin_m = inst.range_m[1]
     err_a = abs(est_a - ghost_a) / bin_m
     err_b = abs(est_b - ghost_b) / bin_m
@@ -79,7 +89,21 @@ def run(settings: c.Settings, out_dir: Path | None) -> dict:
         "ghost_range_error_bins": round(float(worst), 2) if math.isfinite(worst) else None,
         "ghost_ceiling_range_m": round(est_a, 3), "ghost_ceiling_expected_m": round(ghost_a, 3),
         "ghost_corner_range_m": round(est_b, 3), "ghost_corner_expected_m": round(ghost_b, 3),
+        # How much stronger the response at the ghost is with the ghost-making
+        # element than without (≥ 3 dB: a real ghost, not a sidelobe).
+        "ghost_ceiling_gain_db": round(float(gain_a), 1),
+        "ghost_corner_gain_db": round(float(gain_b), 1),
     }
+
+
+def _gain_db(axis: np.ndarray, with_mirror: np.ndarray, without: np.ndarray, at_m: float) -> float:
+    """Envelope with the mirror over the envelope without, at `at_m` (dB; the
+    experiment scenes hold the AGC at a fixed gain, so levels compare directly)."""
+    if not math.isfinite(at_m):
+        return float("nan")
+    a = np.interp(at_m, axis, with_mirror)
+    b = np.interp(at_m, axis, without)
+    return float(c.db20(a / max(b, 1e-12)))
 
 
 def _plot(axis, pa, ga, ea, pb, gb, eb, out_dir) -> None:
