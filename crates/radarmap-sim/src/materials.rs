@@ -114,16 +114,16 @@ impl Material {
             .or(base.map(|b| b.opaque))
             .unwrap_or(transmittance_db < OPAQUE_BELOW_TRANSMITTANCE_DB);
         let laser_transparency = spec.laser_transparency.or(base.map(|b| b.laser_transparency)).unwrap_or(0.0);
-        let out = Material {
-            name: name.to_string(),
+        let out = m(
+            name,
             transmittance_db,
             reflectivity_db,
             visibility_deg,
             diffuse_db,
             opaque,
             laser_transparency,
-            mirror_coefficient: 0.0,
-        };
+            0.0,
+        );
         let mirror_coefficient = spec
             .mirror_coefficient
             .or(base.map(|b| b.mirror_coefficient))
