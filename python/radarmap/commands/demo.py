@@ -53,7 +53,7 @@ def run_demo(outdir: Path, *, scene: str = DEFAULT_SCENE, duration_s: float | No
     from rich.console import Console
 
     from radarmap.commands.map import run_map
-    from radarmap.commands.simulate import open_input, simulate
+    from radarmap.commands.simulate import simulate
     from radarmap.eval import evaluate_map
     from radarmap.eval.scene_truth import scene_truth_grid
     from radarmap.sinks.atomic import write_text
@@ -67,12 +67,13 @@ def run_demo(outdir: Path, *, scene: str = DEFAULT_SCENE, duration_s: float | No
     sim_line = simulate(scene, log, duration_s=duration_s)
     sim_s = time.perf_counter() - t0
     t1 = time.perf_counter()
-    summary = run_map(open_source(log), outdir, algorithm, 0.05, {}, input_name=str(log),
+    source = open_source(log)
+    summary = run_map(source, outdir, algorithm, 0.05, {}, input_name=str(log),
                       progress=progress, console=Console(stderr=True))
     map_s = time.perf_counter() - t1
 
-    scene_yaml = open_input(scene).scene_yaml
-    scene_dict = yaml.safe_load(scene_yaml)
+    # The scene as simulated travels in the log itself.
+    scene_dict = yaml.safe_load(source.run_info.scene_yaml)
     m = read_map(outdir / "map.npz")
     traj = m.overlays.get("trajectory_xy_m")
     truth = scene_truth_grid(scene_dict, resolution_m=0.05)

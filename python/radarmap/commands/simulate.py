@@ -84,7 +84,10 @@ def _mount_overrides(scene_dict: dict, sweep_deg: float | None, mount_yaw_deg: f
         if sweep_deg == 0:
             sensor.pop("sweep", None)
         else:
-            sensor["sweep"] = {"period_s": 6.0, **(sensor.get("sweep") or {}), "amplitude_deg": float(sweep_deg)}
+            from radarmap.eval.carmen_sim import DEFAULT_SWEEP_PERIOD_S
+
+            sensor["sweep"] = {"period_s": DEFAULT_SWEEP_PERIOD_S, **(sensor.get("sweep") or {}),
+                               "amplitude_deg": float(sweep_deg)}
     return {**scene_dict, "sensor": sensor}
 
 
