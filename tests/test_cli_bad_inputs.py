@@ -105,3 +105,11 @@ def test_eval_accepts_the_builtin_demo_scene_as_truth(tmp_path, small_log):
 ])
 def test_serve_bad_arguments_are_one_line(args, needle):
     one_error_line(run("serve", *args), needle)
+
+
+def test_malformed_scene_with_mount_overrides_is_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("walls: [\n")
+    out = tmp_path / "x.mcap"
+    one_error_line(run("simulate", str(bad), "-o", str(out), "--sweep", "30"), "malformed YAML")
+    assert not out.exists() and not out.with_name("x.mcap.partial").exists()
