@@ -50,10 +50,11 @@ def test_interference_period_is_half_a_wavelength():
 def test_multipath_ghost_at_geometric_path_length():
     r = EXPERIMENTS["multipath"](QUICK, None)
     assert r["ghost_range_error_bins"] is not None and r["ghost_range_error_bins"] <= 1
-    # The ceiling ghost is made by the reflector beside the sensor, not a
-    # sidelobe of the ceiling echo. (The corner ghost is not yet: see
-    # docs/characterize.md, ghost_corner_gain_db.)
-    assert r["ghost_ceiling_gain_db"] >= 3.0, r  # the ghost at least doubles the power there
+    # Each ghost is made by the element only its path needs (the reflector
+    # beside the sensor; the metal wall behind the reflector), not a sidelobe of
+    # a true echo: with that element the response there at least doubles.
+    assert r["ghost_ceiling_gain_db"] >= 3.0, r
+    assert r["ghost_corner_gain_db"] >= 3.0, r
 
 
 def test_doppler_shift_and_triangle_speed():

@@ -2,7 +2,13 @@
 
 (a) Sensor aimed at a reinforced concrete ceiling with a corner reflector next
 to it: a false target at the path sensor–ceiling–reflector–ceiling–sensor.
-(b) Two-wall corner: a reflector seen directly and via a metal side wall.
+(b) Corner (Fig. 6.12, "two returns came from a reference corner reflector"):
+a reflector seen directly and, via an oblique metal wall behind it, as its
+mirror image. A corner reflector sends the echo back the way it came, so the
+ghost path is sensor–wall–reflector–wall–sensor and the ghost sits at the
+mirror image: the wall is placed (perpendicular bisector of reflector and
+image) so that the image lies inside the beam at a range well clear of the
+direct echo and of the wall's own echo.
 The figure is how far (in bins) the detected ghost is from the geometric
 path-length range.
 """
@@ -19,8 +25,24 @@ from radarmap.characterize import common as c
 NAME = "multipath"
 CEILING_ABOVE_M = 1.3      # ceiling above the sensor
 REFLECTOR_SIDE_M = 1.0     # reflector beside the sensor, same height
-CORNER_REFLECTOR_M = 4.0
-SIDE_WALL_Y_M = 1.5
+CORNER_REFLECTOR_M = 3.0
+# Where the wall puts the reflector's mirror image: 6 m away, 9.5° off boresight.
+CORNER_IMAGE_RANGE_M = 6.0
+CORNER_IMAGE_BEARING_DEG = 9.5
+CORNER_WALL_HALF_LENGTH_M = 2.5
+
+
+def corner_wall() -> tuple[tuple[float, float], tuple[float, float]]:
+    """End points of the metal wall that mirrors the reflector into the image:
+    the perpendicular bisector of the two."""
+    refl = np.array([CORNER_REFLECTOR_M, 0.0])
+    b = math.radians(CORNER_IMAGE_BEARING_DEG)
+    image = CORNER_IMAGE_RANGE_M * np.array([math.cos(b), math.sin(b)])
+    mid = (refl + image) / 2
+    normal = (image - refl) / np.linalg.norm(image - refl)
+    along = np.array([-normal[1], normal[0]])
+    a, e = mid - CORNER_WALL_HALF_LENGTH_M * along, mid + CORNER_WALL_HALF_LENGTH_M * along
+    return (float(a[0]), float(a[1])), (float(e[0]), float(e[1]))
 
 
 def _peak_near(axis: np.ndarray, prof: np.ndarray, at_m: float, exclude_m: list[float]) -> float:
@@ -63,16 +85,17 @@ def run(settings: c.Settings, out_dir: Path | None) -> dict:
     axis, pa = ramp_envelope(inst, n, 0.0, math.pi / 2)
     ghost_a = math.hypot(REFLECTOR_SIDE_M, 2 * CEILING_ABOVE_M)
     est_a = _peak_near(axis, pa, ghost_a, [CEILING_ABOVE_M])
-    # (b) corner: metal side wall parallel to the beam.
+    # (b) corner: reflector in front of an oblique metal wall.
+    wall_a, wall_b = corner_wall()
     sc = c.scene(settings, "multipath-corner", targets=[c.reflector(CORNER_REFLECTOR_M, 0.0)],
-                 walls=[c.wall("metal", (-1.0, SIDE_WALL_Y_M), (10.0, SIDE_WALL_Y_M))])
+                 walls=[c.wall("metal", wall_a, wall_b)])
     inst_b = c.Instrument(sc, c.config(288), settings.seed)
     _, pb = ramp_envelope(inst_b, n, 0.0, 0.0)
-    ghost_b = math.hypot(CORNER_REFLECTOR_M, 2 * SIDE_WALL_Y_M)
+    ghost_b = CORNER_IMAGE_RANGE_M
     est_b = _peak_near(axis, pb, ghost_b, [CORNER_REFLECTOR_M])
     # Controls: each setup without the element only the ghost path needs (the
-    # reflector beside the sensor; the metal side wall). A ghost is only a ghost
-    # if that element creates it — not a sidelobe of the true echo.
+    # reflector beside the sensor; the metal wall). A ghost is only a ghost if
+    # that element creates it — not a sidelobe of the true echo.
     sc = c.scene(settings, "multipath-ceiling-control",
                  ceiling={"height_m": z + CEILING_ABOVE_M, "material": "concrete"})
     _, pa0 = ramp_envelope(c.Instrument(sc, c.config(288), settings.seed), n, 0.0, math.pi / 2)
@@ -112,7 +135,8 @@ def _plot(axis, pa, ga, ea, pb, gb, eb, out_dir) -> None:
     for ax, p, g, e, title, truth in [
         (axes[0], pa, ga, ea, "Ceiling ghost (thesis Fig. 6.13): sensor aimed up at concrete, reflector beside it",
          [(CEILING_ABOVE_M, "ceiling")]),
-        (axes[1], pb, gb, eb, "Corner (thesis Fig. 6.12): reflector + metal side wall", [(CORNER_REFLECTOR_M, "reflector")]),
+        (axes[1], pb, gb, eb, "Corner (thesis Fig. 6.12): reflector in front of an oblique metal wall",
+         [(CORNER_REFLECTOR_M, "reflector")]),
     ]:
         ax.plot(axis, c.db20(p / p.max()), color="tab:blue")
         for x, lab in truth:
