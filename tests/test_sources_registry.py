@@ -1,5 +1,5 @@
-import importlib.util
 import struct
+import sys
 
 import pytest
 
@@ -58,8 +58,9 @@ def test_mcap_sniffing(tmp_path):
     assert mcap_profile(notmcap) is None
 
 
-@pytest.mark.skipif(importlib.util.find_spec("radarmap.recording") is not None,
-                    reason="radarmap.recording exists; the lazy entry then opens the real reader")
-def test_mcap_without_reader_is_a_clear_error(tmp_path):
+def test_mcap_without_reader_is_a_clear_error(tmp_path, monkeypatch):
+    # Simulate an install without the MCAP reader: a None entry in sys.modules
+    # makes `from radarmap.recording.reader import McapSource` raise ImportError.
+    monkeypatch.setitem(sys.modules, "radarmap.recording.reader", None)
     with pytest.raises(InputError, match=r"b\.mcap: MCAP logs need radarmap\.recording\.reader"):
         open_source(_fake_mcap(tmp_path / "b.mcap", ""))
