@@ -113,3 +113,12 @@ def test_malformed_scene_with_mount_overrides_is_one_line(tmp_path):
     out = tmp_path / "x.mcap"
     one_error_line(run("simulate", str(bad), "-o", str(out), "--sweep", "30"), "malformed YAML")
     assert not out.exists() and not out.with_name("x.mcap.partial").exists()
+
+
+def test_bad_scene_file_error_names_the_file_and_field(tmp_path):
+    bad = tmp_path / "hall.yaml"
+    bad.write_text("name: x\nwalls:\n  - material: bricks\n    points: [[0, 0], [1, 0]]\n")
+    out = tmp_path / "x.mcap"
+    line = one_error_line(run("simulate", str(bad), "-o", str(out)), "hall.yaml: walls[0].material: unknown 'bricks'")
+    assert "known: air" in line
+    assert not out.exists()

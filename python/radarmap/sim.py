@@ -29,16 +29,20 @@ BEAMWIDTH_RAD = math.radians(26.0)
 _SCENES_PACKAGE = "radarmap.scenes"
 
 
-def _parse(text: str, base_dir: str | os.PathLike | None) -> Scene:
+def _parse(text: str, base_dir: str | os.PathLike | None, origin: str | os.PathLike | None = None) -> Scene:
     try:
         return _core.scene_from_yaml(text, None if base_dir is None else str(base_dir))
     except ValueError as e:
-        raise SceneError(str(e)) from None
+        msg = str(e)
+        # Name the file the user gave, so "walls[3].material: …" says where.
+        raise SceneError(f"{origin}: {msg.removeprefix('scene: ')}" if origin is not None else msg) from None
 
 
-def load_scene_text(text: str, base_dir: str | os.PathLike | None = None) -> Scene:
-    """A scene from YAML text whose relative file names resolve against `base_dir`."""
-    return _parse(text, base_dir)
+def load_scene_text(text: str, base_dir: str | os.PathLike | None = None,
+                    origin: str | os.PathLike | None = None) -> Scene:
+    """A scene from YAML text whose relative file names resolve against
+    `base_dir`; errors are prefixed with `origin` (the file's name) if given."""
+    return _parse(text, base_dir, origin)
 
 
 def load_scene(source: str | os.PathLike | dict) -> Scene:
@@ -60,7 +64,7 @@ def load_scene(source: str | os.PathLike | dict) -> Scene:
         text = path.read_text()
     except OSError as e:
         raise SceneError(f"{path}: cannot read ({e.strerror or e})") from None
-    return _parse(text, path.parent)
+    return _parse(text, path.parent, path)
 
 
 def list_builtin_scenes() -> list[str]:

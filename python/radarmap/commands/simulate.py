@@ -137,10 +137,10 @@ def open_input(spec: str, config=None, seed: Optional[int] = None, *,
                 raise SceneError(f"{spec}: neither a scene file nor a built-in scene ({exc})") from None
         # Relative trajectory files stay relative to the scene's folder.
         base = path.parent if path.exists() else sim_mod.builtin_scene_path(spec).parent
-        scene = sim_mod.load_scene_text(text, base)  # a bad scene is reported here, by field
+        scene = sim_mod.load_scene_text(text, base, spec)  # a bad scene is reported here, by file and field
         if sweep_deg is not None or mount_yaw_deg is not None:
             text = yaml.safe_dump(_mount_overrides(yaml.safe_load(text), sweep_deg, mount_yaw_deg), sort_keys=False)
-            scene = sim_mod.load_scene_text(text, base)
+            scene = sim_mod.load_scene_text(text, base, spec)
         name = None
     simulator = sim_mod.Simulator(scene, config=config, seed=seed)
     name = name or getattr(simulator, "scene_name", None) or path.stem
