@@ -117,7 +117,7 @@ pub struct Mapper {
     interp: Interpreted,
     p_min_table: Vec<f32>,
     w_range: Vec<f32>,
-    bins: Vec<BinConst>,
+    bins: BinTables,
     simd_cap: u8,
 }
 
@@ -225,7 +225,7 @@ impl Mapper {
             interp: Interpreted::default(),
             p_min_table,
             w_range: Vec::new(),
-            bins: Vec::new(),
+            bins: BinTables::default(),
             simd_cap: 2,
         })
     }
@@ -337,7 +337,7 @@ impl Mapper {
             Algorithm::Thesis(p) => {
                 self.w_range.clear();
                 self.w_range.extend((0..n).map(|j| p.range_weight(rho0 + j as f64 * step).clamp(0.0, 1.0) as f32));
-                bin_consts(&self.interp, &self.w_range, &mut self.bins);
+                self.bins.fill(&self.interp, &self.w_range);
                 let dirs = DirBins::new(m.bearing_rad, sector.half_width_rad, p.direction_bins);
                 sweep_thesis(&mut self.grid, &sector, &beam, &self.bins, &dirs, &self.p_min_table, p, self.simd_cap)
             }
@@ -434,42 +434,38 @@ pub struct CellView {
     pub known: bool,
 }
 
-/// Per-bin constants of the thesis update, hoisted out of the cell loop:
-/// one 32-byte record per interpolated bin, so a cell's gather touches one
-/// cache line.
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
-struct BinConst {
-    /// p(M|O).
-    po: f32,
-    /// p(M|F).
-    pf: f32,
-    /// p(M|O) − p(M|F): the denominator of eq. 5.4 is pf + dpo·p.
-    dpo: f32,
-    /// log2 p(M|O): log2 upd = lpo − log2(pf + dpo·p).
-    lpo: f32,
+/// Entries past the last bin of the per-bin tables: a SIMD build may load a
+/// window of 32 entries starting at any bin (the padding belongs to no bin).
+const BIN_PAD: usize = 32;
+
+/// Per-bin constants of the thesis update, hoisted out of the cell loop, as
+/// struct-of-arrays tables (each `BIN_PAD` longer than the bins), so that a
+/// cell gathers three values and a SIMD build can gather whole vectors.
+#[derive(Default)]
+struct BinTables {
+    /// q = p(M|F) / p(M|O): eq. 5.4's factor is upd = p(M|O) / (p(M|O)·p +
+    /// p(M|F)·(1 − p)) = 1 / (q + (1 − q)·p), so log2 upd = −log2(q + (1 − q)·p).
+    q: Vec<f32>,
     /// Interpolated amplitude where the bin is target-like (p(M|O) > ½), else
     /// 0: only those may set a normal, and a_max ≥ 0, so `amp > a_max` says both.
-    amp: f32,
+    amp: Vec<f32>,
     /// Range weight of eq. 5.5 (the cos φ factor is per cell).
-    wr: f32,
-    _pad: f32,
+    wr: Vec<f32>,
 }
 
-fn bin_consts(it: &Interpreted, w_range: &[f32], out: &mut Vec<BinConst>) {
-    out.clear();
-    out.extend((0..it.len()).map(|j| {
-        let (po, pf) = (it.p_occ[j], it.p_free[j]);
-        BinConst {
-            po,
-            pf,
-            dpo: po - pf,
-            lpo: fastmath::log2(po),
-            amp: if po > 0.5 { it.amp[j] } else { 0.0 },
-            wr: w_range[j],
-            _pad: 0.0,
+impl BinTables {
+    fn fill(&mut self, it: &Interpreted, w_range: &[f32]) {
+        let n = it.len();
+        self.q.clear();
+        self.q.extend((0..n).map(|j| it.p_free[j] / it.p_occ[j]));
+        self.amp.clear();
+        self.amp.extend((0..n).map(|j| if it.p_occ[j] > 0.5 { it.amp[j] } else { 0.0 }));
+        self.wr.clear();
+        self.wr.extend_from_slice(&w_range[..n]);
+        for v in [&mut self.q, &mut self.amp, &mut self.wr] {
+            v.resize(n + BIN_PAD, 0.0);
         }
-    }));
+    }
 }
 
 /// Per-measurement constants of the thesis cell kernel.
@@ -482,7 +478,7 @@ struct ThesisCtx<'a> {
     ux: f32,
     uy: f32,
     inv_k: f32,
-    bins: &'a [BinConst],
+    bins: &'a BinTables,
     dirs: &'a DirBins,
     p_min_table: &'a [f32],
     exponent: i32,
@@ -491,32 +487,29 @@ struct ThesisCtx<'a> {
 
 /// Scratch of one tile-row chunk (64 cells), struct of arrays.
 struct ChunkScratch {
-    dist: [f32; CHUNK],
     inv_d: [f32; CHUNK],
     j: [i32; CHUNK],
-    pf: [f32; CHUNK],
-    dpo: [f32; CHUNK],
-    lpo: [f32; CHUNK],
+    q: [f32; CHUNK],
     amp: [f32; CHUNK],
     wr: [f32; CHUNK],
     p_new: [f32; CHUNK],
     w: [f32; CHUNK],
+    /// Direction bit of each cell (0 past the chunk).
+    bit: [u16; CHUNK],
     side: [u32; CHUNK],
 }
 
 impl ChunkScratch {
     fn new() -> Box<Self> {
         Box::new(ChunkScratch {
-            dist: [0.0; CHUNK],
             inv_d: [0.0; CHUNK],
             j: [0; CHUNK],
-            pf: [0.5; CHUNK],
-            dpo: [0.0; CHUNK],
-            lpo: [-1.0; CHUNK],
+            q: [1.0; CHUNK],
             amp: [0.0; CHUNK],
             wr: [0.0; CHUNK],
             p_new: [0.5; CHUNK],
             w: [0.0; CHUNK],
+            bit: [0; CHUNK],
             side: [0; CHUNK],
         })
     }
@@ -543,129 +536,208 @@ fn cos_pow(c: f32, e: i32) -> f32 {
     }
 }
 
-/// The thesis update of one tile-row chunk: cell k at tile index off + k,
-/// sensor → cell vector (dx0 + k·res, dy). Passes over the chunk: straight-line
-/// (vectorizable) geometry, a gather of the per-bin constants, a branch-free
-/// normal / weight pass, the eq. 5.4–5.6 pass, the direction bits (scalar, a branch
-/// that is rarely taken), and the clamp.
+/// Lane k as f32 (k as f32 from a usize is a slow conversion in vector code).
+const LANE: [f32; CHUNK] = {
+    let mut a = [0.0f32; CHUNK];
+    let mut k = 0;
+    while k < CHUNK {
+        a[k] = k as f32;
+        k += 1;
+    }
+    a
+};
+
+/// Gather of the per-bin constants of every lane into struct-of-arrays scratch
+/// (portable: one lane at a time).
 #[inline(always)]
-fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
-    let len = len.min(CHUNK);
+fn gather_scalar(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
+    let n = c.last + 1;
+    let (tq, ta, tw) = (&c.bins.q[..n], &c.bins.amp[..n], &c.bins.wr[..n]);
+    for k in 0..n8 {
+        let j = (s.j[k] as usize).min(c.last);
+        s.q[k] = tq[j];
+        s.amp[k] = ta[j];
+        s.wr[k] = tw[j];
+    }
+}
+
+/// dx of lane k of a chunk: the same expression everywhere, so that the
+/// per-lane and the per-range direction decisions agree.
+#[inline(always)]
+fn lane_dx(dx0: f32, k: usize, res: f32) -> f32 {
+    dx0 + LANE[k] * res
+}
+
+/// 2^x for an integer 0 ≤ x < 31 through the float exponent: a constant shift
+/// and a float → int conversion, so it vectorizes on SSE2 too (which has no
+/// per-lane variable shift).
+#[inline(always)]
+fn pow2_u32(x: u32) -> u32 {
+    let f = f32::from_bits((x + 127) << 23);
+    // SAFETY: f = 2^x ≤ 2^30 is an exact integer within i32.
+    (unsafe { f.to_int_unchecked::<i32>() }) as u32
+}
+
+/// Fills `bitv[..n8]` with each cell's direction bit (5.1.2; 0 for lanes
+/// len..n8): bin = first + the boundaries left of the cell (cross product ≥ 0).
+/// Along a row the cross product with a boundary is monotone in the lane (as
+/// computed in f32 too), so when every boundary gives the same answer at both
+/// ends of the chunk, all its cells share one bit; otherwise (a boundary ray
+/// crosses the chunk) the count is made per lane.
+#[inline(always)]
+fn direction_bits(dirs: &DirBins, dx0: f32, dy: f32, res: f32, len: usize, n8: usize, s: &mut ChunkScratch) {
+    let left = |b: (f32, f32), k: usize| b.0 * dy - b.1 * lane_dx(dx0, k, res) >= 0.0;
+    let bounds = &dirs.bounds[..dirs.n_bounds];
+    let mut side0 = 0usize;
+    let mut uniform = true;
+    for &b in bounds {
+        let at0 = left(b, 0);
+        side0 += at0 as usize;
+        uniform &= left(b, len - 1) == at0;
+    }
+    let bitv = &mut s.bit;
+    if uniform {
+        bitv[..len].fill(dirs.bits[side0.min(32)]);
+    } else if dirs.n_bounds < dirs.k as usize {
+        // first + count < 2k: the bin is first + count, less k past the last bin.
+        let side = &mut s.side[..n8];
+        side.fill(dirs.first);
+        for &(bx, by) in bounds {
+            let bxdy = bx * dy;
+            for k in 0..n8 {
+                side[k] += (bxdy - by * lane_dx(dx0, k, res) >= 0.0) as u32;
+            }
+        }
+        let kb = dirs.k;
+        for k in 0..n8 {
+            let x = side[k];
+            let x = if x >= kb { x - kb } else { x };
+            bitv[k] = pow2_u32(x & 15) as u16;
+        }
+    } else {
+        for k in 0..len {
+            let n = bounds.iter().filter(|&&b| left(b, k)).count();
+            bitv[k] = dirs.bits[n.min(32)];
+        }
+    }
+    bitv[len..n8].fill(0);
+}
+
+/// The thesis update of one tile-row chunk: cell k at tile index off + k,
+/// sensor → cell vector (dx0 + k·res, dy), over whole vectors of 8 lanes (the
+/// layers are padded: lanes len..n8 store back what they load). Passes:
+/// 1. geometry: 1/distance and the interpolated bin;
+/// 2. gather of the three per-bin constants (`gather`: portable or SIMD);
+/// 3. branch-free normal estimate (5.1.1) and weight (eq. 5.5);
+/// 4. p · upd^w (eq. 5.4, 5.6) and the clamp to [p_min, p_max];
+/// 5. the direction bit of every cell (per chunk or per lane,
+///    `direction_bits`) and a vectorized check whether any cell sees a bin it
+///    has not seen;
+/// 6. only then (rare once a place has been seen from there): the scalar
+///    pass that sets the new bits and p_min (5.1.2) and redoes those cells' clamp.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn thesis_chunk(
+    t: &mut Tile,
+    off: usize,
+    len: usize,
+    dx0: f32,
+    dy: f32,
+    c: &ThesisCtx,
+    s: &mut ChunkScratch,
+    gather: impl Fn(&ThesisCtx, &mut ChunkScratch, usize),
+) {
+    let len = len.clamp(1, CHUNK);
     let off = off.min(TILE_CELLS - len);
     let res = c.res;
     let lastf = c.last as f32;
-    // 1: distance, 1/distance (0 for the sensor's own cell: no direction) and
-    // the interpolated bin of every cell.
-    for k in 0..CHUNK {
-        let dx = dx0 + k as f32 * res;
+    // Whole vectors of 8 lanes; lanes len..n8 hold values of no cell of the chunk.
+    let n8 = ((len + 7) & !7).min(CHUNK);
+    let lenf = len as f32;
+    // 1: 1/distance (0 for the sensor's own cell: no direction) and the
+    // interpolated bin of every lane, up to whole 16-lane vectors (gathers).
+    let n16 = ((len + 15) & !15).min(CHUNK);
+    for k in 0..n16 {
+        let dx = lane_dx(dx0, k, res);
         let d = (dx * dx + dy * dy).sqrt();
-        s.dist[k] = d;
         s.inv_d[k] = sel(d > 1e-6, 1.0 / d, 0.0);
-    }
-    for k in 0..CHUNK {
-        let r = if c.line { (c.ux * (dx0 + k as f32 * res) + c.uy * dy) * c.inv_k } else { s.dist[k] };
+        let r = if c.line { (c.ux * dx + c.uy * dy) * c.inv_k } else { d };
         let jf = ((r - c.rho0) * c.inv_step + 0.5).max(0.0).min(lastf);
         // SAFETY: jf ∈ [0, last] (clamped above; r is finite), so it fits i32
         // (signed: SSE2 has no unsigned conversion, and it would be scalarized).
         s.j[k] = unsafe { jf.to_int_unchecked::<i32>() };
     }
-    // Whole vectors of 8 lanes; lanes len..n8 hold values of no cell.
-    let n8 = ((len + 7) & !7).min(CHUNK);
-    // 2: gather the bin constants into struct-of-arrays scratch.
-    let bins = &c.bins[..=c.last];
-    for k in 0..n8 {
-        let b = &bins[(s.j[k] as usize).min(c.last)];
-        s.pf[k] = b.pf;
-        s.dpo[k] = b.dpo;
-        s.lpo[k] = b.lpo;
-        s.amp[k] = b.amp;
-        s.wr[k] = b.wr;
-    }
-    // Lanes past the chunk never set a normal (so they store back what they load).
-    s.amp[len..n8].fill(0.0);
-    // 3: normal estimate (5.1.1), weight (eq. 5.5), p · upd^w (eq. 5.4, 5.6),
-    // over whole vectors of the tile's (padded) layers: lanes ≥ len never set
-    // a normal, so they store back what they loaded.
+    // 2.
+    gather(c, s, n8);
+    // 3, 4.
+    let (p_max, e) = (c.p_max, c.exponent);
     {
         let a_max = &mut t.a_max[off..off + n8];
         let nx = &mut t.normal_x[off..off + n8];
         let ny = &mut t.normal_y[off..off + n8];
-        let p = &t.p[off..off + n8];
-        let (inv_d, pf, dpo, lpo) = (&s.inv_d[..n8], &s.pf[..n8], &s.dpo[..n8], &s.lpo[..n8]);
-        let (amp, wr, wgt) = (&s.amp[..n8], &s.wr[..n8], &mut s.w[..n8]);
+        let p = &mut t.p[off..off + n8];
+        let pm = &t.p_min[off..off + n8];
+        let (inv_d, q, amp, wr) = (&s.inv_d[..n8], &s.q[..n8], &s.amp[..n8], &s.wr[..n8]);
+        let (p_new, wgt) = (&mut s.p_new[..n8], &mut s.w[..n8]);
         for k in 0..n8 {
-            let dx = dx0 + k as f32 * res;
+            let live = LANE[k] < lenf;
+            let dx = lane_dx(dx0, k, res);
             let inv = inv_d[k];
+            let has_dir = inv > 0.0;
             // Strongest target-like return so far: the normal points from the cell to the sensor.
-            let set = (amp[k] > a_max[k]) & (inv > 0.0);
+            let set = (amp[k] > a_max[k]) & has_dir & live;
             let a = sel(set, amp[k], a_max[k]);
-            let nxk = sel(set, -dx * inv, nx[k]);
-            let nyk = sel(set, -dy * inv, ny[k]);
+            let nxk = sel(set, -(dx * inv), nx[k]);
+            let nyk = sel(set, -(dy * inv), ny[k]);
             a_max[k] = a;
             nx[k] = nxk;
             ny[k] = nyk;
             let cs = ((nxk * dx + nyk * dy) * inv).abs();
             let cs = sel(cs < 1.0, cs, 1.0);
             // No normal yet (or the sensor's own cell): nothing to weigh against.
-            let cos_w = sel((a > 0.0) & (inv > 0.0), cos_pow(cs, c.exponent), 1.0);
+            let cos_w = sel((a > 0.0) & has_dir, cos_pow(cs, e), 1.0);
             wgt[k] = cos_w * wr[k];
         }
-        // upd^w = exp2(w · (log2 p(M|O) − log2(p(M|F) + (p(M|O) − p(M|F))·p))):
-        // a pass of its own, pure arithmetic, so even SSE2 vectorizes it.
-        let (wgt, p_new) = (&s.w[..n8], &mut s.p_new[..n8]);
+        // upd^w = 2^(−w · log2(q + (1 − q)·p)): a pass of its own, pure
+        // arithmetic, so that even SSE2 vectorizes it.
         for k in 0..n8 {
+            let live = LANE[k] < lenf;
             let pk = p[k];
-            let l = lpo[k] - fastmath::log2(pf[k] + dpo[k] * pk);
-            p_new[k] = pk * fastmath::exp2(wgt[k] * l);
+            let qk = q[k];
+            let pn = fastmath::mul_exp2(pk, -(wgt[k] * fastmath::log2(qk + (1.0 - qk) * pk)));
+            p_new[k] = pn;
+            let v = sel(pn > pm[k], pn, pm[k]);
+            let v = sel(v < p_max, v, p_max);
+            p[k] = sel(live, v, pk);
         }
     }
-    // 4: direction bit (5.1.2): bin = first + boundaries left of the cell.
-    let dirs = c.dirs;
-    s.side[..len].fill(0);
-    for &(bx, by) in &dirs.bounds[..dirs.n_bounds] {
-        for k in 0..len {
-            let dx = dx0 + k as f32 * res;
-            s.side[k] += (bx * dy - by * dx >= 0.0) as u32;
-        }
-    }
+    // 5.
+    direction_bits(c.dirs, dx0, dy, res, len, n8, s);
+    let mut fresh = 0u16;
     {
+        let dm = &t.dir_mask[off..off + n8];
+        let bit = &s.bit[..n8];
+        for k in 0..n8 {
+            fresh |= !dm[k] & bit[k];
+        }
+    }
+    // 6.
+    if fresh != 0 {
         let dm = &mut t.dir_mask[off..off + len];
         let pm = &mut t.p_min[off..off + len];
-        // Usually every cell has seen this direction before: check that in a
-        // vectorizable pass (the bit computed, not looked up) and skip the
-        // scalar pass then.
-        let mut fresh = dirs.n_bounds >= dirs.k as usize; // the shortcut needs first + c < 2k
-        if !fresh {
-            let (first, kb) = (dirs.first, dirs.k);
-            let mut any = 0u32;
-            for k in 0..len {
-                let x = first + s.side[k];
-                let x = if x >= kb { x - kb } else { x };
-                let bit = 1u32 << (x & 15);
-                any |= !(dm[k] as u32) & bit;
-            }
-            fresh = any != 0;
-        }
-        if fresh {
-            for k in 0..len {
-                let bit = dirs.bits[(s.side[k] as usize).min(32)];
-                let mask = dm[k];
-                if mask & bit == 0 {
-                    let m = mask | bit;
-                    dm[k] = m;
-                    pm[k] = c.p_min_table[(m.count_ones() as usize).min(c.p_min_table.len() - 1)];
-                }
+        let p = &mut t.p[off..off + len];
+        for k in 0..len {
+            let bit = s.bit[k];
+            let mask = dm[k];
+            if mask & bit == 0 {
+                let m = mask | bit;
+                dm[k] = m;
+                pm[k] = c.p_min_table[(m.count_ones() as usize).min(c.p_min_table.len() - 1)];
+                let pn = s.p_new[k];
+                let v = sel(pn > pm[k], pn, pm[k]);
+                p[k] = sel(v < p_max, v, p_max);
             }
         }
-    }
-    // 5: confidence bound and the optional upper clamp.
-    let p_max = c.p_max;
-    let ps = &mut t.p[off..off + len];
-    let pm = &t.p_min[off..off + len];
-    let p_new = &s.p_new[..len];
-    for k in 0..len {
-        let v = sel(p_new[k] > pm[k], p_new[k], pm[k]);
-        ps[k] = sel(v < p_max, v, p_max);
     }
     t.known[off..off + len].fill(1);
 }
@@ -673,17 +745,68 @@ fn thesis_chunk(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &The
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,popcnt")]
 unsafe fn thesis_chunk_avx2(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
-    thesis_chunk(t, off, len, dx0, dy, c, s)
+    thesis_chunk(t, off, len, dx0, dy, c, s, gather_scalar)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt")]
 unsafe fn thesis_chunk_avx512(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
-    thesis_chunk(t, off, len, dx0, dy, c, s)
+    // SAFETY (of the gather): the caller's CPU has AVX-512 (this function's contract).
+    thesis_chunk(t, off, len, dx0, dy, c, s, |c, s, n8| unsafe { gather_avx512(c, s, n8) })
+}
+
+/// The gather with AVX-512, 16 lanes at a time: when the lanes' bins lie
+/// within 32 consecutive bins (always for 5 cm cells and steps, exact arcs: a
+/// row of 16 cells spans at most 17 bins), two vector loads and a two-table
+/// permute per constant; otherwise a hardware gather. The same values as
+/// `gather_scalar`, for whole 16-lane vectors (pass 1 fills j up to them).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt")]
+unsafe fn gather_avx512(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
+    use std::arch::x86_64::*;
+    let n16 = ((n8 + 15) & !15).min(CHUNK);
+    let t = c.bins;
+    debug_assert!(t.q.len() == c.last + 1 + BIN_PAD && t.amp.len() == t.q.len() && t.wr.len() == t.q.len());
+    let (tq, ta, tw) = (t.q.as_ptr(), t.amp.as_ptr(), t.wr.as_ptr());
+    let zero = _mm512_setzero_si512();
+    let last = _mm512_set1_epi32(c.last as i32);
+    let mut g = 0;
+    while g < n16 {
+        // SAFETY: g + 16 ≤ CHUNK, the scratch arrays' length.
+        let j = unsafe { _mm512_loadu_si512(s.j.as_ptr().add(g) as *const _) };
+        let j = _mm512_min_epi32(_mm512_max_epi32(j, zero), last);
+        let lo = _mm512_reduce_min_epi32(j);
+        let hi = _mm512_reduce_max_epi32(j);
+        let (q, a, w);
+        if hi - lo < 32 {
+            let idx = _mm512_sub_epi32(j, _mm512_set1_epi32(lo));
+            let b = lo as usize;
+            // SAFETY: 0 ≤ lo ≤ last, and each table has last + 1 + BIN_PAD ≥ lo + 32 entries.
+            unsafe {
+                q = _mm512_permutex2var_ps(_mm512_loadu_ps(tq.add(b)), idx, _mm512_loadu_ps(tq.add(b + 16)));
+                a = _mm512_permutex2var_ps(_mm512_loadu_ps(ta.add(b)), idx, _mm512_loadu_ps(ta.add(b + 16)));
+                w = _mm512_permutex2var_ps(_mm512_loadu_ps(tw.add(b)), idx, _mm512_loadu_ps(tw.add(b + 16)));
+            }
+        } else {
+            // SAFETY: every lane's j ∈ [0, last] (clamped above), within the tables.
+            unsafe {
+                q = _mm512_i32gather_ps::<4>(j, tq);
+                a = _mm512_i32gather_ps::<4>(j, ta);
+                w = _mm512_i32gather_ps::<4>(j, tw);
+            }
+        }
+        // SAFETY: g + 16 ≤ CHUNK.
+        unsafe {
+            _mm512_storeu_ps(s.q.as_mut_ptr().add(g), q);
+            _mm512_storeu_ps(s.amp.as_mut_ptr().add(g), a);
+            _mm512_storeu_ps(s.wr.as_mut_ptr().add(g), w);
+        }
+        g += 16;
+    }
 }
 
 fn thesis_chunk_base(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
-    thesis_chunk(t, off, len, dx0, dy, c, s)
+    thesis_chunk(t, off, len, dx0, dy, c, s, gather_scalar)
 }
 
 /// Which build of the cell kernel may run: 0 portable, 1 AVX2, 2 AVX-512
@@ -722,7 +845,7 @@ fn sweep_thesis(
     grid: &mut TileGrid,
     sector: &Sector,
     beam: &Beam,
-    bins: &[BinConst],
+    bins: &BinTables,
     dirs: &DirBins,
     p_min_table: &[f32],
     p: &ThesisParams,

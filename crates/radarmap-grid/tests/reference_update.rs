@@ -144,7 +144,10 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
 }
 
 fn run(simd_cap: u8) {
-    let p = ThesisParams::default();
+    run_with(simd_cap, ThesisParams::default(), BW);
+}
+
+fn run_with(simd_cap: u8, p: ThesisParams, bw: f64) {
     let mut mapper = Mapper::new(RES, Algorithm::Thesis(p.clone())).unwrap();
     mapper.set_simd_cap(simd_cap);
     // A wall-like target seen head-on and obliquely (normals, weights < 1),
@@ -167,7 +170,7 @@ fn run(simd_cap: u8) {
     let (mut compared, mut skipped) = (0, 0);
     for (i, &(x, y, b, target)) in poses.iter().enumerate() {
         let (r, a) = synthetic_profile(target, i as u32);
-        let m = Measurement { sensor_xyz_m: [x, y, 0.5], bearing_rad: b, beamwidth_rad: BW, range_m: &r, profile: &a };
+        let m = Measurement { sensor_xyz_m: [x, y, 0.5], bearing_rad: b, beamwidth_rad: bw, range_m: &r, profile: &a };
         let (c, s) = check_one(&mut mapper, &p, &m);
         compared += c;
         skipped += s;
@@ -189,4 +192,23 @@ fn avx2_kernel_matches_the_reference_cell_by_cell() {
 #[test]
 fn portable_kernel_matches_the_reference_cell_by_cell() {
     run(0);
+}
+
+/// Wide beams: several direction-bin boundaries inside one beam (the per-lane
+/// direction count of the kernel), each build.
+#[test]
+fn kernels_match_the_reference_with_a_wide_beam() {
+    for cap in [2, 1, 0] {
+        run_with(cap, ThesisParams::default(), 100f64.to_radians());
+    }
+}
+
+/// One direction bin (beams across its boundary at 0 rad; every bit is bit 0)
+/// and an exponent other than 10 (powi instead of the four multiplications).
+#[test]
+fn kernels_match_the_reference_with_one_direction_bin_and_exponent_7() {
+    let p = ThesisParams { direction_bins: 1, normal_exponent: 7, ..ThesisParams::default() };
+    for cap in [2, 1, 0] {
+        run_with(cap, p.clone(), BW);
+    }
 }
