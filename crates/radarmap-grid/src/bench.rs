@@ -14,7 +14,10 @@ pub struct Throughput {
     pub cpu_seconds: Option<f64>,
     pub measurements_per_s: f64,
     pub cell_updates_per_s: f64,
+    /// Layer bytes read + written per cell update (`Mapper::bytes_touched_per_cell_update`).
     pub bytes_touched_per_cell_update: usize,
+    pub bytes_read_per_cell_update: usize,
+    pub bytes_written_per_cell_update: usize,
 }
 
 /// A Table 4.1 profile: 145 bins of 0.2 m, noise floor ≈ 1 with a
@@ -71,6 +74,8 @@ pub fn measure_throughput(algo: Algorithm, resolution_m: f64, target_m: Option<f
         measurements_per_s: n as f64 / seconds,
         cell_updates_per_s: cells as f64 / seconds,
         bytes_touched_per_cell_update: mapper.bytes_touched_per_cell_update(),
+        bytes_read_per_cell_update: mapper.bytes_read_per_cell_update(),
+        bytes_written_per_cell_update: mapper.bytes_written_per_cell_update(),
     }
 }
 

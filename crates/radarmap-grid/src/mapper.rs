@@ -9,7 +9,7 @@ use crate::interpret::{interpret, Interpreted, Scratch};
 use crate::params::{ArcMode, BayesParams, InterpretParams, SensorModel, ThesisParams};
 use crate::fastmath;
 use crate::sector::Sector;
-use crate::tiles::{DenseMap, Tile, TileGrid, BYTES_PER_CELL, TILE_CELLS, TILE_SHIFT};
+use crate::tiles::{cell_bytes, DenseMap, Tile, TileGrid, TILE_CELLS, TILE_SHIFT};
 
 /// One measurement as the mapper sees it (world frame, radians, metres).
 #[derive(Clone, Copy, Debug)]
@@ -259,12 +259,46 @@ impl Mapper {
         }
         m
     }
-    /// Layer bytes a cell update reads and may write (for bandwidth estimates).
-    pub fn bytes_touched_per_cell_update(&self) -> usize {
+    /// Layer bytes one cell update reads, as the cell kernel does it:
+    /// thesis: p, normal_x, normal_y, a_max (normal and weight), p_min (the
+    /// clamp) and dir_mask (the check for a new direction bin); bayes: p
+    /// (cells whose bin carries information; the others are not touched).
+    pub fn bytes_read_per_cell_update(&self) -> usize {
         match self.algo {
-            Algorithm::Thesis(_) => BYTES_PER_CELL,
-            Algorithm::Bayes(_) => 4 + 1,
+            Algorithm::Thesis(_) => {
+                cell_bytes(|t| &*t.p)
+                    + cell_bytes(|t| &*t.normal_x)
+                    + cell_bytes(|t| &*t.normal_y)
+                    + cell_bytes(|t| &*t.a_max)
+                    + cell_bytes(|t| &*t.p_min)
+                    + cell_bytes(|t| &*t.dir_mask)
+            }
+            Algorithm::Bayes(_) => cell_bytes(|t| &*t.p),
         }
+    }
+
+    /// Layer bytes one cell update writes: thesis: p, normal_x, normal_y and
+    /// a_max (stored back unchanged where no normal is set: the kernel has
+    /// no branch there) and known; dir_mask and p_min only when the cell sees a
+    /// direction bin for the first time (rare once a place has been seen from
+    /// there), not counted. bayes: p and known.
+    pub fn bytes_written_per_cell_update(&self) -> usize {
+        match self.algo {
+            Algorithm::Thesis(_) => {
+                cell_bytes(|t| &*t.p)
+                    + cell_bytes(|t| &*t.normal_x)
+                    + cell_bytes(|t| &*t.normal_y)
+                    + cell_bytes(|t| &*t.a_max)
+                    + cell_bytes(|t| &*t.known)
+            }
+            Algorithm::Bayes(_) => cell_bytes(|t| &*t.p) + cell_bytes(|t| &*t.known),
+        }
+    }
+
+    /// Bytes of memory traffic per cell update, counted like a copy bandwidth
+    /// (STREAM: bytes read + bytes written): thesis 22 + 17 = 39, bayes 4 + 5.
+    pub fn bytes_touched_per_cell_update(&self) -> usize {
+        self.bytes_read_per_cell_update() + self.bytes_written_per_cell_update()
     }
 
     pub fn validate(m: &Measurement) -> Result<(), SkipReason> {
@@ -578,14 +612,15 @@ fn pow2_u32(x: u32) -> u32 {
     (unsafe { f.to_int_unchecked::<i32>() }) as u32
 }
 
-/// Fills `bitv[..n8]` with each cell's direction bit (5.1.2; 0 for lanes
-/// len..n8): bin = first + the boundaries left of the cell (cross product ≥ 0).
-/// Along a row the cross product with a boundary is monotone in the lane (as
-/// computed in f32 too), so when every boundary gives the same answer at both
-/// ends of the chunk, all its cells share one bit; otherwise (a boundary ray
-/// crosses the chunk) the count is made per lane.
+/// The direction bit (5.1.2) of the cells of a chunk: bin = first + the
+/// boundaries left of the cell (cross product ≥ 0). Along a row the cross
+/// product with a boundary is monotone in the lane (as computed in f32 too),
+/// so when every boundary gives the same answer at both ends of the chunk,
+/// all its cells share one bit: returned. Otherwise (a boundary ray crosses
+/// the chunk) the bits are made per lane into `s.bit[..n8]` (0 for lanes
+/// len..n8) and None is returned.
 #[inline(always)]
-fn direction_bits(dirs: &DirBins, dx0: f32, dy: f32, res: f32, len: usize, n8: usize, s: &mut ChunkScratch) {
+fn direction_bits(dirs: &DirBins, dx0: f32, dy: f32, res: f32, len: usize, n8: usize, s: &mut ChunkScratch) -> Option<u16> {
     let left = |b: (f32, f32), k: usize| b.0 * dy - b.1 * lane_dx(dx0, k, res) >= 0.0;
     let bounds = &dirs.bounds[..dirs.n_bounds];
     let mut side0 = 0usize;
@@ -595,10 +630,11 @@ fn direction_bits(dirs: &DirBins, dx0: f32, dy: f32, res: f32, len: usize, n8: u
         side0 += at0 as usize;
         uniform &= left(b, len - 1) == at0;
     }
-    let bitv = &mut s.bit;
     if uniform {
-        bitv[..len].fill(dirs.bits[side0.min(32)]);
-    } else if dirs.n_bounds < dirs.k as usize {
+        return Some(dirs.bits[side0.min(32)]);
+    }
+    let bitv = &mut s.bit;
+    if dirs.n_bounds < dirs.k as usize {
         // first + count < 2k: the bin is first + count, less k past the last bin.
         let side = &mut s.side[..n8];
         side.fill(dirs.first);
@@ -621,6 +657,7 @@ fn direction_bits(dirs: &DirBins, dx0: f32, dy: f32, res: f32, len: usize, n8: u
         }
     }
     bitv[len..n8].fill(0);
+    None
 }
 
 /// The thesis update of one tile-row chunk: cell k at tile index off + k,
@@ -712,17 +749,31 @@ fn thesis_chunk(
         }
     }
     // 5.
-    direction_bits(c.dirs, dx0, dy, res, len, n8, s);
-    let mut fresh = 0u16;
-    {
-        let dm = &t.dir_mask[off..off + n8];
-        let bit = &s.bit[..n8];
-        for k in 0..n8 {
-            fresh |= !dm[k] & bit[k];
+    let fresh = match direction_bits(c.dirs, dx0, dy, res, len, n8, s) {
+        Some(bit) => {
+            // One bit for the chunk: is it missing from any cell's mask?
+            let mut all = u16::MAX;
+            for &m in &t.dir_mask[off..off + len] {
+                all &= m;
+            }
+            let fresh = all & bit != bit;
+            if fresh {
+                s.bit[..len].fill(bit);
+            }
+            fresh
         }
-    }
+        None => {
+            let mut fresh = 0u16;
+            let dm = &t.dir_mask[off..off + n8];
+            let bit = &s.bit[..n8];
+            for k in 0..n8 {
+                fresh |= !dm[k] & bit[k];
+            }
+            fresh != 0
+        }
+    };
     // 6.
-    if fresh != 0 {
+    if fresh {
         let dm = &mut t.dir_mask[off..off + len];
         let pm = &mut t.p_min[off..off + len];
         let p = &mut t.p[off..off + len];
@@ -756,10 +807,14 @@ unsafe fn thesis_chunk_avx512(t: &mut Tile, off: usize, len: usize, dx0: f32, dy
 }
 
 /// The gather with AVX-512, 16 lanes at a time: when the lanes' bins lie
-/// within 32 consecutive bins (always for 5 cm cells and steps, exact arcs: a
-/// row of 16 cells spans at most 17 bins), two vector loads and a two-table
-/// permute per constant; otherwise a hardware gather. The same values as
-/// `gather_scalar`, for whole 16-lane vectors (pass 1 fills j up to them).
+/// within a window of 32 consecutive bins, two vector loads and a two-table
+/// permute per constant; otherwise a hardware gather. The window ends at the
+/// larger of the first and the last lane's bin: along a row the bin is a
+/// convex (exact arcs) or monotone (line arcs) function of the lane, so its
+/// maximum is at an end, and with 5 cm cells and steps 16 cells span at most
+/// 17 bins (the check is exact: any lane outside the window takes the
+/// hardware gather). The same values as `gather_scalar`, for whole 16-lane
+/// vectors (pass 1 fills j up to them).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,popcnt")]
 unsafe fn gather_avx512(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
@@ -768,18 +823,19 @@ unsafe fn gather_avx512(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
     let t = c.bins;
     debug_assert!(t.q.len() == c.last + 1 + BIN_PAD && t.amp.len() == t.q.len() && t.wr.len() == t.q.len());
     let (tq, ta, tw) = (t.q.as_ptr(), t.amp.as_ptr(), t.wr.as_ptr());
-    let zero = _mm512_setzero_si512();
-    let last = _mm512_set1_epi32(c.last as i32);
+    let last = c.last as i32;
+    let (zero, vlast, width) = (_mm512_setzero_si512(), _mm512_set1_epi32(last), _mm512_set1_epi32(32));
     let mut g = 0;
     while g < n16 {
         // SAFETY: g + 16 ≤ CHUNK, the scratch arrays' length.
         let j = unsafe { _mm512_loadu_si512(s.j.as_ptr().add(g) as *const _) };
-        let j = _mm512_min_epi32(_mm512_max_epi32(j, zero), last);
-        let lo = _mm512_reduce_min_epi32(j);
-        let hi = _mm512_reduce_max_epi32(j);
+        let j = _mm512_min_epi32(_mm512_max_epi32(j, zero), vlast);
+        let end = s.j[g].max(s.j[g + 15]).clamp(0, last);
+        let lo = (end - 31).max(0);
+        let idx = _mm512_sub_epi32(j, _mm512_set1_epi32(lo));
         let (q, a, w);
-        if hi - lo < 32 {
-            let idx = _mm512_sub_epi32(j, _mm512_set1_epi32(lo));
+        // Unsigned: a lane below the window wraps to a large index.
+        if _mm512_cmplt_epu32_mask(idx, width) == 0xffff {
             let b = lo as usize;
             // SAFETY: 0 ≤ lo ≤ last, and each table has last + 1 + BIN_PAD ≥ lo + 32 entries.
             unsafe {
@@ -906,4 +962,21 @@ fn sweep_bayes(grid: &mut TileGrid, sector: &Sector, beam: &Beam, p: &BayesParam
             t.known[i] = 1;
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Read + written bytes of a cell update, STREAM-style (see the Performance
+    /// section of docs/mapper.md): the layers `thesis_chunk` and `sweep_bayes` touch.
+    #[test]
+    fn bytes_per_cell_update_count_reads_and_writes() {
+        let thesis = Mapper::new(0.05, Algorithm::Thesis(ThesisParams::default())).unwrap();
+        assert_eq!(thesis.bytes_read_per_cell_update(), 4 * 5 + 2);
+        assert_eq!(thesis.bytes_written_per_cell_update(), 4 * 4 + 1);
+        assert_eq!(thesis.bytes_touched_per_cell_update(), 39);
+        let bayes = Mapper::new(0.05, Algorithm::Bayes(BayesParams::default())).unwrap();
+        assert_eq!((bayes.bytes_read_per_cell_update(), bayes.bytes_written_per_cell_update()), (4, 5));
+    }
 }

@@ -44,8 +44,14 @@ impl Tile {
     }
 }
 
-/// Bytes of layer data per cell (for memory and bandwidth estimates).
+/// Bytes of layer data per cell (for memory estimates).
 pub const BYTES_PER_CELL: usize = 4 * 5 + 2 + 1;
+
+/// Bytes one cell takes in the layer that `layer` picks out of a tile, from the
+/// layer's type (no tile needed): `cell_bytes(|t| &*t.p)` is 4.
+pub fn cell_bytes<T, const N: usize>(_layer: impl Fn(&Tile) -> &[T; N]) -> usize {
+    std::mem::size_of::<T>()
+}
 
 /// Multiplicative hash for the tile key (SipHash is needlessly slow here).
 #[derive(Default)]
@@ -207,5 +213,22 @@ impl TileGrid {
             }
         }
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bytes_per_cell_is_the_sum_of_the_layers() {
+        let layers = cell_bytes(|t| &*t.p)
+            + cell_bytes(|t| &*t.normal_x)
+            + cell_bytes(|t| &*t.normal_y)
+            + cell_bytes(|t| &*t.a_max)
+            + cell_bytes(|t| &*t.dir_mask)
+            + cell_bytes(|t| &*t.p_min)
+            + cell_bytes(|t| &*t.known);
+        assert_eq!(layers, BYTES_PER_CELL);
     }
 }

@@ -248,6 +248,8 @@ fn grid_throughput<'py>(
     d.set_item("cpu_seconds", t.cpu_seconds)?;
     d.set_item("cell_updates_per_s", t.cell_updates_per_s)?;
     d.set_item("bytes_touched_per_cell_update", t.bytes_touched_per_cell_update)?;
+    d.set_item("bytes_read_per_cell_update", t.bytes_read_per_cell_update)?;
+    d.set_item("bytes_written_per_cell_update", t.bytes_written_per_cell_update)?;
     Ok(d)
 }
 

@@ -15,14 +15,23 @@ Conditions: thesis algorithm with its defaults, Table 4.1 profiles (145 bins of
   worst case because beams end at their last target.
 - map_cell_updates_per_s: cell updates/s of the open worst case (the cell
   loop dominates there); `map_cell_updates_per_s_indoor` is the indoor stream's.
+- Both sides of the bandwidth fraction count bytes the STREAM way: bytes read
+  + bytes written.
 - copy_bandwidth_bytes_per_s: numpy copy (memcpy) of a buffer twice the size of
-  the last-level cache (at least 64 MiB), measured in the same run; counted
-  bytes = bytes read + bytes written (2 × buffer per copy; the write-allocate
-  read of the destination is not counted). `--quick` caps the buffer at
-  256 MiB (rough: it may then fit a large cache).
+  the last-level cache (at least 64 MiB), measured in the same run: 2 × buffer
+  per copy (read once, written once; the write-allocate read of the destination
+  is not counted). `--quick` caps the buffer at 256 MiB (rough: it may then fit
+  a large cache).
+- bytes_per_cell_update = bytes_read_per_cell_update +
+  bytes_written_per_cell_update, the layer bytes the thesis cell kernel reads
+  and writes per update (`Mapper::bytes_{read,written}_per_cell_update`,
+  summed from the layer types): it reads p, normal_x, normal_y, a_max, p_min
+  (f32) and dir_mask (u16) = 22 and writes p, normal_x, normal_y, a_max (f32)
+  and known (u8) = 17, so 39. dir_mask and p_min are written only when a
+  cell sees a direction bin for the first time (rare), not counted; the
+  per-bin tables and scratch (L1-resident) are not layer bytes.
 - map_bandwidth_fraction = map_cell_updates_per_s × bytes_per_cell_update ÷
-  copy_bandwidth_bytes_per_s, with bytes_per_cell_update the layer bytes an
-  update reads or writes, each counted once (thesis: 23).
+  copy_bandwidth_bytes_per_s.
 - bayes_measurements_per_s / octomap_measurements_per_s: the same indoor
   stream through the `bayes` and `octomap` backends (octomap on the first
   measurements of the stream only: it is slow).
@@ -134,7 +143,9 @@ def bench(quick: bool = False) -> dict:
     rate_open = best_rate(run_open, **settings(quick))
     t = run_open.last
     cells_open = rate_open * t["cells_updated"] / t["measurements"]
-    bytes_per_update = int(t["bytes_touched_per_cell_update"])
+    bytes_read = int(t["bytes_read_per_cell_update"])
+    bytes_written = int(t["bytes_written_per_cell_update"])
+    bytes_per_update = bytes_read + bytes_written
 
     open_scene = _stream("open", 300 if quick else None, cfg)
     rate_open_scene, _ = _stream_rate(open_scene, "thesis", quick)
@@ -153,6 +164,8 @@ def bench(quick: bool = False) -> dict:
             "map_cell_updates_per_s": cells_open,
             "map_cell_updates_per_s_indoor": cells_in,
             "bytes_per_cell_update": bytes_per_update,
+            "bytes_read_per_cell_update": bytes_read,
+            "bytes_written_per_cell_update": bytes_written,
             "copy_bandwidth_bytes_per_s": bandwidth,
             "copy_buffer_bytes": buf,
             "map_bandwidth_fraction": cells_open * bytes_per_update / bandwidth,
