@@ -151,6 +151,20 @@ def test_unknown_algorithm_and_parameter_are_named():
         Mapper(arc="curvy")
 
 
+@pytest.mark.parametrize("name", ["hit_occ", "hit_free", "miss_occ", "miss_free"])
+def test_sensor_model_offsets_keep_probabilities_inside_0_1(name):
+    # p = ½ ± offset: 0.5 would make p(M|O) or p(M|F) 0 or 1 and the update undefined.
+    with pytest.raises(InputError, match=rf"{name}: 0.5 is invalid \(expected 0 < value < 0.5"):
+        Mapper(**{name: 0.5})
+    assert Mapper(**{name: 0.49}).params[name] == pytest.approx(0.49)
+
+
+def test_direction_bins_fit_the_16_bit_mask():
+    with pytest.raises(InputError, match=r"direction_bins: 17 is invalid \(expected an integer 1…16\)"):
+        Mapper(direction_bins=17)
+    assert Mapper(direction_bins=16).params["direction_bins"] == 16
+
+
 def test_batch_equals_one_by_one():
     recs = [measurement(0.1 * i, 0.0, 0.2 * i, targets_m=[2.0 + 0.1 * i], seed=i) for i in range(30)]
     a, b = Mapper(), Mapper()

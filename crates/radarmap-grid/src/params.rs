@@ -187,9 +187,14 @@ fn positive(name: &str, v: &ParamValue) -> Result<f64, String> {
     if x > 0.0 { Ok(x) } else { Err(format!("{name}: {x} is invalid (expected > 0)")) }
 }
 
-fn unit_open(name: &str, v: &ParamValue) -> Result<f64, String> {
+/// An offset of eq. 5.2/5.3 from ½: p = ½ ± offset·(N−n)/N must stay inside (0, 1).
+fn half_offset(name: &str, v: &ParamValue) -> Result<f64, String> {
     let x = num(name, v)?;
-    if x > 0.0 && x < 1.0 { Ok(x) } else { Err(format!("{name}: {x} is invalid (expected 0 < value < 1)")) }
+    if x > 0.0 && x < 0.5 {
+        Ok(x)
+    } else {
+        Err(format!("{name}: {x} is invalid (expected 0 < value < 0.5: an offset from ½ that keeps the probability inside 0…1)"))
+    }
 }
 
 fn int_in(name: &str, v: &ParamValue, lo: i64, hi: i64) -> Result<i64, String> {
@@ -284,10 +289,10 @@ impl ThesisParams {
             return Ok(());
         }
         match name {
-            "hit_occ" => self.model.hit_occ = unit_open(name, v)? as f32,
-            "hit_free" => self.model.hit_free = unit_open(name, v)? as f32,
-            "miss_occ" => self.model.miss_occ = unit_open(name, v)? as f32,
-            "miss_free" => self.model.miss_free = unit_open(name, v)? as f32,
+            "hit_occ" => self.model.hit_occ = half_offset(name, v)? as f32,
+            "hit_free" => self.model.hit_free = half_offset(name, v)? as f32,
+            "miss_occ" => self.model.miss_occ = half_offset(name, v)? as f32,
+            "miss_free" => self.model.miss_free = half_offset(name, v)? as f32,
             "normal_exponent" => self.normal_exponent = int_in(name, v, 0, 100)? as i32,
             "r_falloff" => {
                 let x = num(name, v)?;
@@ -296,7 +301,8 @@ impl ThesisParams {
                 }
                 self.r_falloff = x
             }
-            "direction_bins" => self.direction_bins = int_in(name, v, 1, 32)? as u32,
+            // The scanned-direction layer is a u16 bitmask: one bit per bin.
+            "direction_bins" => self.direction_bins = int_in(name, v, 1, 16)? as u32,
             "p_min_floor" => {
                 let x = num(name, v)?;
                 if !(0.0..0.5).contains(&x) {
