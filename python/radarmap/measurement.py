@@ -78,3 +78,12 @@ class LaserScan:
     max_range_m: float
     mount_yaw_rad: float = 0.0
     extra: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class OdometryPose:
+    """The robot's dead-reckoned pose at `t_s` (beside the true pose of the
+    measurements; logs carry it on /robot/pose_odom_2d)."""
+
+    t_s: float
+    pose: Pose2D

@@ -19,7 +19,7 @@ import yaml
 
 from radarmap import _core
 from radarmap.errors import SceneError
-from radarmap.measurement import LaserScan, Measurement, Pose2D, SensorMount
+from radarmap.measurement import LaserScan, Measurement, OdometryPose, Pose2D, SensorMount
 
 Scene = _core.Scene
 
@@ -148,8 +148,14 @@ class Simulator:
         """Restart the run from t = 0 (same seed, same output)."""
         self._sim.reset()
 
+    @property
+    def has_odometry_noise(self) -> bool:
+        """True when the scene's robot has odometry noise (see `run()`)."""
+        return bool(self._sim.has_odometry_noise)
+
     def next_measurement(self) -> Measurement:
         d = self._sim.next_measurement()
+        self._last_odometry = Pose2D(*d["odometry"])
         return Measurement(
             seq=d["seq"],
             t_s=d["t_s"],
@@ -180,8 +186,9 @@ class Simulator:
         """Measurements (and laser scans, if the scene has a laser) in time order,
         from the current position of the run up to `duration_s` (default: the scene's).
 
-        Measurement.robot is the true pose; the odometry pose is in
-        `run_odometry()`/`simulate_batch()` (Measurement has no field for it).
+        Measurement.robot is the true pose. When the scene has odometry noise,
+        each measurement is followed by an `OdometryPose` with the robot's
+        dead-reckoned pose at the same time (also in `simulate_batch()`).
         """
         end = self.duration_s if duration_s is None else float(duration_s)
         laser_dt = None if self._sim.laser_rate_hz is None else 1.0 / self._sim.laser_rate_hz
@@ -195,7 +202,10 @@ class Simulator:
                 if scan is not None:
                     yield scan
                 t_laser += laser_dt
-            yield self.next_measurement()
+            m = self.next_measurement()
+            yield m
+            if self.has_odometry_noise:
+                yield OdometryPose(m.t_s, self._last_odometry)
 
     def measure_at(self, x_m: float, y_m: float, z_m: float, yaw_rad: float, tilt_rad: float = 0.0, t_s: float = 0.0) -> np.ndarray:
         """Raw IF (int16) of a static sensor at a world pose (pan/tilt meshes, mm moves)."""

@@ -162,6 +162,13 @@ impl PySimulator {
     fn next_t_s(&self) -> f64 {
         self.sim.next_t_s()
     }
+    /// True when the scene's robot has odometry noise (the dead-reckoned pose
+    /// then differs from the true one and is worth recording).
+    #[getter]
+    fn has_odometry_noise(&self) -> bool {
+        let n = &self.sim.scene().odometry_noise;
+        n.translation_std_frac > 0.0 || n.rotation_std_frac > 0.0 || n.drift_std_deg_per_m > 0.0
+    }
     /// Laser scan rate (scans/s), None without a laser.
     #[getter]
     fn laser_rate_hz(&self) -> Option<f64> {

@@ -100,6 +100,7 @@ def run_map(
     input_name: str = "",
     progress: bool = True,
     console: Any = None,
+    poses: str = "truth",
 ) -> dict[str, Any]:
     """Map every record of `source` (anything with .measurements()) and write
     the map files into `outdir`. Returns a summary dict."""
@@ -139,6 +140,7 @@ def run_map(
     config = {
         "mapper": {"algorithm": algorithm, "resolution_m": resolution_m, "params": _plain(mapper.params)},
         "input": input_name,
+        "poses": poses,
     }
     paths["config"] = write_text(outdir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
     if overlays.trajectory_rows:
@@ -177,6 +179,7 @@ def register(app: typer.Typer) -> None:
         resolution: Optional[float] = typer.Option(None, "--resolution", help="Cell size in metres (default 0.05)."),
         config: Optional[Path] = typer.Option(None, "--config", help="Mapper config YAML (e.g. a previous config.yaml)."),
         arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes)."),
+        poses: str = typer.Option("truth", "--poses", help="truth | odometry: which robot poses of a radarmap MCAP log to map with."),
         quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
@@ -204,13 +207,19 @@ def register(app: typer.Typer) -> None:
             params["arc"] = arc
         from radarmap.sinks.viewers import attach_viewers
 
-        source = open_source(log)
+        if poses not in ("truth", "odometry"):
+            raise InputError(f"--poses: {poses!r} is invalid (expected one of truth, odometry)")
+        source = open_source(log, poses=poses) if poses != "truth" else open_source(log)
+        if poses != "truth" and getattr(source, "kind", None) != "mcap":
+            raise InputError(f"--poses: 'odometry' is invalid for {log} (expected a radarmap MCAP log; "
+                             f"this is a {getattr(source, 'kind', 'non-MCAP')} source)")
         viewer = attach_viewers(rerun, rerun_save, foxglove, build_map=True,
                                 mapper_options={"algorithm": algo, "resolution_m": float(res), "params": params})
         source = viewer.tee(source)
         console = Console(stderr=True)
         try:
-            s = run_map(source, outdir, algo, float(res), params, input_name=str(log), progress=not quiet, console=console)
+            s = run_map(source, outdir, algo, float(res), params, input_name=str(log), progress=not quiet, console=console,
+                      poses=poses)
         finally:
             viewer.close()
         out = Console()

@@ -176,7 +176,7 @@ def simulate(
     mount_yaw_deg: float | None = None,
 ) -> str:
     """Runs the simulation into `out`; returns the one-line summary."""
-    from radarmap.measurement import LaserScan
+    from radarmap.measurement import LaserScan, Measurement
     from radarmap.recording import McapRecorder, RunInfo, topics as T
 
     if duration_s is not None and not duration_s > 0:
@@ -201,7 +201,7 @@ def simulate(
                     viewer.write(item)
                 if isinstance(item, LaserScan):
                     n_scan += 1
-                else:
+                elif isinstance(item, Measurement):
                     n_meas += 1
                 last_t = item.t_s
                 bar.update(task, completed=last_t)

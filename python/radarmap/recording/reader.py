@@ -203,6 +203,18 @@ class McapSource(Source):
         # Logs from other writers may carry only the Foxglove poses.
         self._poses = _PoseTrack(self._pose_msgs or fox_poses)
         self._odometry = _PoseTrack(self._odom_msgs)
+        # `poses="odometry"`: measurements and scans carry the dead-reckoned
+        # pose instead of the true one (to see what odometry drift does to a map).
+        poses = self.options.get("poses", "truth")
+        if poses not in ("truth", "odometry"):
+            raise LogError(f"{self.path}: poses: {poses!r} is invalid (expected one of truth, odometry)")
+        if poses == "odometry":
+            if not self._odom_msgs:
+                raise LogError(
+                    f"{self.path}: poses: 'odometry' is invalid for this log: it has no {T.POSE_ODOM_2D} "
+                    "(expected a log simulated from a scene with robot.odometry_noise, or recorded from a server)"
+                )
+            self._poses = self._odometry
         if self.run_info is None:
             self.run_info = RunInfo(source="unknown", config=self.configs.get(0) or next(iter(self.configs.values()), None))
         self.config = self.configs.get(0, self.run_info.config)

@@ -22,7 +22,7 @@ from mcap_protobuf.writer import Writer
 import radarmap
 from radarmap._core import SensorConfig
 from radarmap.errors import InputError
-from radarmap.measurement import LaserScan, Measurement, Pose2D
+from radarmap.measurement import LaserScan, Measurement, OdometryPose, Pose2D
 from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb
 from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
@@ -176,13 +176,15 @@ class McapRecorder:
         """Publishes a new configuration revision (frames then cite it)."""
         self._write_config(config, revision, t_s)
 
-    def write(self, item: Measurement | LaserScan) -> None:
+    def write(self, item: Measurement | LaserScan | OdometryPose) -> None:
         if isinstance(item, Measurement):
             self.write_measurement(item)
         elif isinstance(item, LaserScan):
             self.write_laser_scan(item)
+        elif isinstance(item, OdometryPose):
+            self.write_pose(item.t_s, item.pose, odometry=True)
         else:
-            raise InputError(f"record: {type(item).__name__} is invalid (expected Measurement or LaserScan)")
+            raise InputError(f"record: {type(item).__name__} is invalid (expected Measurement, LaserScan or OdometryPose)")
 
     def write_pose(self, t_s: float, pose: Pose2D, *, odometry: bool = False) -> None:
         """Robot pose at t_s: exact planar copy plus the Foxglove pose and the
