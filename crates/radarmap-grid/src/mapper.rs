@@ -266,12 +266,7 @@ impl Mapper {
     pub fn bytes_read_per_cell_update(&self) -> usize {
         match self.algo {
             Algorithm::Thesis(_) => {
-                cell_bytes(|t| &*t.p)
-                    + cell_bytes(|t| &*t.normal_x)
-                    + cell_bytes(|t| &*t.normal_y)
-                    + cell_bytes(|t| &*t.a_max)
-                    + cell_bytes(|t| &*t.p_min)
-                    + cell_bytes(|t| &*t.dir_mask)
+                thesis_cell_state_bytes() + cell_bytes(|t| &*t.p_min) + cell_bytes(|t| &*t.dir_mask)
             }
             Algorithm::Bayes(_) => cell_bytes(|t| &*t.p),
         }
@@ -284,13 +279,7 @@ impl Mapper {
     /// there), not counted. bayes: p and known.
     pub fn bytes_written_per_cell_update(&self) -> usize {
         match self.algo {
-            Algorithm::Thesis(_) => {
-                cell_bytes(|t| &*t.p)
-                    + cell_bytes(|t| &*t.normal_x)
-                    + cell_bytes(|t| &*t.normal_y)
-                    + cell_bytes(|t| &*t.a_max)
-                    + cell_bytes(|t| &*t.known)
-            }
+            Algorithm::Thesis(_) => thesis_cell_state_bytes() + cell_bytes(|t| &*t.known),
             Algorithm::Bayes(_) => cell_bytes(|t| &*t.p) + cell_bytes(|t| &*t.known),
         }
     }
@@ -962,6 +951,13 @@ fn sweep_bayes(grid: &mut TileGrid, sector: &Sector, beam: &Beam, p: &BayesParam
             t.known[i] = 1;
         }
     })
+}
+
+
+/// Bytes of the layers the thesis kernel both reads and writes back per cell:
+/// p, normal_x, normal_y and a_max.
+fn thesis_cell_state_bytes() -> usize {
+    cell_bytes(|t| &*t.p) + cell_bytes(|t| &*t.normal_x) + cell_bytes(|t| &*t.normal_y) + cell_bytes(|t| &*t.a_max)
 }
 
 #[cfg(test)]
