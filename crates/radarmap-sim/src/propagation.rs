@@ -91,6 +91,8 @@ pub struct Propagator {
     clutter_max_m: f64,
     seed: u64,
     hits: Vec<(f64, usize)>,
+    /// Scratch: segments that reach into the fan (candidate mirrors).
+    fan_segments: Vec<usize>,
 }
 
 /// Carrier wavelength at 24 GHz (m): rough-surface facet heights are random on this scale.
@@ -103,6 +105,29 @@ fn hash01(seed: u64, a: i64, b: i64, c: u64) -> f64 {
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;
     (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Whether any point of `seg` lies within ±`half_rad` of bearing `yaw_rad` as
+/// seen from `s` (conservative: true when unsure, e.g. `s` on the segment).
+fn segment_reaches_fan(seg: &Segment, s: Vec2, yaw_rad: f64, half_rad: f64) -> bool {
+    let (a, b) = (seg.a.sub(s), seg.b.sub(s));
+    if a.norm() < 1e-9 || b.norm() < 1e-9 {
+        return true;
+    }
+    let alpha = wrap_angle(a.angle() - yaw_rad);
+    let beta = wrap_angle(b.angle() - yaw_rad);
+    if alpha.abs() <= half_rad || beta.abs() <= half_rad {
+        return true;
+    }
+    // Both ends outside the fan: the segment reaches it only if it spans the
+    // whole fan, i.e. the boresight (0) lies inside its angular span, which is
+    // the short way from alpha to beta (a segment not through `s` spans < π).
+    let span = wrap_angle(beta - alpha);
+    if (std::f64::consts::PI - span.abs()) < 1e-9 {
+        return true; // `s` on the segment's line between its ends
+    }
+    let to_zero = wrap_angle(-alpha);
+    to_zero * span >= 0.0 && to_zero.abs() <= span.abs()
 }
 
 fn dbsm_to_m2(dbsm: f64) -> f64 {
@@ -169,6 +194,7 @@ impl Propagator {
             clutter_max_m: p.clutter_max_range_m.min(p.max_trace_range_m),
             seed: scene.seed,
             hits: Vec::with_capacity(64),
+            fan_segments: Vec::with_capacity(64),
         }
     }
 
@@ -295,7 +321,14 @@ impl Propagator {
 
         // --- walls seen in a mirror (one specular bounce off another wall).
         if self.multipath_walls && v_wall > 0.0 {
-            for (i1, w1) in segs.iter().enumerate() {
+            // The bounce point lies on the mirror and must be inside the fan, so
+            // only mirrors that reach into the fan can act (O(fan × all) pairs
+            // instead of O(all²): a CARMEN building has ~1000 segments).
+            let mut mirrors = std::mem::take(&mut self.fan_segments);
+            mirrors.clear();
+            mirrors.extend((0..segs.len()).filter(|&i| segment_reaches_fan(&segs[i], s, pose.yaw_rad, half)));
+            for &i1 in &mirrors {
+                let w1 = &segs[i1];
                 let g1 = self.mats[w1.material].mirror;
                 if g1 < self.min_mirror {
                     continue;
@@ -341,6 +374,7 @@ impl Propagator {
                     });
                 }
             }
+            self.fan_segments = mirrors;
         }
 
         // --- ceiling / floor seen directly (only when tilted towards them).
@@ -600,4 +634,38 @@ impl Propagator {
 fn mirror_vec(w: &Segment, v: Vec2) -> Vec2 {
     let n = w.normal();
     v.sub(n.scale(2.0 * v.dot(n)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// No false negatives: a segment with any sampled point inside the fan is
+    /// always a candidate mirror (skipping it would change the returns).
+    #[test]
+    fn segment_reaches_fan_never_misses_a_segment_inside_the_fan() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let half = 37.5f64.to_radians();
+        let (mut inside, mut outside) = (0, 0);
+        for _ in 0..20_000 {
+            let p = |rng: &mut rand_chacha::ChaCha8Rng| Vec2::new(rng.gen_range(-10.0..10.0), rng.gen_range(-10.0..10.0));
+            let seg = Segment { a: p(&mut rng), b: p(&mut rng), material: 0, wall: 0 };
+            let s = p(&mut rng);
+            let yaw = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let hit = (0..=400).any(|k| {
+                let q = seg.a.add(seg.dir().scale(k as f64 / 400.0));
+                wrap_angle(q.sub(s).angle() - yaw).abs() <= half
+            });
+            let got = segment_reaches_fan(&seg, s, yaw, half);
+            if hit {
+                assert!(got, "missed {seg:?} from {s:?} at yaw {yaw}");
+                inside += 1;
+            } else if !got {
+                outside += 1;
+            }
+        }
+        // Both cases occur, so the filter does skip segments.
+        assert!(inside > 1000 && outside > 1000, "{inside} {outside}");
+    }
 }

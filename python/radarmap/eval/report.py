@@ -55,7 +55,7 @@ class Budget:
 
 
 # The thesis scenes simulate in well under a second at their own 50 measurements/s;
-# the CARMEN scenes (≈1000 wall pieces) cost ≈6.5 ms per measurement, hence 2/s.
+# the CARMEN scenes (≈1000 wall pieces) cost ≈2.4 ms per measurement, hence 2/s.
 FULL = Budget(scene_rate_hz=50.0, carmen_rate_hz=2.0, carmen_max_s=None, oxford_scans=None)
 QUICK = Budget(scene_rate_hz=5.0, carmen_rate_hz=0.5, carmen_max_s=300.0, oxford_scans=4)
 
