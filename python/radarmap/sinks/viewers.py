@@ -24,7 +24,7 @@ from typing import Any, Iterator
 
 from radarmap.errors import InputError
 from radarmap.mapping.mapdata import MapData
-from radarmap.measurement import LaserScan, Measurement
+from radarmap.measurement import LaserScan, Measurement, OdometryPose
 
 FOXGLOVE_PORT_ENV = "RADARMAP_FOXGLOVE_PORT"
 
@@ -56,13 +56,13 @@ class ViewerSink:
     def sink(self, kind: type) -> Any:
         return next((s for s in self.sinks if isinstance(s, kind)), None)
 
-    def write(self, record: Measurement | LaserScan) -> None:
+    def write(self, record: Measurement | LaserScan | OdometryPose) -> None:
         if not self.sinks:
             return
         for s in self.sinks:
             s.write(record)
         self._last_t = getattr(record, "t_s", self._last_t)
-        if self._mapper is not None:
+        if self._mapper is not None and isinstance(record, (Measurement, LaserScan)):
             self._mapper.integrate(record)
             self.map(self._mapper)
 
