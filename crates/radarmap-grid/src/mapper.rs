@@ -559,6 +559,14 @@ fn cos_pow(c: f32, e: i32) -> f32 {
     }
 }
 
+/// The confidence bound (5.1.2) and the optional upper clamp: p_new kept
+/// inside [p_min, p_max], branch-free.
+#[inline(always)]
+fn clamp_p(p_new: f32, p_min: f32, p_max: f32) -> f32 {
+    let v = sel(p_new > p_min, p_new, p_min);
+    sel(v < p_max, v, p_max)
+}
+
 /// Lane k as f32 (k as f32 from a usize is a slow conversion in vector code).
 const LANE: [f32; CHUNK] = {
     let mut a = [0.0f32; CHUNK];
@@ -732,9 +740,7 @@ fn thesis_chunk(
             let qk = q[k];
             let pn = fastmath::mul_exp2(pk, -(wgt[k] * fastmath::log2(qk + (1.0 - qk) * pk)));
             p_new[k] = pn;
-            let v = sel(pn > pm[k], pn, pm[k]);
-            let v = sel(v < p_max, v, p_max);
-            p[k] = sel(live, v, pk);
+            p[k] = sel(live, clamp_p(pn, pm[k], p_max), pk);
         }
     }
     // 5.
@@ -773,9 +779,7 @@ fn thesis_chunk(
                 let m = mask | bit;
                 dm[k] = m;
                 pm[k] = c.p_min_table[(m.count_ones() as usize).min(c.p_min_table.len() - 1)];
-                let pn = s.p_new[k];
-                let v = sel(pn > pm[k], pn, pm[k]);
-                p[k] = sel(v < p_max, v, p_max);
+                p[k] = clamp_p(s.p_new[k], pm[k], p_max);
             }
         }
     }

@@ -326,13 +326,12 @@ impl Propagator {
             // instead of O(all²): a CARMEN building has ~1000 segments).
             let mut mirrors = std::mem::take(&mut self.fan_segments);
             mirrors.clear();
-            mirrors.extend((0..segs.len()).filter(|&i| segment_reaches_fan(&segs[i], s, pose.yaw_rad, half)));
+            mirrors.extend((0..segs.len()).filter(|&i| {
+                self.mats[segs[i].material].mirror >= self.min_mirror && segment_reaches_fan(&segs[i], s, pose.yaw_rad, half)
+            }));
             for &i1 in &mirrors {
                 let w1 = &segs[i1];
                 let g1 = self.mats[w1.material].mirror;
-                if g1 < self.min_mirror {
-                    continue;
-                }
                 let s_img = w1.mirror(s);
                 for (i2, w2) in segs.iter().enumerate() {
                     if i1 == i2 || self.mats[w2.material].echo <= 0.0 {
