@@ -154,8 +154,9 @@ class Simulator:
         return bool(self._sim.has_odometry_noise)
 
     def next_measurement(self) -> Measurement:
-        d = self._sim.next_measurement()
-        self._last_odometry = Pose2D(*d["odometry"])
+        return self._measurement(self._sim.next_measurement())
+
+    def _measurement(self, d: dict) -> Measurement:
         return Measurement(
             seq=d["seq"],
             t_s=d["t_s"],
@@ -191,6 +192,7 @@ class Simulator:
         dead-reckoned pose at the same time (also in `simulate_batch()`).
         """
         end = self.duration_s if duration_s is None else float(duration_s)
+        with_odometry = self.has_odometry_noise
         laser_dt = None if self._sim.laser_rate_hz is None else 1.0 / self._sim.laser_rate_hz
         t_laser = 0.0
         while True:
@@ -202,10 +204,10 @@ class Simulator:
                 if scan is not None:
                     yield scan
                 t_laser += laser_dt
-            m = self.next_measurement()
-            yield m
-            if self.has_odometry_noise:
-                yield OdometryPose(m.t_s, self._last_odometry)
+            d = self._sim.next_measurement()
+            yield self._measurement(d)
+            if with_odometry:
+                yield OdometryPose(d["t_s"], Pose2D(*d["odometry"]))
 
     def measure_at(self, x_m: float, y_m: float, z_m: float, yaw_rad: float, tilt_rad: float = 0.0, t_s: float = 0.0) -> np.ndarray:
         """Raw IF (int16) of a static sensor at a world pose (pan/tilt meshes, mm moves)."""

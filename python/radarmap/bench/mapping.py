@@ -145,7 +145,7 @@ def bench(quick: bool = False) -> dict:
     cells_open = rate_open * t["cells_updated"] / t["measurements"]
     bytes_read = int(t["bytes_read_per_cell_update"])
     bytes_written = int(t["bytes_written_per_cell_update"])
-    bytes_per_update = bytes_read + bytes_written
+    bytes_per_update = int(t["bytes_touched_per_cell_update"])  # = read + written
 
     open_scene = _stream("open", 300 if quick else None, cfg)
     rate_open_scene, _ = _stream_rate(open_scene, "thesis", quick)

@@ -207,8 +207,10 @@ def register(app: typer.Typer) -> None:
             params["arc"] = arc
         from radarmap.sinks.viewers import attach_viewers
 
-        if poses not in ("truth", "odometry"):
-            raise InputError(f"--poses: {poses!r} is invalid (expected one of truth, odometry)")
+        from radarmap.recording.reader import POSE_TRACKS
+
+        if poses not in POSE_TRACKS:
+            raise InputError(f"--poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
         source = open_source(log, poses=poses) if poses != "truth" else open_source(log)
         if poses != "truth" and getattr(source, "kind", None) != "mcap":
             raise InputError(f"--poses: 'odometry' is invalid for {log} (expected a radarmap MCAP log; "

@@ -155,6 +155,10 @@ class _PoseTrack:
         return Pose2D(a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m), a.theta_rad + w * dth)
 
 
+POSE_TRACKS = ("truth", "odometry")
+"""Values of McapSource's `poses` option (`radarmap map --poses`)."""
+
+
 class McapSource(Source):
     """A radarmap MCAP log as a source of Measurement / LaserScan records.
 
@@ -206,8 +210,8 @@ class McapSource(Source):
         # `poses="odometry"`: measurements and scans carry the dead-reckoned
         # pose instead of the true one (to see what odometry drift does to a map).
         poses = self.options.get("poses", "truth")
-        if poses not in ("truth", "odometry"):
-            raise LogError(f"{self.path}: poses: {poses!r} is invalid (expected one of truth, odometry)")
+        if poses not in POSE_TRACKS:
+            raise LogError(f"{self.path}: poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
         if poses == "odometry":
             if not self._odom_msgs:
                 raise LogError(
