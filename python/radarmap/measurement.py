@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,8 @@ class Measurement:
 
     `range_m` and `profile` have equal length; `profile` is linear amplitude
     (ADC counts after the FFT scaling). `raw_if` is the int16 sample block
-    when the source has it.
+    when the source has it, `config` the radarmap.SensorConfig it was taken
+    with (both needed to process the raw IF again, e.g. comb-free).
     """
 
     seq: int
@@ -50,6 +52,7 @@ class Measurement:
     profile: np.ndarray
     raw_if: np.ndarray | None = None
     config_revision: int = 0
+    config: Any = None
 
     @property
     def sensor_xy_m(self) -> tuple[float, float]:

@@ -167,6 +167,7 @@ class Simulator:
             range_m=self._range_m,
             profile=d["profile"],
             raw_if=d["raw_if"],
+            config=self.config,
         )
 
     def laser_scan(self, t_s: float) -> LaserScan | None:

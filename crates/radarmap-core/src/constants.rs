@@ -34,3 +34,5 @@ pub const BEAMWIDTH_DEG: f64 = 26.0;
 pub const MAX_REGISTER: u32 = 65535;
 /// Largest FFT zero-padding factor accepted.
 pub const MAX_PADDING: u32 = 64;
+/// Far edge of the antenna's near field (thesis 4.2: 28.8 cm); nothing closer is searched.
+pub const NEAR_FIELD_M: f64 = 0.288;

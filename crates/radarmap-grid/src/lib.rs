@@ -6,6 +6,7 @@
 //! the robot explores. See docs/mapper.md.
 
 pub mod bench;
+pub mod carving;
 pub mod fastmath;
 pub mod interpret;
 pub mod mapper;
@@ -13,6 +14,11 @@ pub mod params;
 pub mod sector;
 pub mod tiles;
 
-pub use mapper::{Algorithm, BatchCounts, CellView, Mapper, Measurement, RangeAxes, SkipReason, Stats};
-pub use params::{ArcMode, BayesParams, InterpretParams, NoTarget, ParamValue, SensorModel, ThesisParams};
+pub use carving::{CarvingMapper, CarvingParams, Echo, EvidenceMap, Look, ORIENTATION_BINS};
+pub use mapper::{
+    Algorithm, BatchCounts, CellView, Mapper, Measurement, RangeAxes, SkipReason, Stats,
+};
+pub use params::{
+    ArcMode, BayesParams, InterpretParams, NoTarget, ParamValue, SensorModel, ThesisParams,
+};
 pub use tiles::DenseMap;

@@ -70,7 +70,12 @@ pub struct SensorModel {
 
 impl Default for SensorModel {
     fn default() -> Self {
-        SensorModel { hit_occ: 0.3, hit_free: 0.15, miss_occ: 0.1, miss_free: 0.05 }
+        SensorModel {
+            hit_occ: 0.3,
+            hit_free: 0.15,
+            miss_occ: 0.1,
+            miss_free: 0.05,
+        }
     }
 }
 
@@ -175,16 +180,32 @@ pub enum ParamValue {
     Null,
 }
 
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Num(x) => write!(f, "{x}"),
+            ParamValue::Text(s) => write!(f, "'{s}'"),
+            ParamValue::Null => write!(f, "None"),
+        }
+    }
+}
+
 fn num(name: &str, v: &ParamValue) -> Result<f64, String> {
     match v {
         ParamValue::Num(x) if x.is_finite() => Ok(*x),
-        other => Err(format!("{name}: {other:?} is invalid (expected a finite number)")),
+        other => Err(format!(
+            "{name}: {other:?} is invalid (expected a finite number)"
+        )),
     }
 }
 
 fn positive(name: &str, v: &ParamValue) -> Result<f64, String> {
     let x = num(name, v)?;
-    if x > 0.0 { Ok(x) } else { Err(format!("{name}: {x} is invalid (expected > 0)")) }
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{name}: {x} is invalid (expected > 0)"))
+    }
 }
 
 /// An offset of eq. 5.2/5.3 from ½: p = ½ ± offset·(N−n)/N must stay inside (0, 1).
@@ -202,16 +223,34 @@ fn int_in(name: &str, v: &ParamValue, lo: i64, hi: i64) -> Result<i64, String> {
     if x.fract() == 0.0 && x >= lo as f64 && x <= hi as f64 {
         Ok(x as i64)
     } else {
-        Err(format!("{name}: {x} is invalid (expected an integer {lo}…{hi})"))
+        Err(format!(
+            "{name}: {x} is invalid (expected an integer {lo}…{hi})"
+        ))
     }
 }
 
 pub const INTERPRET_KEYS: &[&str] = &[
-    "sharpen_bins", "threshold", "threshold_k", "threshold_rel", "min_range_m", "r_max_m", "no_target", "arc", "interp_step_m",
+    "sharpen_bins",
+    "threshold",
+    "threshold_k",
+    "threshold_rel",
+    "min_range_m",
+    "r_max_m",
+    "no_target",
+    "arc",
+    "interp_step_m",
 ];
 pub const THESIS_KEYS: &[&str] = &[
-    "hit_occ", "hit_free", "miss_occ", "miss_free", "normal_exponent", "r_falloff", "direction_bins",
-    "p_min_floor", "p_min_exponent", "p_max",
+    "hit_occ",
+    "hit_free",
+    "miss_occ",
+    "miss_free",
+    "normal_exponent",
+    "r_falloff",
+    "direction_bins",
+    "p_min_floor",
+    "p_min_exponent",
+    "p_max",
 ];
 pub const BAYES_KEYS: &[&str] = &["l_occ", "l_free", "l_min", "l_max"];
 
@@ -246,14 +285,22 @@ impl InterpretParams {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
                     ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
-                    other => return Err(format!("{name}: {other:?} is invalid (expected one of free, ignore)")),
+                    other => {
+                        return Err(format!(
+                            "{name}: {other:?} is invalid (expected one of free, ignore)"
+                        ))
+                    }
                 }
             }
             "arc" => {
                 self.arc = match v {
                     ParamValue::Text(s) if s == "exact" => ArcMode::Exact,
                     ParamValue::Text(s) if s == "line" => ArcMode::Line,
-                    other => return Err(format!("{name}: {other:?} is invalid (expected one of exact, line)")),
+                    other => {
+                        return Err(format!(
+                            "{name}: {other:?} is invalid (expected one of exact, line)"
+                        ))
+                    }
                 }
             }
             "interp_step_m" => {
@@ -276,8 +323,26 @@ impl InterpretParams {
             ("threshold_rel", f32n(self.threshold_rel)),
             ("min_range_m", Num(self.min_range_m)),
             ("r_max_m", Num(self.r_max_m)),
-            ("no_target", Text(match self.no_target { NoTarget::Free => "free", NoTarget::Ignore => "ignore" }.into())),
-            ("arc", Text(match self.arc { ArcMode::Exact => "exact", ArcMode::Line => "line" }.into())),
+            (
+                "no_target",
+                Text(
+                    match self.no_target {
+                        NoTarget::Free => "free",
+                        NoTarget::Ignore => "ignore",
+                    }
+                    .into(),
+                ),
+            ),
+            (
+                "arc",
+                Text(
+                    match self.arc {
+                        ArcMode::Exact => "exact",
+                        ArcMode::Line => "line",
+                    }
+                    .into(),
+                ),
+            ),
             ("interp_step_m", self.interp_step_m.map_or(Null, Num)),
         ]
     }
@@ -306,7 +371,9 @@ impl ThesisParams {
             "p_min_floor" => {
                 let x = num(name, v)?;
                 if !(0.0..0.5).contains(&x) {
-                    return Err(format!("{name}: {x} is invalid (expected 0 <= value < 0.5)"));
+                    return Err(format!(
+                        "{name}: {x} is invalid (expected 0 <= value < 0.5)"
+                    ));
                 }
                 self.p_min_floor = x as f32
             }
@@ -314,7 +381,9 @@ impl ThesisParams {
             "p_max" => {
                 let x = num(name, v)?;
                 if !(x > 0.5 && x <= 1.0) {
-                    return Err(format!("{name}: {x} is invalid (expected 0.5 < value <= 1)"));
+                    return Err(format!(
+                        "{name}: {x} is invalid (expected 0.5 < value <= 1)"
+                    ));
                 }
                 self.p_max = x as f32
             }
@@ -361,7 +430,10 @@ impl BayesParams {
             other => return Err(unknown(other, INTERPRET_KEYS, BAYES_KEYS)),
         }
         if self.l_min >= self.l_max {
-            return Err(format!("l_min: {} is invalid (expected < l_max = {})", self.l_min, self.l_max));
+            return Err(format!(
+                "l_min: {} is invalid (expected < l_max = {})",
+                self.l_min, self.l_max
+            ));
         }
         Ok(())
     }
@@ -380,7 +452,10 @@ impl BayesParams {
 
 fn unknown(name: &str, a: &[&str], b: &[&str]) -> String {
     let all: Vec<&str> = a.iter().chain(b.iter()).copied().collect();
-    format!("parameter: '{name}' is unknown (expected one of {})", all.join(", "))
+    format!(
+        "parameter: '{name}' is unknown (expected one of {})",
+        all.join(", ")
+    )
 }
 
 /// An f32 parameter as the f64 with the same shortest decimal form (0.3, not 0.30000001).

@@ -51,7 +51,9 @@ impl PySensorConfig {
         // Negative or huge integers are reported like any other out-of-range value.
         let reg = |name: &str, v: i64| -> PyResult<u32> {
             u32::try_from(v).map_err(|_| {
-                PyValueError::new_err(format!("{name}: {v} is invalid (expected a non-negative integer)"))
+                PyValueError::new_err(format!(
+                    "{name}: {v} is invalid (expected a non-negative integer)"
+                ))
             })
         };
         let inner = SensorConfig {
@@ -65,7 +67,9 @@ impl PySensorConfig {
             padding: reg("padding", padding)?,
             window: parse_window(window)?,
         };
-        inner.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        inner
+            .validate()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PySensorConfig { inner })
     }
 
@@ -84,53 +88,101 @@ impl PySensorConfig {
         }
     }
     #[getter]
-    fn fstart(&self) -> u32 { self.inner.fstart }
+    fn fstart(&self) -> u32 {
+        self.inner.fstart
+    }
     #[getter]
-    fn slope(&self) -> u32 { self.inner.slope }
+    fn slope(&self) -> u32 {
+        self.inner.slope
+    }
     #[getter]
-    fn nincr(&self) -> u32 { self.inner.nincr }
+    fn nincr(&self) -> u32 {
+        self.inner.nincr
+    }
     #[getter]
-    fn bw_mhz(&self) -> f64 { self.inner.bw_mhz }
+    fn bw_mhz(&self) -> f64 {
+        self.inner.bw_mhz
+    }
     #[getter]
-    fn divisor(&self) -> u32 { self.inner.divisor }
+    fn divisor(&self) -> u32 {
+        self.inner.divisor
+    }
     #[getter]
-    fn samples(&self) -> u32 { self.inner.samples }
+    fn samples(&self) -> u32 {
+        self.inner.samples
+    }
     #[getter]
-    fn padding(&self) -> u32 { self.inner.padding }
+    fn padding(&self) -> u32 {
+        self.inner.padding
+    }
     #[getter]
-    fn sweep_duration_s(&self) -> f64 { self.inner.sweep_duration_s() }
+    fn sweep_duration_s(&self) -> f64 {
+        self.inner.sweep_duration_s()
+    }
     #[getter]
-    fn start_frequency_hz(&self) -> f64 { self.inner.start_frequency_hz() }
+    fn start_frequency_hz(&self) -> f64 {
+        self.inner.start_frequency_hz()
+    }
     #[getter]
-    fn center_frequency_hz(&self) -> f64 { self.inner.center_frequency_hz() }
+    fn center_frequency_hz(&self) -> f64 {
+        self.inner.center_frequency_hz()
+    }
     #[getter]
-    fn wavelength_m(&self) -> f64 { self.inner.wavelength_m() }
+    fn wavelength_m(&self) -> f64 {
+        self.inner.wavelength_m()
+    }
     #[getter]
-    fn step_register(&self) -> u32 { self.inner.step_register() }
+    fn step_register(&self) -> u32 {
+        self.inner.step_register()
+    }
     #[getter]
-    fn sample_rate_hz(&self) -> f64 { self.inner.sample_rate_hz() }
+    fn sample_rate_hz(&self) -> f64 {
+        self.inner.sample_rate_hz()
+    }
     #[getter]
-    fn range_per_beat_hz_m(&self) -> f64 { self.inner.range_per_beat_hz_m() }
+    fn range_per_beat_hz_m(&self) -> f64 {
+        self.inner.range_per_beat_hz_m()
+    }
     #[getter]
-    fn fft_len(&self) -> usize { self.inner.fft_len() }
+    fn fft_len(&self) -> usize {
+        self.inner.fft_len()
+    }
     #[getter]
-    fn n_bins(&self) -> usize { self.inner.n_bins() }
+    fn n_bins(&self) -> usize {
+        self.inner.n_bins()
+    }
     #[getter]
-    fn range_bin_m(&self) -> f64 { self.inner.range_bin_m() }
+    fn range_bin_m(&self) -> f64 {
+        self.inner.range_bin_m()
+    }
     #[getter]
-    fn min_range_m(&self) -> f64 { self.inner.min_range_m() }
+    fn min_range_m(&self) -> f64 {
+        self.inner.min_range_m()
+    }
     #[getter]
-    fn max_range_m(&self) -> f64 { self.inner.max_range_m() }
+    fn max_range_m(&self) -> f64 {
+        self.inner.max_range_m()
+    }
     #[getter]
-    fn max_unambiguous_range_m(&self) -> f64 { self.inner.max_unambiguous_range_m() }
+    fn max_unambiguous_range_m(&self) -> f64 {
+        self.inner.max_unambiguous_range_m()
+    }
     #[getter]
-    fn doppler_range_shift_m_per_mps(&self) -> f64 { self.inner.doppler_range_shift_m_per_mps() }
+    fn doppler_range_shift_m_per_mps(&self) -> f64 {
+        self.inner.doppler_range_shift_m_per_mps()
+    }
     #[getter]
-    fn measurement_duration_s(&self) -> f64 { self.inner.measurement_duration_s() }
+    fn measurement_duration_s(&self) -> f64 {
+        self.inner.measurement_duration_s()
+    }
     #[getter]
-    fn max_measurement_rate_hz(&self) -> f64 { self.inner.max_measurement_rate_hz() }
+    fn max_measurement_rate_hz(&self) -> f64 {
+        self.inner.max_measurement_rate_hz()
+    }
     #[getter]
-    fn ramps_per_measurement(&self) -> f64 { self.inner.ramps_per_measurement() }
+    fn ramps_per_measurement(&self) -> f64 {
+        self.inner.ramps_per_measurement()
+    }
 
     /// Range of every profile bin (m), float64 array of length n_bins.
     fn range_axis_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

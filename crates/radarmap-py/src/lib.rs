@@ -3,6 +3,7 @@
 
 use pyo3::prelude::*;
 
+mod carving;
 mod config;
 mod dsp;
 mod grid;
@@ -14,5 +15,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dsp::register(m)?;
     sim::register(m)?;
     grid::register(m)?;
+    carving::register(m)?;
     Ok(())
 }

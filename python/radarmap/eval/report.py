@@ -63,8 +63,8 @@ QUICK = Budget(scene_rate_hz=5.0, carmen_rate_hz=0.5, carmen_max_s=300.0, oxford
 def algorithms() -> list[tuple[str, str, dict]]:
     """(label, Mapper algorithm, params): thesis with exact and with line arcs,
     bayes, and octomap when pyoctomap is installed."""
-    algos = [("thesis", "thesis", {"arc": "exact"}), ("thesis-line", "thesis", {"arc": "line"}),
-             ("bayes", "bayes", {})]
+    algos = [("arc-carving", "arc-carving", {}), ("thesis", "thesis", {"arc": "exact"}),
+             ("thesis-line", "thesis", {"arc": "line"}), ("bayes", "bayes", {})]
     try:
         import pyoctomap  # noqa: F401
 
@@ -175,7 +175,12 @@ def build_map(ms: list[Measurement], algorithm: str, params: dict, resolution_m:
             bearing = np.array([m.bearing_rad for m in ms])
             width = np.array([m.beamwidth_rad for m in ms])
             prof = np.stack([np.asarray(m.profile, dtype=np.float32) for m in ms])
-            mp.integrate_batch(xyz, bearing, width, np.asarray(ms[0].range_m, dtype=np.float64), prof)
+            # One configuration and raw IF throughout: the raw path (arc-carving uses it).
+            raw, config = None, ms[0].config
+            if config is not None and all(m.raw_if is not None and m.config is config for m in ms):
+                raw = np.stack([np.asarray(m.raw_if, dtype=np.int16) for m in ms])
+            mp.integrate_batch(xyz, bearing, width, np.asarray(ms[0].range_m, dtype=np.float64), prof,
+                               raw_if=raw, config=config if raw is not None else None)
         else:
             for m in ms:
                 mp.integrate(m)

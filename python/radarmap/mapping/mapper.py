@@ -1,4 +1,5 @@
-"""`Mapper`: one front for the thesis, bayes (Rust) and octomap (Python) mappers."""
+"""`Mapper`: one front for the arc-carving (default), thesis, bayes (Rust) and
+octomap (Python) mappers."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from radarmap.errors import InputError
 from radarmap.mapping.mapdata import MapData
 from radarmap.measurement import LaserScan, Measurement
 
-ALGORITHMS = ("thesis", "bayes", "octomap")
+ALGORITHMS = ("arc-carving", "thesis", "bayes", "octomap")
+DEFAULT_ALGORITHM = "arc-carving"
 
 # Python-level skip reasons on top of the Rust ones.
 UNSORTED_TIME = "unsorted_time"
@@ -26,6 +28,10 @@ def _check_algorithm(algorithm: str) -> None:
 def default_params(algorithm: str) -> dict[str, Any]:
     """The effective defaults of an algorithm (thesis values or documented choices)."""
     _check_algorithm(algorithm)
+    if algorithm == "arc-carving":
+        from radarmap.mapping.carving import default_params as carving_defaults
+
+        return carving_defaults()
     if algorithm == "octomap":
         from radarmap.mapping.octomap_baseline import OCTOMAP_DEFAULTS
 
@@ -49,13 +55,13 @@ class _RustBackend:
         except ValueError as exc:
             raise InputError(str(exc)) from None
 
-    def integrate(self, xyz, bearing, beamwidth, range_m, profile) -> tuple[int, str | None]:
+    def integrate(self, xyz, bearing, beamwidth, range_m, profile, raw=None, config=None) -> tuple[int, str | None]:
         try:
             return self.grid.integrate(xyz, bearing, beamwidth, range_m, profile)
         except ValueError as exc:
             raise InputError(str(exc)) from None
 
-    def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles) -> tuple[int, int, int]:
+    def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles, raw=None, config=None) -> tuple[int, int, int]:
         try:
             return self.grid.integrate_batch(xyz, bearing, beamwidth, range_m, profiles)
         except ValueError as exc:
@@ -72,11 +78,12 @@ class _RustBackend:
 
 
 class Mapper:
-    """Occupancy-grid mapper. `algorithm` is thesis | bayes | octomap; `params`
-    override the defaults (`default_params(algorithm)`); unknown names raise
-    InputError."""
+    """Occupancy-grid mapper. `algorithm` is arc-carving (default) | thesis |
+    bayes | octomap; `params` override the defaults (`default_params(algorithm)`);
+    unknown names raise InputError. arc-carving reads the raw IF when a
+    measurement carries it with its config (else its profile)."""
 
-    def __init__(self, resolution_m: float = 0.05, algorithm: str = "thesis", **params: Any) -> None:
+    def __init__(self, resolution_m: float = 0.05, algorithm: str = DEFAULT_ALGORITHM, **params: Any) -> None:
         _check_algorithm(algorithm)
         if not (isinstance(resolution_m, (int, float)) and math.isfinite(resolution_m) and 0.001 <= resolution_m <= 10):
             raise InputError(f"resolution_m: {resolution_m!r} is invalid (expected 0.001 … 10 m)")
@@ -87,6 +94,10 @@ class Mapper:
             from radarmap.mapping.octomap_baseline import OctomapBackend
 
             self._backend = OctomapBackend(self._resolution_m, params)
+        elif algorithm == "arc-carving":
+            from radarmap.mapping.carving import CarvingBackend
+
+            self._backend = CarvingBackend(self._resolution_m, params)
         else:
             self._backend = _RustBackend(self._resolution_m, algorithm, params)
         self._last_t_s = -math.inf
@@ -106,23 +117,32 @@ class Mapper:
             return 0
         self._last_t_s = m.t_s
         sx, sy = m.sensor_xy_m
-        return self.integrate_arrays((sx, sy, m.mount.z_m), m.bearing_rad, m.beamwidth_rad, m.range_m, m.profile)
+        return self.integrate_arrays((sx, sy, m.mount.z_m), m.bearing_rad, m.beamwidth_rad, m.range_m, m.profile,
+                                     raw_if=m.raw_if, config=m.config)
 
-    def integrate_arrays(self, sensor_xyz_m, bearing_rad: float, beamwidth_rad: float, range_m, profile) -> int:
-        """Integrate one measurement given as plain values (world frame, radians)."""
+    def integrate_arrays(self, sensor_xyz_m, bearing_rad: float, beamwidth_rad: float, range_m, profile,
+                         raw_if=None, config=None) -> int:
+        """Integrate one measurement given as plain values (world frame, radians).
+        `raw_if` with its `config` lets arc-carving process the raw IF."""
         xyz = tuple(float(v) for v in sensor_xyz_m)
         if len(xyz) != 3:
             raise InputError(f"sensor_xyz_m: {len(xyz)} values is invalid (expected 3)")
         r = np.ascontiguousarray(range_m, dtype=np.float64).reshape(-1)
         a = np.ascontiguousarray(profile, dtype=np.float32).reshape(-1)
-        cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a)
+        if raw_if is not None and config is not None and self.algorithm == "arc-carving":
+            cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a,
+                                                  raw=raw_if, config=config)
+        else:
+            cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a)
         self._cache = None
         return int(cells)
 
-    def integrate_batch(self, sensor_xyz_m, bearing_rad, beamwidth_rad, range_m, profiles, t_s=None) -> dict[str, int]:
+    def integrate_batch(self, sensor_xyz_m, bearing_rad, beamwidth_rad, range_m, profiles, t_s=None,
+                        raw_if=None, config=None) -> dict[str, int]:
         """n measurements at once: sensor_xyz_m (n, 3), bearing_rad (n,),
         beamwidth_rad (n,) or a scalar, range_m (bins,) or (n, bins), profiles
-        (n, bins). `t_s` (n,), if given, must not decrease."""
+        (n, bins). `t_s` (n,), if given, must not decrease. arc-carving uses
+        `raw_if` (n, samples) int16 with its `config` when given."""
         xyz = np.ascontiguousarray(sensor_xyz_m, dtype=np.float64)
         if xyz.ndim != 2 or xyz.shape[1] != 3:
             raise InputError(f"sensor_xyz_m: shape {xyz.shape} is invalid (expected (n, 3))")
@@ -145,7 +165,11 @@ class Mapper:
                 raise InputError(f"t_s: {t[0]} at index 0 is invalid (expected >= {self._last_t_s}, time order)")
             if n:
                 self._last_t_s = float(t[-1])
-        integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof)
+        if raw_if is not None and config is not None and self.algorithm == "arc-carving":
+            integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof,
+                                                                       raw=raw_if, config=config)
+        else:
+            integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof)
         self._cache = None
         return {"integrated": int(integrated), "skipped": int(skipped), "cells_updated": int(cells)}
 

@@ -319,6 +319,7 @@ class McapSource(Source):
             profile=prof,
             raw_if=raw,
             config_revision=h.config_revision,
+            config=self.configs.get(h.config_revision, self.config),
         )
 
     def _laser_scan(self, m: FoxLaserScan, params: pb.LaserScanParams | None, log_time: int) -> LaserScan:

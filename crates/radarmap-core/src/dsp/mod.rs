@@ -4,12 +4,18 @@
 pub mod detect;
 pub mod ramp_mean;
 pub mod range;
+pub mod targets;
 pub mod triangle;
 
 pub use detect::{
-    ca_cfar, fixed_threshold, max_response, os_cfar, CfarParams, Detection, DetectionResult, DetectOptions,
-    Detector, Interpolation, OsCfarParams,
+    ca_cfar, fixed_threshold, max_response, os_cfar, CfarParams, DetectOptions, Detection,
+    DetectionResult, Detector, Interpolation, OsCfarParams,
 };
 pub use ramp_mean::RampMeanProcessor;
 pub use range::RangeProcessor;
-pub use triangle::{Combine, TriangleEstimate, TriangleOptions, TriangleProcessor, TriangleProfiles};
+pub use targets::{
+    detect_targets, NoiseModel, ProfileGeometry, Target, TargetDetector, TargetParams,
+};
+pub use triangle::{
+    Combine, TriangleEstimate, TriangleOptions, TriangleProcessor, TriangleProfiles,
+};

@@ -1,0 +1,534 @@
+//! `arc-carving`: evidence of reflectors, kept per wall orientation, carved by
+//! the free space other views have seen (docs/mapper.md).
+//!
+//! A detection at range r says: nothing reflective in the beam closer than r,
+//! and a surface tangent to the arc of radius r somewhere in the beam. The first
+//! half is free-space evidence for every cell in front of the arc; the second
+//! is reflector evidence on the arc, weighted by the two-way beam pattern and
+//! the range likelihood of the detection's σ.
+//!
+//! A radar sees a flat wall only near normal incidence, so evidence is kept per
+//! *orientation* of the line of sight (ORIENTATION_BINS bins over 180°, finer
+//! than the 26° visibility angle): a view only tests for reflectors that face
+//! it. Reflector evidence on a cell is weighed against the free-space evidence
+//! of the same orientations; a wall seen perpendicularly once and then swept
+//! at grazing incidence many times keeps its hits (the grazing views test
+//! other orientations) — the thesis's confidence limiting, in this form. The
+//! arc of one view is carved by the views that look through its cells along
+//! nearly the same line, as a moving, sweeping sensor provides.
+
+// Index loops are deliberate in the cell loop (parallel arrays).
+#![allow(clippy::needless_range_loop)]
+
+use std::collections::HashMap;
+
+use crate::fastmath;
+use crate::params::{ArcMode, NoTarget, ParamValue};
+use crate::sector::Sector;
+use crate::tiles::{key, KeyHasher, TileMap, TILE_CELLS, TILE_SHIFT, TILE_SIZE};
+
+/// Orientation bins over 180° (22.5° each: finer than the wall visibility angle).
+pub const ORIENTATION_BINS: usize = 8;
+const TILE_MASK: i32 = TILE_SIZE as i32 - 1;
+
+/// Named parameters of `arc-carving` (docs/mapper.md lists units and reasons).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarvingParams {
+    /// Half-width of a detection's reflector band and the gap left before it
+    /// by the free space, in its range standard deviations.
+    pub band_sigma: f64,
+    /// Free-space weight of the cells between two detections (the beam went on
+    /// past the first, partly): 0 = no update there.
+    pub behind_free_weight: f64,
+    /// Reflector weight of the detections behind the first (seen through or
+    /// past something: glass, a partial occluder, or a multipath ghost).
+    pub behind_hit_weight: f64,
+    /// A measurement without detections: free out to r_max, or no update.
+    pub no_target: NoTarget,
+}
+
+impl Default for CarvingParams {
+    fn default() -> Self {
+        CarvingParams {
+            band_sigma: 3.0,
+            behind_free_weight: 0.0,
+            behind_hit_weight: 1.0,
+            no_target: NoTarget::Free,
+        }
+    }
+}
+
+pub const CARVING_KEYS: &[&str] = &[
+    "band_sigma",
+    "behind_free_weight",
+    "behind_hit_weight",
+    "no_target",
+];
+
+impl CarvingParams {
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
+        let num = |lo: f64, hi: f64, what: &str| -> Result<f64, String> {
+            match v {
+                ParamValue::Num(x) if x.is_finite() && *x >= lo && *x <= hi => Ok(*x),
+                _ => Err(format!("{name}: {v} is invalid (expected {what})")),
+            }
+        };
+        match name {
+            "band_sigma" => {
+                self.band_sigma = num(0.5, 10.0, "a number of standard deviations, 0.5 … 10")?
+            }
+            "behind_free_weight" => self.behind_free_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "behind_hit_weight" => self.behind_hit_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "no_target" => {
+                self.no_target = match v {
+                    ParamValue::Text(s) if s == "free" => NoTarget::Free,
+                    ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
+                    _ => {
+                        return Err(format!(
+                            "no_target: {v} is invalid (expected one of free, ignore)"
+                        ))
+                    }
+                }
+            }
+            _ => {
+                return Err(format!(
+                    "parameter: '{name}' is unknown (expected one of {})",
+                    CARVING_KEYS.join(", ")
+                ))
+            }
+        }
+        Ok(())
+    }
+
+    pub fn pairs(&self) -> Vec<(&'static str, ParamValue)> {
+        let nt = match self.no_target {
+            NoTarget::Free => "free",
+            NoTarget::Ignore => "ignore",
+        };
+        vec![
+            ("band_sigma", ParamValue::Num(self.band_sigma)),
+            (
+                "behind_free_weight",
+                ParamValue::Num(self.behind_free_weight),
+            ),
+            ("behind_hit_weight", ParamValue::Num(self.behind_hit_weight)),
+            ("no_target", ParamValue::Text(nt.into())),
+        ]
+    }
+}
+
+/// One detection as the mapper needs it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Echo {
+    pub range_m: f64,
+    pub sigma_m: f64,
+    /// Reflector weight of this echo (1 = a full view's evidence).
+    pub weight: f64,
+}
+
+/// One measurement: where the beam was and what it found, nearest first.
+#[derive(Clone, Copy, Debug)]
+pub struct Look<'a> {
+    pub sensor_xy_m: (f64, f64),
+    pub bearing_rad: f64,
+    pub beamwidth_rad: f64,
+    /// Range searched by the detector: cells closer than `min_range_m` are never
+    /// tested, nothing beyond `max_range_m` is claimed free.
+    pub min_range_m: f64,
+    pub max_range_m: f64,
+    pub echoes: &'a [Echo],
+}
+
+/// Per-orientation reflector (hit) and free-space evidence of 64 × 64 cells.
+struct EvidenceTile {
+    hit: Box<[[f32; ORIENTATION_BINS]; TILE_CELLS]>,
+    free: Box<[[f32; ORIENTATION_BINS]; TILE_CELLS]>,
+}
+
+impl EvidenceTile {
+    fn new() -> Self {
+        EvidenceTile {
+            hit: vec![[0.0; ORIENTATION_BINS]; TILE_CELLS]
+                .into_boxed_slice()
+                .try_into()
+                .unwrap(),
+            free: vec![[0.0; ORIENTATION_BINS]; TILE_CELLS]
+                .into_boxed_slice()
+                .try_into()
+                .unwrap(),
+        }
+    }
+}
+
+/// The evidence layers over the bounding box of touched cells, `[row][col][bin]`.
+pub struct EvidenceMap {
+    pub col_min: i32,
+    pub row_min: i32,
+    pub cols: usize,
+    pub rows: usize,
+    pub hit: Vec<f32>,
+    pub free: Vec<f32>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CarvingStats {
+    pub integrated: u64,
+    pub no_information: u64,
+    pub skipped: u64,
+    pub cells_updated: u64,
+}
+
+/// What one cell loop adds: hit (reflector) or free evidence.
+#[derive(Clone, Copy)]
+enum Paint {
+    Free {
+        weight: f32,
+    },
+    Hit {
+        range_m: f32,
+        inv_two_var: f32,
+        weight: f32,
+    },
+}
+
+pub struct CarvingMapper {
+    pub resolution_m: f64,
+    pub params: CarvingParams,
+    tiles: Vec<EvidenceTile>,
+    index: TileMap,
+    bbox: Option<(i32, i32, i32, i32)>,
+    pub stats: CarvingStats,
+}
+
+impl CarvingMapper {
+    pub fn new(resolution_m: f64, params: CarvingParams) -> Result<Self, String> {
+        if !(resolution_m.is_finite() && (0.001..=10.0).contains(&resolution_m)) {
+            return Err(format!(
+                "resolution_m: {resolution_m} is invalid (expected 0.001 … 10 m)"
+            ));
+        }
+        Ok(CarvingMapper {
+            resolution_m,
+            params,
+            tiles: Vec::new(),
+            index: HashMap::with_hasher(std::hash::BuildHasherDefault::<KeyHasher>::default()),
+            bbox: None,
+            stats: CarvingStats::default(),
+        })
+    }
+
+    /// Why a look cannot be used, if it cannot.
+    fn check(look: &Look) -> Option<&'static str> {
+        let (x, y) = look.sensor_xy_m;
+        if !(x.is_finite() && y.is_finite() && look.bearing_rad.is_finite()) {
+            return Some("non_finite_pose");
+        }
+        if x.abs() > 1e6 || y.abs() > 1e6 {
+            return Some("pose_out_of_range");
+        }
+        if !(look.beamwidth_rad > 0.0 && look.beamwidth_rad < std::f64::consts::PI) {
+            return Some("bad_beamwidth");
+        }
+        if !(look.min_range_m >= 0.0
+            && look.max_range_m > look.min_range_m
+            && look.max_range_m < 1e4)
+        {
+            return Some("bad_range_window");
+        }
+        if look.echoes.iter().any(|e| {
+            !(e.range_m.is_finite()
+                && e.sigma_m.is_finite()
+                && e.sigma_m >= 0.0
+                && (0.0..=1.0).contains(&e.weight))
+        }) {
+            return Some("non_finite_echo");
+        }
+        if look.echoes.windows(2).any(|w| w[1].range_m < w[0].range_m) {
+            return Some("echoes_not_sorted");
+        }
+        None
+    }
+
+    /// Integrates one look; returns cells updated, or the reason it was skipped.
+    pub fn integrate(&mut self, look: &Look) -> Result<u64, &'static str> {
+        if let Some(why) = Self::check(look) {
+            self.stats.skipped += 1;
+            return Err(why);
+        }
+        let echoes: Vec<Echo> = look
+            .echoes
+            .iter()
+            .copied()
+            .filter(|e| e.range_m >= look.min_range_m && e.range_m <= look.max_range_m)
+            .collect();
+        if echoes.is_empty() && self.params.no_target == NoTarget::Ignore {
+            self.stats.no_information += 1;
+            return Ok(0);
+        }
+        // A detection's range spread: its own σ (SNR, bandwidth), the range
+        // extent of the beam's footprint on a surface across the beam,
+        // r·(1/cos h − 1), as a uniform spread (/√12), and the cell size.
+        let cell_var = self.resolution_m * self.resolution_m / 12.0;
+        let footprint = (1.0 / (0.5 * look.beamwidth_rad).cos() - 1.0) / 12f64.sqrt();
+        let sigma = |e: &Echo| {
+            let fp = footprint * e.range_m;
+            (e.sigma_m * e.sigma_m + fp * fp + cell_var).sqrt()
+        };
+        let k = self.params.band_sigma;
+        let mut cells = 0;
+        // Free space up to the first echo's band (or r_max without echoes).
+        let free_end = echoes
+            .first()
+            .map_or(look.max_range_m, |e| e.range_m - k * sigma(e));
+        cells += self.paint(
+            look,
+            look.min_range_m,
+            free_end,
+            Paint::Free { weight: 1.0 },
+        );
+        let bfw = self.params.behind_free_weight as f32;
+        for (i, e) in echoes.iter().enumerate() {
+            let s = sigma(e);
+            if i > 0 && bfw > 0.0 {
+                let prev = &echoes[i - 1];
+                let from = prev.range_m + k * sigma(prev);
+                cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw });
+            }
+            let weight = (e.weight
+                * if i == 0 {
+                    1.0
+                } else {
+                    self.params.behind_hit_weight
+                }) as f32;
+            if weight <= 0.0 {
+                continue;
+            }
+            let paint = Paint::Hit {
+                range_m: e.range_m as f32,
+                inv_two_var: (0.5 / (s * s)) as f32,
+                weight,
+            };
+            cells += self.paint(
+                look,
+                (e.range_m - k * s).max(look.min_range_m),
+                e.range_m + k * s,
+                paint,
+            );
+        }
+        self.stats.integrated += 1;
+        self.stats.cells_updated += cells;
+        Ok(cells)
+    }
+
+    /// Adds evidence to every cell centre of the beam between two ranges.
+    fn paint(&mut self, look: &Look, r_lo: f64, r_hi: f64, paint: Paint) -> u64 {
+        if !(r_hi > r_lo) {
+            return 0;
+        }
+        let (sx, sy) = look.sensor_xy_m;
+        let sector = Sector::new(
+            sx,
+            sy,
+            look.bearing_rad,
+            look.beamwidth_rad,
+            r_lo,
+            r_hi,
+            ArcMode::Exact,
+        );
+        let res = self.resolution_m;
+        let (ux, uy) = (sector.ux as f32, sector.uy as f32);
+        // Two-way power pattern of a Gaussian beam, −3 dB one way at ±beamwidth/2:
+        // G²(φ) = 2^(−2 (φ/h)²); φ² ≈ s²(1 + s²/3) from s = sin φ.
+        let h = 0.5 * look.beamwidth_rad;
+        let gain_k = (2.0 / (h * h)) as f32;
+        let bins_per_rad = (ORIENTATION_BINS as f64 / std::f64::consts::PI) as f32;
+        let bearing = look.bearing_rad.rem_euclid(std::f64::consts::PI) as f32;
+        let mut count = 0u64;
+        sector.for_each_span(res, |row, c0, c1, dy| {
+            let dy = dy as f32;
+            let mut col = c0;
+            while col <= c1 {
+                // Cut the span at tile borders: one tile lookup per chunk.
+                let chunk_end = c1.min(col | TILE_MASK);
+                let tile = self.tile_mut(row, col, chunk_end);
+                let base = ((row & TILE_MASK) as usize) * TILE_SIZE;
+                for c in col..=chunk_end {
+                    let dx = ((c as f64 + 0.5) * res - sx) as f32;
+                    let d = (dx * dx + dy * dy).sqrt().max(1e-6);
+                    let s = (dx * uy - dy * ux) / d; // sin of the off-boresight angle
+                    let phi2 = s * s * (1.0 + s * s * (1.0 / 3.0));
+                    let g = fastmath::exp2(-gain_k * phi2);
+                    // Line-of-sight orientation (mod 180°): bearing minus the off-boresight angle.
+                    let theta = bearing - s * (1.0 + s * s * (1.0 / 6.0));
+                    let b = ((theta * bins_per_rad).floor() as i32)
+                        .rem_euclid(ORIENTATION_BINS as i32) as usize;
+                    let i = base + (c & TILE_MASK) as usize;
+                    match paint {
+                        Paint::Free { weight } => tile.free[i][b] += weight * g,
+                        Paint::Hit {
+                            range_m,
+                            inv_two_var,
+                            weight,
+                        } => {
+                            let e = d - range_m;
+                            tile.hit[i][b] += weight * g * fastmath::exp(-e * e * inv_two_var);
+                        }
+                    }
+                }
+                count += (chunk_end - col + 1) as u64;
+                col = chunk_end + 1;
+            }
+        });
+        count
+    }
+
+    fn tile_mut(&mut self, row: i32, col0: i32, col1: i32) -> &mut EvidenceTile {
+        let b = self.bbox.get_or_insert((col0, row, col1, row));
+        *b = (b.0.min(col0), b.1.min(row), b.2.max(col1), b.3.max(row));
+        let k = key(col0 >> TILE_SHIFT, row >> TILE_SHIFT);
+        let next = self.tiles.len() as u32;
+        let idx = *self.index.entry(k).or_insert(next);
+        if idx == next {
+            self.tiles.push(EvidenceTile::new());
+        }
+        &mut self.tiles[idx as usize]
+    }
+
+    /// Dense copy of the evidence over the bounding box of touched cells.
+    pub fn export(&self) -> EvidenceMap {
+        let Some((c0, r0, c1, r1)) = self.bbox else {
+            return EvidenceMap {
+                col_min: 0,
+                row_min: 0,
+                cols: 0,
+                rows: 0,
+                hit: vec![],
+                free: vec![],
+            };
+        };
+        let (cols, rows) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
+        let n = cols * rows * ORIENTATION_BINS;
+        let (mut hit, mut free) = (vec![0f32; n], vec![0f32; n]);
+        for (&k, &idx) in &self.index {
+            let (tc, tr) = ((k >> 32) as u32 as i32, k as u32 as i32);
+            let t = &self.tiles[idx as usize];
+            for lr in 0..TILE_SIZE {
+                let row = (tr << TILE_SHIFT) + lr as i32;
+                if row < r0 || row > r1 {
+                    continue;
+                }
+                for lc in 0..TILE_SIZE {
+                    let col = (tc << TILE_SHIFT) + lc as i32;
+                    if col < c0 || col > c1 {
+                        continue;
+                    }
+                    let o = (((row - r0) as usize) * cols + (col - c0) as usize) * ORIENTATION_BINS;
+                    let i = lr * TILE_SIZE + lc;
+                    hit[o..o + ORIENTATION_BINS].copy_from_slice(&t.hit[i]);
+                    free[o..o + ORIENTATION_BINS].copy_from_slice(&t.free[i]);
+                }
+            }
+        }
+        EvidenceMap {
+            col_min: c0,
+            row_min: r0,
+            cols,
+            rows,
+            hit,
+            free,
+        }
+    }
+
+    pub fn tile_count(&self) -> usize {
+        self.tiles.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn look(x: f64, y: f64, bearing: f64, echoes: &[Echo]) -> Look<'_> {
+        Look {
+            sensor_xy_m: (x, y),
+            bearing_rad: bearing,
+            beamwidth_rad: 26f64.to_radians(),
+            min_range_m: 0.3,
+            max_range_m: 25.0,
+            echoes,
+        }
+    }
+
+    fn cell(m: &EvidenceMap, x: f64, y: f64, res: f64) -> (f32, f32) {
+        let col = (x / res).floor() as i32 - m.col_min;
+        let row = (y / res).floor() as i32 - m.row_min;
+        let o = (row as usize * m.cols + col as usize) * ORIENTATION_BINS;
+        (
+            m.hit[o..o + ORIENTATION_BINS].iter().sum(),
+            m.free[o..o + ORIENTATION_BINS].iter().sum(),
+        )
+    }
+
+    #[test]
+    fn one_echo_paints_free_before_hit_on_and_nothing_behind() {
+        let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
+        let e = [Echo {
+            range_m: 3.0,
+            sigma_m: 0.02,
+            weight: 1.0,
+        }];
+        m.integrate(&look(0.0, 0.0, 0.0, &e)).unwrap();
+        let ev = m.export();
+        let (h, f) = cell(&ev, 3.0, 0.01, 0.05);
+        assert!(h > 0.5 && f == 0.0, "on the arc: hit {h} free {f}");
+        let (h, f) = cell(&ev, 1.5, 0.01, 0.05);
+        assert!(h == 0.0 && f > 0.9, "in front: hit {h} free {f}");
+        assert!(
+            3.3 / 0.05 > (ev.col_min + ev.cols as i32) as f64,
+            "nothing behind the echo is touched"
+        );
+    }
+
+    #[test]
+    fn bad_looks_are_skipped_and_named() {
+        let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
+        assert_eq!(
+            m.integrate(&look(f64::NAN, 0.0, 0.0, &[])),
+            Err("non_finite_pose")
+        );
+        let e = [
+            Echo {
+                range_m: 3.0,
+                sigma_m: 0.02,
+                weight: 1.0,
+            },
+            Echo {
+                range_m: 2.0,
+                sigma_m: 0.02,
+                weight: 1.0,
+            },
+        ];
+        assert_eq!(
+            m.integrate(&look(0.0, 0.0, 0.0, &e)),
+            Err("echoes_not_sorted")
+        );
+        assert_eq!(m.stats.skipped, 2);
+        assert_eq!(m.tile_count(), 0);
+    }
+
+    #[test]
+    fn params_are_checked() {
+        let mut p = CarvingParams::default();
+        assert!(p
+            .set("band_sigma", &ParamValue::Num(0.0))
+            .unwrap_err()
+            .contains("band_sigma"));
+        assert!(p
+            .set("nope", &ParamValue::Num(1.0))
+            .unwrap_err()
+            .contains("unknown"));
+        p.set("no_target", &ParamValue::Text("ignore".into()))
+            .unwrap();
+        assert_eq!(p.no_target, NoTarget::Ignore);
+    }
+}

@@ -1,0 +1,227 @@
+"""`arc-carving`: targets, not bins; arcs carved by the free space of other views.
+
+Per measurement the front end (Rust, `radarmap_core::dsp::targets`) turns the
+raw IF into detections — comb-free per-ramp spectra, OS-CFAR at `pfa`, a
+sub-bin range and a range σ from the SNR and the sweep bandwidth — or, for a
+source without raw IF, runs the same CFAR on its profile. The evidence grid
+(Rust, `radarmap_grid::carving`) adds, per orientation of the line of sight,
+reflector evidence on each detection's arc and free-space evidence in front of
+it. `interpret_evidence` turns that into p(O): a cell is occupied when the
+views that could have seen a wall there (the same orientations) mostly did.
+docs/mapper.md explains every parameter.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from radarmap._core import CarvingMapper, detect_targets_profiles, detect_targets_raw
+from radarmap.errors import InputError
+
+ALGORITHM = "arc-carving"
+
+# Front end: OS-CFAR at Pfa per independent range cell; Hann-windowed ramps
+# zero-padded 4×; guard = Hann's ±2-bin main lobe; 8 training cells a side.
+FRONT_END_DEFAULTS: dict[str, Any] = {
+    "pfa": 1e-4, "padding": 4, "guard_bins": 2, "training_bins": 8, "rank_fraction": 0.75,
+}
+# Reading the evidence: a Beta(prior, prior) prior on "this orientation reflects";
+# free space is claimed as far as the free views cover the orientations
+# (`full_free_bins` of the 8 orientation bins = 90° for a fully free cell).
+INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
+                                      "lam": 1.0, "echo_weight": "amplitude"}
+# Profiles that come without raw IF (a server's block profile, a ROS bag's, a
+# Navtech azimuth): their noise model, and the resolution if no config says it.
+PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0}
+
+
+def default_params() -> dict[str, Any]:
+    return {**FRONT_END_DEFAULTS, **dict(CarvingMapper.default_params()), **INTERPRET_DEFAULTS, **PROFILE_DEFAULTS}
+
+
+def _split(params: dict[str, Any]) -> tuple[dict, dict, dict, dict]:
+    grid_keys = set(CarvingMapper.param_names())
+    fe = {k: params.get(k, v) for k, v in FRONT_END_DEFAULTS.items()}
+    grid = {k: v for k, v in params.items() if k in grid_keys}
+    interp = {k: params.get(k, v) for k, v in INTERPRET_DEFAULTS.items()}
+    prof = {k: params.get(k, v) for k, v in PROFILE_DEFAULTS.items()}
+    return fe, grid, interp, prof
+
+
+def _check_front_end(fe: dict[str, Any]) -> None:
+    checks = {
+        "pfa": (lambda v: 0 < v < 0.5, "a probability in (0, 0.5)"),
+        "padding": (lambda v: float(v).is_integer() and 1 <= v <= 64, "an integer 1 … 64"),
+        "guard_bins": (lambda v: float(v).is_integer() and 0 <= v <= 16, "an integer 0 … 16"),
+        "training_bins": (lambda v: float(v).is_integer() and 1 <= v <= 64, "an integer 1 … 64"),
+        "rank_fraction": (lambda v: 0 < v <= 1, "a fraction in (0, 1]"),
+    }
+    for k, (ok, what) in checks.items():
+        v = fe[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not ok(v):
+            raise InputError(f"{k}: {v!r} is invalid (expected {what})")
+
+
+def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
+    def num(k, lo, hi):
+        v = p[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (lo <= v <= hi):
+            raise InputError(f"{k}: {v!r} is invalid (expected a number {lo} … {hi})")
+    num("prior", 0.01, 100)
+    num("full_free_bins", 1, 8)
+    num("p_free_floor", 0.0, 0.5)
+    if prof["profile_noise"] not in ("amplitude", "log-power"):
+        raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
+
+
+def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0, full_free_bins: float = 4,
+                       p_free_floor: float = 0.05, lam: float = 1.0) -> dict[str, np.ndarray]:
+    """Evidence (rows, cols, bins) → layers. Per cell the orientation with the
+    most reflector evidence (a bin and its two neighbours: ±34°, the wall
+    visibility angle plus a bin) is weighed against the free evidence of those
+    same orientations: p = (H + a) / (H + F + 2a). A cell without reflector
+    evidence is free as far as its free views cover the orientations."""
+    bins = hit.shape[2]
+    h3 = hit + np.roll(hit, 1, axis=2) + np.roll(hit, -1, axis=2)
+    f3 = free + np.roll(free, 1, axis=2) + np.roll(free, -1, axis=2)
+    best = np.argmax(h3, axis=2)
+    hb = np.take_along_axis(h3, best[..., None], axis=2)[..., 0]
+    fb = np.take_along_axis(f3, best[..., None], axis=2)[..., 0]
+    a = float(prior)
+    p_hit = (hb + a) / (hb + lam * fb + 2 * a)
+    free_tot = free.sum(axis=2)
+    covered = (free >= 0.5).sum(axis=2)
+    cover = np.minimum(1.0, covered / float(full_free_bins)) * free_tot / (free_tot + a)
+    p_free = 0.5 - (0.5 - p_free_floor) * cover
+    p = np.where((hb > 0) & (p_hit >= 0.5), p_hit, np.minimum(p_free, np.where(hb > 0, p_hit, 1.0)))
+    known = (free_tot > 0) | (hb > 0)
+    p = np.where(known, p, 0.5).astype(np.float32)
+    theta = (best + 0.5) * (math.pi / bins)
+    has_n = hb > 0
+    return {
+        "occupancy": p,
+        "known": known,
+        # Axis of the line of sight of the strongest reflector evidence (mod 180°).
+        "normal_x": np.where(has_n, np.cos(theta), 0.0).astype(np.float32),
+        "normal_y": np.where(has_n, np.sin(theta), 0.0).astype(np.float32),
+        "hit_weight": hit.sum(axis=2).astype(np.float32),
+        "free_weight": free_tot.astype(np.float32),
+    }
+
+
+def echo_weights(offsets: np.ndarray, snr: np.ndarray, mode: str) -> np.ndarray:
+    """Reflector weight per echo: 1 for the strongest of its measurement, else
+    its amplitude relative to the strongest (`amplitude`), or 1 (`flat`)."""
+    w = np.ones(snr.shape, dtype=np.float64)
+    if mode == "flat" or snr.size == 0:
+        return w
+    counts = np.diff(offsets)
+    owner = np.repeat(np.arange(counts.size), counts)
+    peak = np.zeros(counts.size)
+    np.maximum.at(peak, owner, snr)
+    w = np.sqrt(snr / peak[owner])
+    if mode == "amplitude":
+        return w
+    if mode == "power":
+        return w * w
+    raise InputError(f"echo_weight: {mode!r} is invalid (expected one of amplitude, power, flat)")
+
+
+class CarvingBackend:
+    """Front end + evidence grid; the Mapper's backend for `arc-carving`."""
+
+    def __init__(self, resolution_m: float, params: dict[str, Any]) -> None:
+        self.resolution_m = resolution_m
+        self.fe, grid, self.interp, self.prof = _split(params)
+        _check_front_end(self.fe)
+        _check_interpret(self.interp, self.prof)
+        try:
+            self.grid = CarvingMapper(resolution_m, grid)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+        self._fe_kwargs = {k: (int(v) if k in ("padding", "guard_bins", "training_bins") else float(v))
+                           for k, v in self.fe.items()}
+
+    # -- front end -------------------------------------------------------------
+    def targets_raw(self, raw: np.ndarray, config: Any) -> dict[str, Any]:
+        blocks = np.ascontiguousarray(np.atleast_2d(raw), dtype=np.int16)
+        try:
+            return detect_targets_raw(config, blocks, **self._fe_kwargs)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+
+    def targets_profiles(self, range_m: np.ndarray, profiles: np.ndarray, config: Any = None) -> dict[str, Any]:
+        """CFAR on ready profiles (no raw IF). The block profile of a multi-ramp
+        capture still carries the ramp comb; its independent bins are the bins."""
+        r = np.asarray(range_m, dtype=np.float64)
+        if r.size < 2:
+            raise InputError(f"range_m: {r.size} bins is invalid (expected ≥ 2)")
+        bin_m = float(r[1] - r[0])
+        if config is not None:
+            resolution = 299_792_458.0 / (2 * config.bw_mhz * 1e6)
+            lo, hi = float(config.min_range_m), float(config.max_range_m)
+        else:
+            resolution, lo, hi = bin_m, float(r[0]) + bin_m, float(r[-1])
+        fe = {k: v for k, v in self._fe_kwargs.items() if k != "padding"}
+        try:
+            d = detect_targets_profiles(np.ascontiguousarray(np.atleast_2d(profiles), dtype=np.float32),
+                                        range_bin_m=bin_m, resolution_m=max(resolution, bin_m), min_range_m=lo,
+                                        max_range_m=hi, noise=self.prof["profile_noise"],
+                                        db_per_unit=float(self.prof["profile_db_per_unit"]), **fe)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+        d["range_m"] = d["range_m"] + float(r[0])
+        d["min_range_m"], d["max_range_m"] = lo, hi
+        return d
+
+    # -- grid --------------------------------------------------------------------
+    def integrate_targets(self, sensor_xy_m, bearing_rad, beamwidth_rad, targets: dict[str, Any]) -> tuple[int, int, int]:
+        xy = np.ascontiguousarray(sensor_xy_m, dtype=np.float64).reshape(-1, 2)
+        n = xy.shape[0]
+        vec = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))  # noqa: E731
+        offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
+        weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.interp["echo_weight"])
+        try:
+            return self.grid.integrate_batch(
+                xy, vec(bearing_rad), vec(beamwidth_rad), vec(targets["min_range_m"]), vec(targets["max_range_m"]),
+                offsets, np.ascontiguousarray(targets["range_m"], dtype=np.float64),
+                np.ascontiguousarray(targets["sigma_m"], dtype=np.float64), weight)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+
+    def integrate(self, xyz, bearing, beamwidth, range_m, profile, raw=None, config=None) -> tuple[int, str | None]:
+        if raw is not None and config is not None:
+            t = self.targets_raw(raw, config)
+        else:
+            t = self.targets_profiles(range_m, profile, config)
+        ok, bad, cells = self.integrate_targets([xyz[:2]], bearing, beamwidth, t)
+        return cells, (None if ok else "skipped")
+
+    def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles, raw=None, config=None) -> tuple[int, int, int]:
+        rng = np.asarray(range_m)
+        if raw is not None and config is not None:
+            t = self.targets_raw(raw, config)
+        elif rng.ndim == 1:
+            t = self.targets_profiles(rng, profiles, config)
+        else:
+            raise InputError("range_m: per-row range axes are invalid for arc-carving (expected one shared axis)")
+        return self.integrate_targets(np.asarray(xyz)[:, :2], bearing, beamwidth, t)
+
+    # -- output --------------------------------------------------------------------
+    def export(self) -> dict[str, Any]:
+        e = self.grid.export()
+        res = self.resolution_m
+        layers = interpret_evidence(e["hit"], e["free"], **{k: v for k, v in self.interp.items() if k != "echo_weight"})
+        if e["hit"].shape[0] == 0:
+            layers = {k: np.zeros((0, 0), dtype=v.dtype) for k, v in layers.items()}
+        layers["origin_xy_m"] = np.array([e["col_min"] * res, e["row_min"] * res])
+        return layers
+
+    def stats(self) -> dict[str, Any]:
+        return dict(self.grid.stats())
+
+    def params(self) -> dict[str, Any]:
+        return {**self.fe, **dict(self.grid.params()), **self.interp, **self.prof}
