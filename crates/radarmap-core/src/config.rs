@@ -39,11 +39,7 @@ pub struct ConfigError {
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: {} is invalid (expected {})",
-            self.field, self.value, self.expected
-        )
+        write!(f, "{}: {} is invalid (expected {})", self.field, self.value, self.expected)
     }
 }
 
@@ -89,11 +85,7 @@ impl Default for SensorConfig {
 }
 
 fn err(field: &str, value: impl fmt::Display, expected: impl Into<String>) -> ConfigError {
-    ConfigError {
-        field: field.to_string(),
-        value: value.to_string(),
-        expected: expected.into(),
-    }
+    ConfigError { field: field.to_string(), value: value.to_string(), expected: expected.into() }
 }
 
 fn check_range(field: &str, value: u32, low: u32, high: u32) -> Result<(), ConfigError> {
@@ -119,19 +111,14 @@ impl SensorConfig {
         if raw > CAPTURE_LIMIT_SAMPLES as u64 {
             return Err(err(
                 "samples",
-                format!(
-                    "{} (× divisor {} = {} raw samples)",
-                    self.samples, self.divisor, raw
-                ),
+                format!("{} (× divisor {} = {} raw samples)", self.samples, self.divisor, raw),
                 format!("samples × divisor ≤ {CAPTURE_LIMIT_SAMPLES}"),
             ));
         }
         let start_hz = self.start_frequency_hz();
         if !(BAND_LOW_HZ..=BAND_HIGH_HZ).contains(&start_hz) {
-            let lo =
-                (BAND_LOW_HZ * DDS_REGISTER_SCALE / DDS_CLOCK_HZ / PLL_MULTIPLIER).ceil() as u32;
-            let hi =
-                (BAND_HIGH_HZ * DDS_REGISTER_SCALE / DDS_CLOCK_HZ / PLL_MULTIPLIER).floor() as u32;
+            let lo = (BAND_LOW_HZ * DDS_REGISTER_SCALE / DDS_CLOCK_HZ / PLL_MULTIPLIER).ceil() as u32;
+            let hi = (BAND_HIGH_HZ * DDS_REGISTER_SCALE / DDS_CLOCK_HZ / PLL_MULTIPLIER).floor() as u32;
             return Err(err(
                 "fstart",
                 format!("{} ({:.4} GHz)", self.fstart, start_hz / 1e9),
@@ -143,12 +130,7 @@ impl SensorConfig {
             let room_mhz = (BAND_HIGH_HZ - start_hz) / 1e6;
             return Err(err(
                 "bw_mhz",
-                format!(
-                    "{} (sweep {:.4}–{:.4} GHz)",
-                    self.bw_mhz,
-                    start_hz / 1e9,
-                    stop_hz / 1e9
-                ),
+                format!("{} (sweep {:.4}–{:.4} GHz)", self.bw_mhz, start_hz / 1e9, stop_hz / 1e9),
                 format!("at most {room_mhz:.3} MHz so the sweep ends by 24.25 GHz"),
             ));
         }
@@ -292,10 +274,7 @@ mod tests {
 
     #[test]
     fn nyquist_limits_max_range_at_high_divisor() {
-        let c = SensorConfig {
-            divisor: 16,
-            ..Default::default()
-        };
+        let c = SensorConfig { divisor: 16, ..Default::default() };
         // 590k/16 = 36.9 kHz -> Nyquist 18.4 kHz is below the 32 kHz low-pass.
         let expected = 0.5 * c.sample_rate_hz() * c.range_per_beat_hz_m();
         assert!(close(c.max_range_m(), expected, 1e-9));
@@ -312,79 +291,20 @@ mod tests {
     fn every_invalid_parameter_is_named() {
         let d = SensorConfig::default;
         rejected(SensorConfig { divisor: 0, ..d() }, "divisor");
-        rejected(
-            SensorConfig {
-                divisor: 513,
-                ..d()
-            },
-            "divisor",
-        );
-        let e = rejected(
-            SensorConfig {
-                samples: 4096,
-                divisor: 8,
-                ..d()
-            },
-            "samples",
-        );
+        rejected(SensorConfig { divisor: 513, ..d() }, "divisor");
+        let e = rejected(SensorConfig { samples: 4096, divisor: 8, ..d() }, "samples");
         assert!(e.to_string().contains("16384"), "{e}");
         rejected(SensorConfig { samples: 0, ..d() }, "samples");
         rejected(SensorConfig { slope: 0, ..d() }, "slope");
-        rejected(
-            SensorConfig {
-                nincr: 70000,
-                ..d()
-            },
-            "nincr",
-        );
+        rejected(SensorConfig { nincr: 70000, ..d() }, "nincr");
         rejected(SensorConfig { padding: 0, ..d() }, "padding");
-        rejected(
-            SensorConfig {
-                bw_mhz: -5.0,
-                ..d()
-            },
-            "bw_mhz",
-        );
-        rejected(
-            SensorConfig {
-                bw_mhz: f64::NAN,
-                ..d()
-            },
-            "bw_mhz",
-        );
-        rejected(
-            SensorConfig {
-                bw_mhz: 300.0,
-                ..d()
-            },
-            "bw_mhz",
-        );
-        rejected(
-            SensorConfig {
-                fstart: 1900,
-                ..d()
-            },
-            "fstart",
-        );
-        rejected(
-            SensorConfig {
-                fstart: 1930,
-                bw_mhz: 250.0,
-                ..d()
-            },
-            "bw_mhz",
-        );
-        let e = rejected(
-            SensorConfig {
-                divisor: 600,
-                ..d()
-            },
-            "divisor",
-        );
-        assert_eq!(
-            e.to_string(),
-            "divisor: 600 is invalid (expected an integer in 1..=512)"
-        );
+        rejected(SensorConfig { bw_mhz: -5.0, ..d() }, "bw_mhz");
+        rejected(SensorConfig { bw_mhz: f64::NAN, ..d() }, "bw_mhz");
+        rejected(SensorConfig { bw_mhz: 300.0, ..d() }, "bw_mhz");
+        rejected(SensorConfig { fstart: 1900, ..d() }, "fstart");
+        rejected(SensorConfig { fstart: 1930, bw_mhz: 250.0, ..d() }, "bw_mhz");
+        let e = rejected(SensorConfig { divisor: 600, ..d() }, "divisor");
+        assert_eq!(e.to_string(), "divisor: 600 is invalid (expected an integer in 1..=512)");
     }
 
     #[test]

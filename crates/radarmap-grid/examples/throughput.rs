@@ -5,24 +5,9 @@ use radarmap_grid::{Algorithm, BayesParams, ThesisParams};
 fn main() {
     let only: Option<String> = std::env::args().nth(1);
     for (name, algo, target, n) in [
-        (
-            "thesis indoor 6 m",
-            Algorithm::Thesis(ThesisParams::default()),
-            Some(6.0),
-            20000,
-        ),
-        (
-            "thesis open 25 m",
-            Algorithm::Thesis(ThesisParams::default()),
-            None,
-            2000,
-        ),
-        (
-            "bayes open 25 m",
-            Algorithm::Bayes(BayesParams::default()),
-            None,
-            2000,
-        ),
+        ("thesis indoor 6 m", Algorithm::Thesis(ThesisParams::default()), Some(6.0), 20000),
+        ("thesis open 25 m", Algorithm::Thesis(ThesisParams::default()), None, 2000),
+        ("bayes open 25 m", Algorithm::Bayes(BayesParams::default()), None, 2000),
     ] {
         if let Some(o) = &only {
             if !name.contains(o.as_str()) {

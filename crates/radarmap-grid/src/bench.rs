@@ -44,12 +44,7 @@ pub fn synthetic_profile(target_m: Option<f64>, seed: u32) -> (Vec<f64>, Vec<f32
 
 /// Integrate `n` measurements of a robot turning on the spot at the origin
 /// while its radar sees a target at `target_m` (or nothing), and time it.
-pub fn measure_throughput(
-    algo: Algorithm,
-    resolution_m: f64,
-    target_m: Option<f64>,
-    n: u64,
-) -> Throughput {
+pub fn measure_throughput(algo: Algorithm, resolution_m: f64, target_m: Option<f64>, n: u64) -> Throughput {
     let mut mapper = Mapper::new(resolution_m, algo).expect("valid resolution");
     let profiles: Vec<_> = (0..16).map(|s| synthetic_profile(target_m, s)).collect();
     let start = Instant::now();

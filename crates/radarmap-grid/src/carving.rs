@@ -43,6 +43,12 @@ pub struct CarvingParams {
     /// Reflector weight of the detections behind the first (seen through or
     /// past something: glass, a partial occluder, or a multipath ghost).
     pub behind_hit_weight: f64,
+    /// Reflector evidence (in full views, over the ±1 orientation bins) that
+    /// makes a cell a mapped reflector that occludes what is behind it.
+    pub solid_hits: f64,
+    /// Weight of a later echo on cells behind a mapped reflector (a mirror
+    /// ghost, or a return through it): 0 = explained away.
+    pub occluded_weight: f64,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
 }
@@ -53,17 +59,15 @@ impl Default for CarvingParams {
             band_sigma: 3.0,
             behind_free_weight: 0.0,
             behind_hit_weight: 1.0,
+            solid_hits: 2.0,
+            occluded_weight: 0.15,
             no_target: NoTarget::Free,
         }
     }
 }
 
-pub const CARVING_KEYS: &[&str] = &[
-    "band_sigma",
-    "behind_free_weight",
-    "behind_hit_weight",
-    "no_target",
-];
+pub const CARVING_KEYS: &[&str] =
+    &["band_sigma", "behind_free_weight", "behind_hit_weight", "solid_hits", "occluded_weight", "no_target"];
 
 impl CarvingParams {
     pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
@@ -74,28 +78,19 @@ impl CarvingParams {
             }
         };
         match name {
-            "band_sigma" => {
-                self.band_sigma = num(0.5, 10.0, "a number of standard deviations, 0.5 … 10")?
-            }
+            "band_sigma" => self.band_sigma = num(0.5, 10.0, "a number of standard deviations, 0.5 … 10")?,
             "behind_free_weight" => self.behind_free_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
             "behind_hit_weight" => self.behind_hit_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "solid_hits" => self.solid_hits = num(0.1, 1000.0, "a number of views, 0.1 … 1000")?,
+            "occluded_weight" => self.occluded_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
             "no_target" => {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
                     ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
-                    _ => {
-                        return Err(format!(
-                            "no_target: {v} is invalid (expected one of free, ignore)"
-                        ))
-                    }
+                    _ => return Err(format!("no_target: {v} is invalid (expected one of free, ignore)")),
                 }
             }
-            _ => {
-                return Err(format!(
-                    "parameter: '{name}' is unknown (expected one of {})",
-                    CARVING_KEYS.join(", ")
-                ))
-            }
+            _ => return Err(format!("parameter: '{name}' is unknown (expected one of {})", CARVING_KEYS.join(", "))),
         }
         Ok(())
     }
@@ -107,11 +102,10 @@ impl CarvingParams {
         };
         vec![
             ("band_sigma", ParamValue::Num(self.band_sigma)),
-            (
-                "behind_free_weight",
-                ParamValue::Num(self.behind_free_weight),
-            ),
+            ("behind_free_weight", ParamValue::Num(self.behind_free_weight)),
             ("behind_hit_weight", ParamValue::Num(self.behind_hit_weight)),
+            ("solid_hits", ParamValue::Num(self.solid_hits)),
+            ("occluded_weight", ParamValue::Num(self.occluded_weight)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }
@@ -143,19 +137,16 @@ pub struct Look<'a> {
 struct EvidenceTile {
     hit: Box<[[f32; ORIENTATION_BINS]; TILE_CELLS]>,
     free: Box<[[f32; ORIENTATION_BINS]; TILE_CELLS]>,
+    /// 1 once the cell is a mapped reflector (occludes later echoes behind it).
+    solid: Box<[u8; TILE_CELLS]>,
 }
 
 impl EvidenceTile {
     fn new() -> Self {
         EvidenceTile {
-            hit: vec![[0.0; ORIENTATION_BINS]; TILE_CELLS]
-                .into_boxed_slice()
-                .try_into()
-                .unwrap(),
-            free: vec![[0.0; ORIENTATION_BINS]; TILE_CELLS]
-                .into_boxed_slice()
-                .try_into()
-                .unwrap(),
+            solid: Box::new([0u8; TILE_CELLS]),
+            hit: vec![[0.0; ORIENTATION_BINS]; TILE_CELLS].into_boxed_slice().try_into().unwrap(),
+            free: vec![[0.0; ORIENTATION_BINS]; TILE_CELLS].into_boxed_slice().try_into().unwrap(),
         }
     }
 }
@@ -181,14 +172,34 @@ pub struct CarvingStats {
 /// What one cell loop adds: hit (reflector) or free evidence.
 #[derive(Clone, Copy)]
 enum Paint {
-    Free {
-        weight: f32,
-    },
-    Hit {
-        range_m: f32,
-        inv_two_var: f32,
-        weight: f32,
-    },
+    Free { weight: f32 },
+    Hit { range_m: f32, inv_two_var: f32, weight: f32, occlusion: Option<Occlusion> },
+}
+
+/// Rays across the beam for the occlusion test of later echoes.
+const OCCLUSION_RAYS: usize = 9;
+
+/// Range of the first mapped reflector along each of OCCLUSION_RAYS rays
+/// spread evenly over the beam (∞ where the ray is clear).
+#[derive(Clone, Copy)]
+struct Occlusion {
+    range_m: [f32; OCCLUSION_RAYS],
+    /// Ray index per unit of sin(off-boresight angle), and its offset.
+    rays_per_sin: f32,
+    weight: f32,
+}
+
+impl Occlusion {
+    #[inline(always)]
+    fn factor(&self, s: f32, d: f32, margin_m: f32) -> f32 {
+        let k = ((-s * self.rays_per_sin + 0.5 * (OCCLUSION_RAYS - 1) as f32).round() as i32)
+            .clamp(0, OCCLUSION_RAYS as i32 - 1) as usize;
+        if d > self.range_m[k] + margin_m {
+            self.weight
+        } else {
+            1.0
+        }
+    }
 }
 
 pub struct CarvingMapper {
@@ -203,9 +214,7 @@ pub struct CarvingMapper {
 impl CarvingMapper {
     pub fn new(resolution_m: f64, params: CarvingParams) -> Result<Self, String> {
         if !(resolution_m.is_finite() && (0.001..=10.0).contains(&resolution_m)) {
-            return Err(format!(
-                "resolution_m: {resolution_m} is invalid (expected 0.001 … 10 m)"
-            ));
+            return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10 m)"));
         }
         Ok(CarvingMapper {
             resolution_m,
@@ -229,17 +238,11 @@ impl CarvingMapper {
         if !(look.beamwidth_rad > 0.0 && look.beamwidth_rad < std::f64::consts::PI) {
             return Some("bad_beamwidth");
         }
-        if !(look.min_range_m >= 0.0
-            && look.max_range_m > look.min_range_m
-            && look.max_range_m < 1e4)
-        {
+        if !(look.min_range_m >= 0.0 && look.max_range_m > look.min_range_m && look.max_range_m < 1e4) {
             return Some("bad_range_window");
         }
         if look.echoes.iter().any(|e| {
-            !(e.range_m.is_finite()
-                && e.sigma_m.is_finite()
-                && e.sigma_m >= 0.0
-                && (0.0..=1.0).contains(&e.weight))
+            !(e.range_m.is_finite() && e.sigma_m.is_finite() && e.sigma_m >= 0.0 && (0.0..=1.0).contains(&e.weight))
         }) {
             return Some("non_finite_echo");
         }
@@ -277,15 +280,8 @@ impl CarvingMapper {
         let k = self.params.band_sigma;
         let mut cells = 0;
         // Free space up to the first echo's band (or r_max without echoes).
-        let free_end = echoes
-            .first()
-            .map_or(look.max_range_m, |e| e.range_m - k * sigma(e));
-        cells += self.paint(
-            look,
-            look.min_range_m,
-            free_end,
-            Paint::Free { weight: 1.0 },
-        );
+        let free_end = echoes.first().map_or(look.max_range_m, |e| e.range_m - k * sigma(e));
+        cells += self.paint(look, look.min_range_m, free_end, Paint::Free { weight: 1.0 });
         let bfw = self.params.behind_free_weight as f32;
         for (i, e) in echoes.iter().enumerate() {
             let s = sigma(e);
@@ -294,26 +290,17 @@ impl CarvingMapper {
                 let from = prev.range_m + k * sigma(prev);
                 cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw });
             }
-            let weight = (e.weight
-                * if i == 0 {
-                    1.0
-                } else {
-                    self.params.behind_hit_weight
-                }) as f32;
+            let weight = (e.weight * if i == 0 { 1.0 } else { self.params.behind_hit_weight }) as f32;
             if weight <= 0.0 {
                 continue;
             }
-            let paint = Paint::Hit {
-                range_m: e.range_m as f32,
-                inv_two_var: (0.5 / (s * s)) as f32,
-                weight,
-            };
-            cells += self.paint(
-                look,
-                (e.range_m - k * s).max(look.min_range_m),
-                e.range_m + k * s,
-                paint,
-            );
+            let occlusion = (i > 0).then(|| self.occlusion(look, e.range_m - k * s));
+            // Evidence per cell ∝ the range density: an echo whose range is
+            // uncertain over many cells puts less on each (1 at cell-size σ).
+            let weight = weight * (cell_var.sqrt() / s).min(1.0) as f32;
+            let paint =
+                Paint::Hit { range_m: e.range_m as f32, inv_two_var: (0.5 / (s * s)) as f32, weight, occlusion };
+            cells += self.paint(look, (e.range_m - k * s).max(look.min_range_m), e.range_m + k * s, paint);
         }
         self.stats.integrated += 1;
         self.stats.cells_updated += cells;
@@ -326,15 +313,7 @@ impl CarvingMapper {
             return 0;
         }
         let (sx, sy) = look.sensor_xy_m;
-        let sector = Sector::new(
-            sx,
-            sy,
-            look.bearing_rad,
-            look.beamwidth_rad,
-            r_lo,
-            r_hi,
-            ArcMode::Exact,
-        );
+        let sector = Sector::new(sx, sy, look.bearing_rad, look.beamwidth_rad, r_lo, r_hi, ArcMode::Exact);
         let res = self.resolution_m;
         let (ux, uy) = (sector.ux as f32, sector.uy as f32);
         // Two-way power pattern of a Gaussian beam, −3 dB one way at ±beamwidth/2:
@@ -343,6 +322,7 @@ impl CarvingMapper {
         let gain_k = (2.0 / (h * h)) as f32;
         let bins_per_rad = (ORIENTATION_BINS as f64 / std::f64::consts::PI) as f32;
         let bearing = look.bearing_rad.rem_euclid(std::f64::consts::PI) as f32;
+        let (solid_hits, margin) = (self.params.solid_hits as f32, res as f32);
         let mut count = 0u64;
         sector.for_each_span(res, |row, c0, c1, dy| {
             let dy = dy as f32;
@@ -360,18 +340,22 @@ impl CarvingMapper {
                     let g = fastmath::exp2(-gain_k * phi2);
                     // Line-of-sight orientation (mod 180°): bearing minus the off-boresight angle.
                     let theta = bearing - s * (1.0 + s * s * (1.0 / 6.0));
-                    let b = ((theta * bins_per_rad).floor() as i32)
-                        .rem_euclid(ORIENTATION_BINS as i32) as usize;
+                    let b = ((theta * bins_per_rad).floor() as i32).rem_euclid(ORIENTATION_BINS as i32) as usize;
                     let i = base + (c & TILE_MASK) as usize;
                     match paint {
                         Paint::Free { weight } => tile.free[i][b] += weight * g,
-                        Paint::Hit {
-                            range_m,
-                            inv_two_var,
-                            weight,
-                        } => {
+                        Paint::Hit { range_m, inv_two_var, weight, occlusion } => {
                             let e = d - range_m;
-                            tile.hit[i][b] += weight * g * fastmath::exp(-e * e * inv_two_var);
+                            let w = occlusion.map_or(weight, |o| weight * o.factor(s, d, margin));
+                            let h = &mut tile.hit[i];
+                            h[b] += w * g * fastmath::exp(-e * e * inv_two_var);
+                            let (l, r) = ((b + ORIENTATION_BINS - 1) % ORIENTATION_BINS, (b + 1) % ORIENTATION_BINS);
+                            if h[l] + h[b] + h[r] >= solid_hits {
+                                let f = &tile.free[i];
+                                if h[l] + h[b] + h[r] > f[l] + f[b] + f[r] {
+                                    tile.solid[i] = 1;
+                                }
+                            }
                         }
                     }
                 }
@@ -380,6 +364,41 @@ impl CarvingMapper {
             }
         });
         count
+    }
+
+    /// Marches OCCLUSION_RAYS rays across the beam out to `r_to_m` and notes
+    /// where each first meets a mapped reflector.
+    fn occlusion(&self, look: &Look, r_to_m: f64) -> Occlusion {
+        let h = 0.5 * look.beamwidth_rad;
+        let res = self.resolution_m;
+        let step = 0.5 * res;
+        let (sx, sy) = look.sensor_xy_m;
+        let mut range_m = [f32::INFINITY; OCCLUSION_RAYS];
+        for (k, out) in range_m.iter_mut().enumerate() {
+            let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
+            let (c, s) = (a.cos(), a.sin());
+            let mut t = look.min_range_m;
+            let mut last: Option<(i32, i32, Option<u32>)> = None;
+            while t < r_to_m {
+                let (col, row) = (((sx + t * c) / res).floor() as i32, ((sy + t * s) / res).floor() as i32);
+                let tk = (col >> TILE_SHIFT, row >> TILE_SHIFT);
+                let idx = match last {
+                    Some((a, b, i)) if (a, b) == tk => i,
+                    _ => self.index.get(&key(tk.0, tk.1)).copied(),
+                };
+                last = Some((tk.0, tk.1, idx));
+                if let Some(i) = idx {
+                    let cell = ((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize;
+                    if self.tiles[i as usize].solid[cell] != 0 {
+                        *out = t as f32;
+                        break;
+                    }
+                }
+                t += step;
+            }
+        }
+        let rays_per_sin = ((OCCLUSION_RAYS - 1) as f64 / (2.0 * h.sin())) as f32;
+        Occlusion { range_m, rays_per_sin, weight: self.params.occluded_weight as f32 }
     }
 
     fn tile_mut(&mut self, row: i32, col0: i32, col1: i32) -> &mut EvidenceTile {
@@ -397,14 +416,7 @@ impl CarvingMapper {
     /// Dense copy of the evidence over the bounding box of touched cells.
     pub fn export(&self) -> EvidenceMap {
         let Some((c0, r0, c1, r1)) = self.bbox else {
-            return EvidenceMap {
-                col_min: 0,
-                row_min: 0,
-                cols: 0,
-                rows: 0,
-                hit: vec![],
-                free: vec![],
-            };
+            return EvidenceMap { col_min: 0, row_min: 0, cols: 0, rows: 0, hit: vec![], free: vec![] };
         };
         let (cols, rows) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
         let n = cols * rows * ORIENTATION_BINS;
@@ -429,14 +441,7 @@ impl CarvingMapper {
                 }
             }
         }
-        EvidenceMap {
-            col_min: c0,
-            row_min: r0,
-            cols,
-            rows,
-            hit,
-            free,
-        }
+        EvidenceMap { col_min: c0, row_min: r0, cols, rows, hit, free }
     }
 
     pub fn tile_count(&self) -> usize {
@@ -463,55 +468,28 @@ mod tests {
         let col = (x / res).floor() as i32 - m.col_min;
         let row = (y / res).floor() as i32 - m.row_min;
         let o = (row as usize * m.cols + col as usize) * ORIENTATION_BINS;
-        (
-            m.hit[o..o + ORIENTATION_BINS].iter().sum(),
-            m.free[o..o + ORIENTATION_BINS].iter().sum(),
-        )
+        (m.hit[o..o + ORIENTATION_BINS].iter().sum(), m.free[o..o + ORIENTATION_BINS].iter().sum())
     }
 
     #[test]
     fn one_echo_paints_free_before_hit_on_and_nothing_behind() {
         let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
-        let e = [Echo {
-            range_m: 3.0,
-            sigma_m: 0.02,
-            weight: 1.0,
-        }];
+        let e = [Echo { range_m: 3.0, sigma_m: 0.02, weight: 1.0 }];
         m.integrate(&look(0.0, 0.0, 0.0, &e)).unwrap();
         let ev = m.export();
         let (h, f) = cell(&ev, 3.0, 0.01, 0.05);
         assert!(h > 0.5 && f == 0.0, "on the arc: hit {h} free {f}");
         let (h, f) = cell(&ev, 1.5, 0.01, 0.05);
         assert!(h == 0.0 && f > 0.9, "in front: hit {h} free {f}");
-        assert!(
-            3.3 / 0.05 > (ev.col_min + ev.cols as i32) as f64,
-            "nothing behind the echo is touched"
-        );
+        assert!(3.3 / 0.05 > (ev.col_min + ev.cols as i32) as f64, "nothing behind the echo is touched");
     }
 
     #[test]
     fn bad_looks_are_skipped_and_named() {
         let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
-        assert_eq!(
-            m.integrate(&look(f64::NAN, 0.0, 0.0, &[])),
-            Err("non_finite_pose")
-        );
-        let e = [
-            Echo {
-                range_m: 3.0,
-                sigma_m: 0.02,
-                weight: 1.0,
-            },
-            Echo {
-                range_m: 2.0,
-                sigma_m: 0.02,
-                weight: 1.0,
-            },
-        ];
-        assert_eq!(
-            m.integrate(&look(0.0, 0.0, 0.0, &e)),
-            Err("echoes_not_sorted")
-        );
+        assert_eq!(m.integrate(&look(f64::NAN, 0.0, 0.0, &[])), Err("non_finite_pose"));
+        let e = [Echo { range_m: 3.0, sigma_m: 0.02, weight: 1.0 }, Echo { range_m: 2.0, sigma_m: 0.02, weight: 1.0 }];
+        assert_eq!(m.integrate(&look(0.0, 0.0, 0.0, &e)), Err("echoes_not_sorted"));
         assert_eq!(m.stats.skipped, 2);
         assert_eq!(m.tile_count(), 0);
     }
@@ -519,16 +497,9 @@ mod tests {
     #[test]
     fn params_are_checked() {
         let mut p = CarvingParams::default();
-        assert!(p
-            .set("band_sigma", &ParamValue::Num(0.0))
-            .unwrap_err()
-            .contains("band_sigma"));
-        assert!(p
-            .set("nope", &ParamValue::Num(1.0))
-            .unwrap_err()
-            .contains("unknown"));
-        p.set("no_target", &ParamValue::Text("ignore".into()))
-            .unwrap();
+        assert!(p.set("band_sigma", &ParamValue::Num(0.0)).unwrap_err().contains("band_sigma"));
+        assert!(p.set("nope", &ParamValue::Num(1.0)).unwrap_err().contains("unknown"));
+        p.set("no_target", &ParamValue::Text("ignore".into())).unwrap();
         assert_eq!(p.no_target, NoTarget::Ignore);
     }
 }

@@ -41,15 +41,8 @@ fn exp2_parts(y: f32) -> (f32, f32) {
     // Estrin's scheme (independent pairs joined by g², g⁴) instead of Horner's:
     // the cell loop is bound by this dependency chain. (The fitted C[1]
     // rounds to ln 2 in f32.)
-    const C: [f32; 7] = [
-        1.0,
-        std::f32::consts::LN_2,
-        0.240_226_48,
-        0.055_503_324,
-        0.009_618_437,
-        0.001_339_887_5,
-        0.000_153_533_62,
-    ];
+    const C: [f32; 7] =
+        [1.0, std::f32::consts::LN_2, 0.240_226_48, 0.055_503_324, 0.009_618_437, 0.001_339_887_5, 0.000_153_533_62];
     let g2 = g * g;
     let g4 = g2 * g2;
     let lo = (C[0] + g * C[1]) + g2 * (C[2] + g * C[3]);
@@ -141,11 +134,7 @@ mod tests {
         for i in -4000..=4000 {
             let y = i as f32 * 1.7e-3;
             for a in [0.05f32, 0.3, 0.5, 0.77, 0.999] {
-                assert_eq!(
-                    mul_exp2(a, y).to_bits(),
-                    (a * exp2(y)).to_bits(),
-                    "a {a}, y {y}"
-                );
+                assert_eq!(mul_exp2(a, y).to_bits(), (a * exp2(y)).to_bits(), "a {a}, y {y}");
             }
         }
     }

@@ -93,13 +93,7 @@ pub fn interpret(
     if end <= first {
         return;
     }
-    let Scratch {
-        sharp,
-        prefix,
-        sort,
-        p_occ,
-        p_free,
-    } = scratch;
+    let Scratch { sharp, prefix, sort, p_occ, p_free } = scratch;
     sharpen(a, p.sharpen_bins, prefix, sharp);
     let t = match p.threshold {
         Some(t) => t,
@@ -140,11 +134,7 @@ pub fn interpret(
             n_before += 1;
         }
         in_run = hit;
-        let f = if n_runs == 0 {
-            1.0
-        } else {
-            (n_runs - n_before) as f32 / n_runs as f32
-        };
+        let f = if n_runs == 0 { 1.0 } else { (n_runs - n_before) as f32 / n_runs as f32 };
         if f > 0.0 {
             last_info = Some(k);
         }
@@ -161,20 +151,13 @@ pub fn interpret(
     // exclusive; with no target, up to the last valid bin inclusive.
     let r = &range_m[first..end];
     let amp = &a[first..end];
-    let (last_k, inclusive) = if last_info + 1 < r.len() {
-        (last_info + 1, false)
-    } else {
-        (last_info, true)
-    };
+    let (last_k, inclusive) = if last_info + 1 < r.len() { (last_info + 1, false) } else { (last_info, true) };
     let rho0 = r[0];
     let span = r[last_k] - rho0;
     // Tolerance keeps e.g. 4.2 / 0.2 from becoming 20.999… or 21.000…1.
     let ratio = span / step_m;
-    let n_samples = if inclusive {
-        (ratio + 1e-9).floor() as usize + 1
-    } else {
-        ((ratio - 1e-9).ceil() as usize).max(1)
-    };
+    let n_samples =
+        if inclusive { (ratio + 1e-9).floor() as usize + 1 } else { ((ratio - 1e-9).ceil() as usize).max(1) };
     out.rho0_m = rho0;
     let mut k = 0usize;
     for j in 0..n_samples {
@@ -183,10 +166,7 @@ pub fn interpret(
             k += 1;
         }
         let (w, k1) = if k < last_k && r[k + 1] > r[k] {
-            (
-                ((rho - r[k]) / (r[k + 1] - r[k])).clamp(0.0, 1.0) as f32,
-                k + 1,
-            )
+            (((rho - r[k]) / (r[k + 1] - r[k])).clamp(0.0, 1.0) as f32, k + 1)
         } else {
             (0.0, k)
         };
@@ -244,15 +224,7 @@ mod tests {
         a[15] = 50.0;
         let mut s = Scratch::default();
         let mut out = Interpreted::default();
-        interpret(
-            &r,
-            &a,
-            &InterpretParams::default(),
-            &SensorModel::default(),
-            0.05,
-            &mut s,
-            &mut out,
-        );
+        interpret(&r, &a, &InterpretParams::default(), &SensorModel::default(), 0.05, &mut s, &mut out);
         // 3.0 m is sample 60, 3.05 m is a quarter towards the next bin (½).
         assert!((out.p_occ[60] - 0.8).abs() < 1e-5);
         assert!((out.p_occ[61] - (0.8 - 0.3 * 0.25)).abs() < 1e-5);
@@ -269,20 +241,9 @@ mod tests {
         let m = SensorModel::default();
         let mut s = Scratch::default();
         let mut out = Interpreted::default();
-        interpret(
-            &r,
-            &a,
-            &InterpretParams::default(),
-            &m,
-            0.2,
-            &mut s,
-            &mut out,
-        );
+        interpret(&r, &a, &InterpretParams::default(), &m, 0.2, &mut s, &mut out);
         assert_eq!(out.n_targets, 2);
-        let p0 = InterpretParams {
-            threshold_rel: 0.0,
-            ..InterpretParams::default()
-        };
+        let p0 = InterpretParams { threshold_rel: 0.0, ..InterpretParams::default() };
         interpret(&r, &a, &p0, &m, 0.2, &mut s, &mut out);
         assert_eq!(out.n_targets, 3);
     }

@@ -15,10 +15,6 @@ pub mod sector;
 pub mod tiles;
 
 pub use carving::{CarvingMapper, CarvingParams, Echo, EvidenceMap, Look, ORIENTATION_BINS};
-pub use mapper::{
-    Algorithm, BatchCounts, CellView, Mapper, Measurement, RangeAxes, SkipReason, Stats,
-};
-pub use params::{
-    ArcMode, BayesParams, InterpretParams, NoTarget, ParamValue, SensorModel, ThesisParams,
-};
+pub use mapper::{Algorithm, BatchCounts, CellView, Mapper, Measurement, RangeAxes, SkipReason, Stats};
+pub use params::{ArcMode, BayesParams, InterpretParams, NoTarget, ParamValue, SensorModel, ThesisParams};
 pub use tiles::DenseMap;

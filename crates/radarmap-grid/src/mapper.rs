@@ -152,13 +152,7 @@ impl DirBins {
         for (c, b) in bits.iter_mut().enumerate() {
             *b = 1u16.wrapping_shl((first + c as u32) % k);
         }
-        DirBins {
-            bounds,
-            n_bounds,
-            bits,
-            first,
-            k,
-        }
+        DirBins { bounds, n_bounds, bits, first, k }
     }
 }
 
@@ -179,11 +173,7 @@ impl Beam<'_> {
     /// Interpolated bin of a cell centre at (dx, dy), distance `dist`.
     #[inline(always)]
     fn bin(&self, dx: f32, dy: f32, dist: f32) -> usize {
-        let s = if self.line {
-            (self.ux * dx + self.uy * dy) * self.inv_k
-        } else {
-            dist
-        };
+        let s = if self.line { (self.ux * dx + self.uy * dy) * self.inv_k } else { dist };
         let j = ((s - self.rho0) * self.inv_step + 0.5) as i64;
         j.clamp(0, self.last as i64) as usize
     }
@@ -221,9 +211,7 @@ const CHUNK: usize = 1 << TILE_SHIFT; // cells per tile row
 impl Mapper {
     pub fn new(resolution_m: f64, algo: Algorithm) -> Result<Self, String> {
         if !(resolution_m.is_finite() && (1e-3..=10.0).contains(&resolution_m)) {
-            return Err(format!(
-                "resolution_m: {resolution_m} is invalid (expected 0.001 … 10)"
-            ));
+            return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10)"));
         }
         let p_min_table = match &algo {
             Algorithm::Thesis(p) => p.p_min_table(),
@@ -324,8 +312,7 @@ impl Mapper {
         if m.range_m.len() < 2 {
             return Err(SkipReason::TooShort);
         }
-        if !m.range_m.iter().all(|r| r.is_finite()) || m.range_m.windows(2).any(|w| !(w[1] > w[0]))
-        {
+        if !m.range_m.iter().all(|r| r.is_finite()) || m.range_m.windows(2).any(|w| !(w[1] > w[0])) {
             return Err(SkipReason::RangeAxisNotIncreasing);
         }
         if !m.profile.iter().all(|a| a.is_finite()) {
@@ -347,15 +334,7 @@ impl Mapper {
             Algorithm::Bayes(p) => (&p.interp, SensorModel::default()),
         };
         let step = ip.interp_step_m.unwrap_or(res);
-        interpret(
-            m.range_m,
-            m.profile,
-            ip,
-            &model,
-            step,
-            &mut self.scratch,
-            &mut self.interp,
-        );
+        interpret(m.range_m, m.profile, ip, &model, step, &mut self.scratch, &mut self.interp);
         if self.interp.is_empty() {
             self.stats.no_information += 1;
             return Ok(0);
@@ -385,21 +364,10 @@ impl Mapper {
         let cells = match &self.algo {
             Algorithm::Thesis(p) => {
                 self.w_range.clear();
-                self.w_range.extend(
-                    (0..n).map(|j| p.range_weight(rho0 + j as f64 * step).clamp(0.0, 1.0) as f32),
-                );
+                self.w_range.extend((0..n).map(|j| p.range_weight(rho0 + j as f64 * step).clamp(0.0, 1.0) as f32));
                 self.bins.fill(&self.interp, &self.w_range);
                 let dirs = DirBins::new(m.bearing_rad, sector.half_width_rad, p.direction_bins);
-                sweep_thesis(
-                    &mut self.grid,
-                    &sector,
-                    &beam,
-                    &self.bins,
-                    &dirs,
-                    &self.p_min_table,
-                    p,
-                    self.simd_cap,
-                )
+                sweep_thesis(&mut self.grid, &sector, &beam, &self.bins, &dirs, &self.p_min_table, p, self.simd_cap)
             }
             Algorithm::Bayes(p) => sweep_bayes(&mut self.grid, &sector, &beam, p),
         };
@@ -427,23 +395,14 @@ impl Mapper {
             ));
         }
         if profiles.len() != n * n_bins {
-            return Err(format!(
-                "profiles: {} values is invalid (expected {n} × {n_bins})",
-                profiles.len()
-            ));
+            return Err(format!("profiles: {} values is invalid (expected {n} × {n_bins})", profiles.len()));
         }
         match range_m {
             RangeAxes::Shared(r) if r.len() != n_bins => {
-                return Err(format!(
-                    "range_m: length {} is invalid (expected {n_bins} = profile bins)",
-                    r.len()
-                ))
+                return Err(format!("range_m: length {} is invalid (expected {n_bins} = profile bins)", r.len()))
             }
             RangeAxes::PerRow(r) if r.len() != n * n_bins => {
-                return Err(format!(
-                    "range_m: {} values is invalid (expected {n} × {n_bins})",
-                    r.len()
-                ))
+                return Err(format!("range_m: {} values is invalid (expected {n} × {n_bins})", r.len()))
             }
             _ => {}
         }
@@ -528,8 +487,7 @@ impl BinTables {
         self.q.clear();
         self.q.extend((0..n).map(|j| it.p_free[j] / it.p_occ[j]));
         self.amp.clear();
-        self.amp
-            .extend((0..n).map(|j| if it.p_occ[j] > 0.5 { it.amp[j] } else { 0.0 }));
+        self.amp.extend((0..n).map(|j| if it.p_occ[j] > 0.5 { it.amp[j] } else { 0.0 }));
         self.wr.clear();
         self.wr.extend_from_slice(&w_range[..n]);
         for v in [&mut self.q, &mut self.amp, &mut self.wr] {
@@ -750,11 +708,7 @@ fn thesis_chunk(
         let dx = lane_dx(dx0, k, res);
         let d = (dx * dx + dy * dy).sqrt();
         s.inv_d[k] = sel(d > 1e-6, 1.0 / d, 0.0);
-        let r = if c.line {
-            (c.ux * dx + c.uy * dy) * c.inv_k
-        } else {
-            d
-        };
+        let r = if c.line { (c.ux * dx + c.uy * dy) * c.inv_k } else { d };
         let jf = ((r - c.rho0) * c.inv_step + 0.5).max(0.0).min(lastf);
         // SAFETY: jf ∈ [0, last] (clamped above; r is finite), so it fits i32
         // (signed: SSE2 has no unsigned conversion, and it would be scalarized).
@@ -871,9 +825,7 @@ unsafe fn thesis_chunk_avx512(
     s: &mut ChunkScratch,
 ) {
     // SAFETY (of the gather): the caller's CPU has AVX-512 (this function's contract).
-    thesis_chunk(t, off, len, dx0, dy, c, s, |c, s, n8| unsafe {
-        gather_avx512(c, s, n8)
-    })
+    thesis_chunk(t, off, len, dx0, dy, c, s, |c, s, n8| unsafe { gather_avx512(c, s, n8) })
 }
 
 /// The gather with AVX-512, 16 lanes at a time: when the lanes' bins lie
@@ -891,16 +843,10 @@ unsafe fn gather_avx512(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
     use std::arch::x86_64::*;
     let n16 = ((n8 + 15) & !15).min(CHUNK);
     let t = c.bins;
-    debug_assert!(
-        t.q.len() == c.last + 1 + BIN_PAD && t.amp.len() == t.q.len() && t.wr.len() == t.q.len()
-    );
+    debug_assert!(t.q.len() == c.last + 1 + BIN_PAD && t.amp.len() == t.q.len() && t.wr.len() == t.q.len());
     let (tq, ta, tw) = (t.q.as_ptr(), t.amp.as_ptr(), t.wr.as_ptr());
     let last = c.last as i32;
-    let (zero, vlast, width) = (
-        _mm512_setzero_si512(),
-        _mm512_set1_epi32(last),
-        _mm512_set1_epi32(32),
-    );
+    let (zero, vlast, width) = (_mm512_setzero_si512(), _mm512_set1_epi32(last), _mm512_set1_epi32(32));
     let mut g = 0;
     while g < n16 {
         // SAFETY: g + 16 ≤ CHUNK, the scratch arrays' length.
@@ -915,21 +861,9 @@ unsafe fn gather_avx512(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
             let b = lo as usize;
             // SAFETY: 0 ≤ lo ≤ last, and each table has last + 1 + BIN_PAD ≥ lo + 32 entries.
             unsafe {
-                q = _mm512_permutex2var_ps(
-                    _mm512_loadu_ps(tq.add(b)),
-                    idx,
-                    _mm512_loadu_ps(tq.add(b + 16)),
-                );
-                a = _mm512_permutex2var_ps(
-                    _mm512_loadu_ps(ta.add(b)),
-                    idx,
-                    _mm512_loadu_ps(ta.add(b + 16)),
-                );
-                w = _mm512_permutex2var_ps(
-                    _mm512_loadu_ps(tw.add(b)),
-                    idx,
-                    _mm512_loadu_ps(tw.add(b + 16)),
-                );
+                q = _mm512_permutex2var_ps(_mm512_loadu_ps(tq.add(b)), idx, _mm512_loadu_ps(tq.add(b + 16)));
+                a = _mm512_permutex2var_ps(_mm512_loadu_ps(ta.add(b)), idx, _mm512_loadu_ps(ta.add(b + 16)));
+                w = _mm512_permutex2var_ps(_mm512_loadu_ps(tw.add(b)), idx, _mm512_loadu_ps(tw.add(b + 16)));
             }
         } else {
             // SAFETY: every lane's j ∈ [0, last] (clamped above), within the tables.
@@ -949,15 +883,7 @@ unsafe fn gather_avx512(c: &ThesisCtx, s: &mut ChunkScratch, n8: usize) {
     }
 }
 
-fn thesis_chunk_base(
-    t: &mut Tile,
-    off: usize,
-    len: usize,
-    dx0: f32,
-    dy: f32,
-    c: &ThesisCtx,
-    s: &mut ChunkScratch,
-) {
+fn thesis_chunk_base(t: &mut Tile, off: usize, len: usize, dx0: f32, dy: f32, c: &ThesisCtx, s: &mut ChunkScratch) {
     thesis_chunk(t, off, len, dx0, dy, c, s, gather_scalar)
 }
 
@@ -1071,10 +997,7 @@ fn sweep_bayes(grid: &mut TileGrid, sector: &Sector, beam: &Beam, p: &BayesParam
 /// Bytes of the layers the thesis kernel both reads and writes back per cell:
 /// p, normal_x, normal_y and a_max.
 fn thesis_cell_state_bytes() -> usize {
-    cell_bytes(|t| &*t.p)
-        + cell_bytes(|t| &*t.normal_x)
-        + cell_bytes(|t| &*t.normal_y)
-        + cell_bytes(|t| &*t.a_max)
+    cell_bytes(|t| &*t.p) + cell_bytes(|t| &*t.normal_x) + cell_bytes(|t| &*t.normal_y) + cell_bytes(|t| &*t.a_max)
 }
 
 #[cfg(test)]
@@ -1090,12 +1013,6 @@ mod tests {
         assert_eq!(thesis.bytes_written_per_cell_update(), 4 * 4 + 1);
         assert_eq!(thesis.bytes_touched_per_cell_update(), 39);
         let bayes = Mapper::new(0.05, Algorithm::Bayes(BayesParams::default())).unwrap();
-        assert_eq!(
-            (
-                bayes.bytes_read_per_cell_update(),
-                bayes.bytes_written_per_cell_update()
-            ),
-            (4, 5)
-        );
+        assert_eq!((bayes.bytes_read_per_cell_update(), bayes.bytes_written_per_cell_update()), (4, 5));
     }
 }

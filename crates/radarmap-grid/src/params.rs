@@ -70,12 +70,7 @@ pub struct SensorModel {
 
 impl Default for SensorModel {
     fn default() -> Self {
-        SensorModel {
-            hit_occ: 0.3,
-            hit_free: 0.15,
-            miss_occ: 0.1,
-            miss_free: 0.05,
-        }
+        SensorModel { hit_occ: 0.3, hit_free: 0.15, miss_occ: 0.1, miss_free: 0.05 }
     }
 }
 
@@ -193,9 +188,7 @@ impl std::fmt::Display for ParamValue {
 fn num(name: &str, v: &ParamValue) -> Result<f64, String> {
     match v {
         ParamValue::Num(x) if x.is_finite() => Ok(*x),
-        other => Err(format!(
-            "{name}: {other:?} is invalid (expected a finite number)"
-        )),
+        other => Err(format!("{name}: {other:?} is invalid (expected a finite number)")),
     }
 }
 
@@ -214,7 +207,9 @@ fn half_offset(name: &str, v: &ParamValue) -> Result<f64, String> {
     if x > 0.0 && x < 0.5 {
         Ok(x)
     } else {
-        Err(format!("{name}: {x} is invalid (expected 0 < value < 0.5: an offset from ½ that keeps the probability inside 0…1)"))
+        Err(format!(
+            "{name}: {x} is invalid (expected 0 < value < 0.5: an offset from ½ that keeps the probability inside 0…1)"
+        ))
     }
 }
 
@@ -223,9 +218,7 @@ fn int_in(name: &str, v: &ParamValue, lo: i64, hi: i64) -> Result<i64, String> {
     if x.fract() == 0.0 && x >= lo as f64 && x <= hi as f64 {
         Ok(x as i64)
     } else {
-        Err(format!(
-            "{name}: {x} is invalid (expected an integer {lo}…{hi})"
-        ))
+        Err(format!("{name}: {x} is invalid (expected an integer {lo}…{hi})"))
     }
 }
 
@@ -285,22 +278,14 @@ impl InterpretParams {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
                     ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
-                    other => {
-                        return Err(format!(
-                            "{name}: {other:?} is invalid (expected one of free, ignore)"
-                        ))
-                    }
+                    other => return Err(format!("{name}: {other:?} is invalid (expected one of free, ignore)")),
                 }
             }
             "arc" => {
                 self.arc = match v {
                     ParamValue::Text(s) if s == "exact" => ArcMode::Exact,
                     ParamValue::Text(s) if s == "line" => ArcMode::Line,
-                    other => {
-                        return Err(format!(
-                            "{name}: {other:?} is invalid (expected one of exact, line)"
-                        ))
-                    }
+                    other => return Err(format!("{name}: {other:?} is invalid (expected one of exact, line)")),
                 }
             }
             "interp_step_m" => {
@@ -371,9 +356,7 @@ impl ThesisParams {
             "p_min_floor" => {
                 let x = num(name, v)?;
                 if !(0.0..0.5).contains(&x) {
-                    return Err(format!(
-                        "{name}: {x} is invalid (expected 0 <= value < 0.5)"
-                    ));
+                    return Err(format!("{name}: {x} is invalid (expected 0 <= value < 0.5)"));
                 }
                 self.p_min_floor = x as f32
             }
@@ -381,9 +364,7 @@ impl ThesisParams {
             "p_max" => {
                 let x = num(name, v)?;
                 if !(x > 0.5 && x <= 1.0) {
-                    return Err(format!(
-                        "{name}: {x} is invalid (expected 0.5 < value <= 1)"
-                    ));
+                    return Err(format!("{name}: {x} is invalid (expected 0.5 < value <= 1)"));
                 }
                 self.p_max = x as f32
             }
@@ -430,10 +411,7 @@ impl BayesParams {
             other => return Err(unknown(other, INTERPRET_KEYS, BAYES_KEYS)),
         }
         if self.l_min >= self.l_max {
-            return Err(format!(
-                "l_min: {} is invalid (expected < l_max = {})",
-                self.l_min, self.l_max
-            ));
+            return Err(format!("l_min: {} is invalid (expected < l_max = {})", self.l_min, self.l_max));
         }
         Ok(())
     }
@@ -452,10 +430,7 @@ impl BayesParams {
 
 fn unknown(name: &str, a: &[&str], b: &[&str]) -> String {
     let all: Vec<&str> = a.iter().chain(b.iter()).copied().collect();
-    format!(
-        "parameter: '{name}' is unknown (expected one of {})",
-        all.join(", ")
-    )
+    format!("parameter: '{name}' is unknown (expected one of {})", all.join(", "))
 }
 
 /// An f32 parameter as the f64 with the same shortest decimal form (0.3, not 0.30000001).

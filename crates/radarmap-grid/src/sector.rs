@@ -31,15 +31,7 @@ pub struct Sector {
 const EPS: f64 = 1e-12;
 
 impl Sector {
-    pub fn new(
-        sx: f64,
-        sy: f64,
-        bearing_rad: f64,
-        beamwidth_rad: f64,
-        s_lo: f64,
-        s_hi: f64,
-        mode: ArcMode,
-    ) -> Self {
+    pub fn new(sx: f64, sy: f64, bearing_rad: f64, beamwidth_rad: f64, s_lo: f64, s_hi: f64, mode: ArcMode) -> Self {
         let h = 0.5 * beamwidth_rad;
         let dir = |a: f64| (a.cos(), a.sin());
         let (ux, uy) = dir(bearing_rad);
@@ -166,10 +158,8 @@ impl Sector {
                 }
                 ArcMode::Line => {
                     // k·s_lo <= ux·dx + uy·dy <= k·s_hi
-                    let (c_lo, c_hi) = (
-                        self.chord_k * self.s_lo - self.uy * dy,
-                        self.chord_k * self.s_hi - self.uy * dy,
-                    );
+                    let (c_lo, c_hi) =
+                        (self.chord_k * self.s_lo - self.uy * dy, self.chord_k * self.s_hi - self.uy * dy);
                     if self.ux > EPS {
                         a = a.max(c_lo / self.ux);
                         b = b.min(c_hi / self.ux);
@@ -223,15 +213,7 @@ mod tests {
     fn exact_spans_match_brute_force_at_many_bearings() {
         for k in 0..48 {
             let bearing = k as f64 * std::f64::consts::TAU / 48.0 + 0.013;
-            let s = Sector::new(
-                0.37,
-                -1.21,
-                bearing,
-                26f64.to_radians(),
-                1.03,
-                4.51,
-                ArcMode::Exact,
-            );
+            let s = Sector::new(0.37, -1.21, bearing, 26f64.to_radians(), 1.03, 4.51, ArcMode::Exact);
             let mut a = cells(&s, 0.05);
             let mut b = brute(&s, 0.05);
             a.sort();

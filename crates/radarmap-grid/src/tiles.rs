@@ -97,13 +97,7 @@ pub struct TileGrid {
 
 impl TileGrid {
     pub fn new(resolution_m: f64, p_init: f32) -> Self {
-        TileGrid {
-            resolution_m,
-            p_init,
-            tiles: Vec::new(),
-            index: TileMap::default(),
-            bbox: None,
-        }
+        TileGrid { resolution_m, p_init, tiles: Vec::new(), index: TileMap::default(), bbox: None }
     }
 
     pub fn tile_count(&self) -> usize {
@@ -137,14 +131,7 @@ impl TileGrid {
     #[inline]
     fn grow_bbox(&mut self, row: i32, col0: i32, col1: i32) {
         match &mut self.bbox {
-            None => {
-                self.bbox = Some(CellBox {
-                    col_min: col0,
-                    row_min: row,
-                    col_max: col1,
-                    row_max: row,
-                })
-            }
+            None => self.bbox = Some(CellBox { col_min: col0, row_min: row, col_max: col1, row_max: row }),
             Some(b) => {
                 b.col_min = b.col_min.min(col0);
                 b.col_max = b.col_max.max(col1);
@@ -156,9 +143,7 @@ impl TileGrid {
 
     /// A tile by its tile coordinates, if it exists.
     pub fn tile(&self, tile_col: i32, tile_row: i32) -> Option<&Tile> {
-        self.index
-            .get(&key(tile_col, tile_row))
-            .map(|&i| &self.tiles[i as usize])
+        self.index.get(&key(tile_col, tile_row)).map(|&i| &self.tiles[i as usize])
     }
 }
 
@@ -183,10 +168,7 @@ impl TileGrid {
     pub fn export(&self) -> DenseMap {
         let res = self.resolution_m;
         let Some(b) = self.bbox else {
-            return DenseMap {
-                resolution_m: res,
-                ..Default::default()
-            };
+            return DenseMap { resolution_m: res, ..Default::default() };
         };
         let w = (b.col_max - b.col_min + 1) as usize;
         let h = (b.row_max - b.row_min + 1) as usize;

@@ -1,20 +1,12 @@
 //! Geometric truths of the mappers on synthesized profiles.
 
 use radarmap_grid::bench::{measure_throughput, synthetic_profile};
-use radarmap_grid::{
-    Algorithm, ArcMode, BayesParams, Mapper, Measurement, SkipReason, ThesisParams,
-};
+use radarmap_grid::{Algorithm, ArcMode, BayesParams, Mapper, Measurement, SkipReason, ThesisParams};
 
 const BW: f64 = 0.4537856055185257; // 26°
 
 fn meas<'a>(x: f64, y: f64, bearing: f64, range: &'a [f64], profile: &'a [f32]) -> Measurement<'a> {
-    Measurement {
-        sensor_xyz_m: [x, y, 0.5],
-        bearing_rad: bearing,
-        beamwidth_rad: BW,
-        range_m: range,
-        profile,
-    }
+    Measurement { sensor_xyz_m: [x, y, 0.5], bearing_rad: bearing, beamwidth_rad: BW, range_m: range, profile }
 }
 
 fn thesis() -> Mapper {
@@ -27,10 +19,7 @@ fn p_at(m: &Mapper, x: f64, y: f64) -> Option<f32> {
 
 #[test]
 fn perpendicular_wall_at_3m_is_occupied_free_before_unknown_behind() {
-    for algo in [
-        Algorithm::Thesis(ThesisParams::default()),
-        Algorithm::Bayes(BayesParams::default()),
-    ] {
+    for algo in [Algorithm::Thesis(ThesisParams::default()), Algorithm::Bayes(BayesParams::default())] {
         let mut m = Mapper::new(0.05, algo).unwrap();
         for s in 0..20 {
             let (r, a) = synthetic_profile(Some(3.0), s);
@@ -63,8 +52,7 @@ fn grazing_views_keep_the_wall_with_thesis_but_erode_it_with_bayes() {
         let mut m = Mapper::new(0.05, algo).unwrap();
         for s in 0..20 {
             let (r, a) = synthetic_profile(Some(3.0), s);
-            m.integrate(&meas(0.0, 0.0, std::f64::consts::FRAC_PI_2, &r, &a))
-                .unwrap();
+            m.integrate(&meas(0.0, 0.0, std::f64::consts::FRAC_PI_2, &r, &a)).unwrap();
         }
         let before = p_at(&m, 0.01, 3.01).unwrap();
         for s in 0..200 {
@@ -90,11 +78,7 @@ fn a_cell_seen_from_one_direction_bin_stays_above_p_min_1() {
     }
     let c = m.cell_at(2.0, 0.1).unwrap();
     assert_eq!(c.dir_mask.count_ones(), 1);
-    assert!(
-        (c.p - floor1).abs() < 1e-6,
-        "p {} vs p_min(1) {floor1}",
-        c.p
-    );
+    assert!((c.p - floor1).abs() < 1e-6, "p {} vs p_min(1) {floor1}", c.p);
     let map = m.export();
     for (i, &p) in map.p.iter().enumerate() {
         if map.known[i] != 0 {
@@ -168,20 +152,13 @@ fn exact_and_line_arcs_agree_within_21cm_at_25m() {
     for &(x, y) in &exact {
         assert!(((x * x + y * y).sqrt() - 25.0).abs() < 0.1);
     }
-    let rms = (line
-        .iter()
-        .map(|&(x, y)| ((x * x + y * y).sqrt() - 25.0).powi(2))
-        .sum::<f64>()
-        / line.len() as f64)
-        .sqrt();
+    let rms =
+        (line.iter().map(|&(x, y)| ((x * x + y * y).sqrt() - 25.0).powi(2)).sum::<f64>() / line.len() as f64).sqrt();
     assert!(rms <= 0.21 + 0.025, "rms {rms}");
     let (ux, uy) = (0.3f64.cos(), 0.3f64.sin());
     let on_axis = |v: &[(f64, f64)]| {
-        let near: Vec<f64> = v
-            .iter()
-            .filter(|&&(x, y)| (x * uy - y * ux).abs() < 0.05)
-            .map(|&(x, y)| x * ux + y * uy)
-            .collect();
+        let near: Vec<f64> =
+            v.iter().filter(|&&(x, y)| (x * uy - y * ux).abs() < 0.05).map(|&(x, y)| x * ux + y * uy).collect();
         near.iter().sum::<f64>() / near.len() as f64
     };
     let diff = (on_axis(&exact) - on_axis(&line)).abs();
@@ -196,16 +173,8 @@ fn the_map_grows_in_every_direction_and_keeps_cells_in_place() {
     m.integrate(&meas(0.0, 0.0, 0.0, &r, &a)).unwrap();
     let first = m.export();
     let probe = [(3.025, 0.025), (1.025, 0.125), (2.025, -0.175)];
-    let before: Vec<f32> = probe
-        .iter()
-        .map(|&(x, y)| p_at(&m, x, y).unwrap())
-        .collect();
-    for (x, y, b) in [
-        (60.0, 0.0, 0.0),
-        (-60.0, 0.0, 3.1),
-        (0.0, 60.0, 1.5),
-        (0.0, -60.0, -1.5),
-    ] {
+    let before: Vec<f32> = probe.iter().map(|&(x, y)| p_at(&m, x, y).unwrap()).collect();
+    for (x, y, b) in [(60.0, 0.0, 0.0), (-60.0, 0.0, 3.1), (0.0, 60.0, 1.5), (0.0, -60.0, -1.5)] {
         m.integrate(&meas(x, y, b, &r, &a)).unwrap();
     }
     let grown = m.export();
@@ -222,11 +191,7 @@ fn the_map_grows_in_every_direction_and_keeps_cells_in_place() {
         assert_eq!(first.p[row0 * first.width + col0], p);
     }
     // Memory follows the explored area: five small patches, few tiles.
-    assert!(
-        m.grid().tile_count() < 60,
-        "{} tiles",
-        m.grid().tile_count()
-    );
+    assert!(m.grid().tile_count() < 60, "{} tiles", m.grid().tile_count());
 }
 
 #[test]
@@ -241,30 +206,12 @@ fn bad_inputs_are_skipped_with_a_count_and_leave_the_map_alone() {
     nan_prof[7] = f32::NAN;
     let cases: Vec<(Measurement, SkipReason)> = vec![
         (meas(f64::NAN, 0.0, 0.0, &r, &a), SkipReason::NonFinitePose),
-        (
-            meas(0.0, 0.0, f64::INFINITY, &r, &a),
-            SkipReason::NonFinitePose,
-        ),
-        (
-            meas(0.0, 0.0, 0.0, &r[..100], &a),
-            SkipReason::LengthMismatch,
-        ),
-        (
-            meas(0.0, 0.0, 0.0, &unsorted, &a),
-            SkipReason::RangeAxisNotIncreasing,
-        ),
-        (
-            meas(0.0, 0.0, 0.0, &r, &nan_prof),
-            SkipReason::NonFiniteProfile,
-        ),
+        (meas(0.0, 0.0, f64::INFINITY, &r, &a), SkipReason::NonFinitePose),
+        (meas(0.0, 0.0, 0.0, &r[..100], &a), SkipReason::LengthMismatch),
+        (meas(0.0, 0.0, 0.0, &unsorted, &a), SkipReason::RangeAxisNotIncreasing),
+        (meas(0.0, 0.0, 0.0, &r, &nan_prof), SkipReason::NonFiniteProfile),
         (meas(1e9, 0.0, 0.0, &r, &a), SkipReason::PoseOutOfRange),
-        (
-            Measurement {
-                beamwidth_rad: 4.0,
-                ..meas(0.0, 0.0, 0.0, &r, &a)
-            },
-            SkipReason::BadBeamwidth,
-        ),
+        (Measurement { beamwidth_rad: 4.0, ..meas(0.0, 0.0, 0.0, &r, &a) }, SkipReason::BadBeamwidth),
     ];
     for (mm, why) in &cases {
         assert_eq!(m.integrate(mm), Err(*why));
@@ -278,54 +225,21 @@ fn bad_inputs_are_skipped_with_a_count_and_leave_the_map_alone() {
 
 #[test]
 fn throughput_is_reported() {
-    let t = measure_throughput(
-        Algorithm::Thesis(ThesisParams::default()),
-        0.05,
-        Some(6.0),
-        200,
-    );
+    let t = measure_throughput(Algorithm::Thesis(ThesisParams::default()), 0.05, Some(6.0), 200);
     assert_eq!(t.measurements, 200);
     assert!(t.cells_updated > 200 * 1000);
-    eprintln!(
-        "thesis indoor: {:.0} meas/s, {:.2e} cells/s",
-        t.measurements_per_s, t.cell_updates_per_s
-    );
+    eprintln!("thesis indoor: {:.0} meas/s, {:.2e} cells/s", t.measurements_per_s, t.cell_updates_per_s);
 }
 
 #[test]
 #[ignore = "benchmark: cargo test -p radarmap-grid --release -- --ignored --nocapture"]
 fn throughput_report() {
     for (name, algo, target, arc) in [
-        (
-            "thesis indoor 6 m exact",
-            Algorithm::Thesis(ThesisParams::default()),
-            Some(6.0),
-            ArcMode::Exact,
-        ),
-        (
-            "thesis indoor 6 m line",
-            Algorithm::Thesis(ThesisParams::default()),
-            Some(6.0),
-            ArcMode::Line,
-        ),
-        (
-            "thesis open 25 m exact",
-            Algorithm::Thesis(ThesisParams::default()),
-            None,
-            ArcMode::Exact,
-        ),
-        (
-            "bayes indoor 6 m exact",
-            Algorithm::Bayes(BayesParams::default()),
-            Some(6.0),
-            ArcMode::Exact,
-        ),
-        (
-            "bayes open 25 m exact",
-            Algorithm::Bayes(BayesParams::default()),
-            None,
-            ArcMode::Exact,
-        ),
+        ("thesis indoor 6 m exact", Algorithm::Thesis(ThesisParams::default()), Some(6.0), ArcMode::Exact),
+        ("thesis indoor 6 m line", Algorithm::Thesis(ThesisParams::default()), Some(6.0), ArcMode::Line),
+        ("thesis open 25 m exact", Algorithm::Thesis(ThesisParams::default()), None, ArcMode::Exact),
+        ("bayes indoor 6 m exact", Algorithm::Bayes(BayesParams::default()), Some(6.0), ArcMode::Exact),
+        ("bayes open 25 m exact", Algorithm::Bayes(BayesParams::default()), None, ArcMode::Exact),
     ] {
         let algo = match algo {
             Algorithm::Thesis(mut p) => {

@@ -33,15 +33,7 @@ fn cell(m: &DenseMap, col: i64, row: i64) -> Cell {
     let r0 = (m.origin_xy_m.1 / m.resolution_m).round() as i64;
     let (c, r) = (col - c0, row - r0);
     if m.width == 0 || c < 0 || r < 0 || c >= m.width as i64 || r >= m.height as i64 {
-        return Cell {
-            p: 0.5,
-            nx: 0.0,
-            ny: 0.0,
-            a_max: 0.0,
-            mask: 0,
-            p_min: 0.5,
-            known: false,
-        };
+        return Cell { p: 0.5, nx: 0.0, ny: 0.0, a_max: 0.0, mask: 0, p_min: 0.5, known: false };
     }
     let i = r as usize * m.width + c as usize;
     Cell {
@@ -69,15 +61,7 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
     let before = mapper.export();
     let mut scratch = Scratch::default();
     let mut it = Interpreted::default();
-    interpret(
-        m.range_m,
-        m.profile,
-        &p.interp,
-        &p.model,
-        RES,
-        &mut scratch,
-        &mut it,
-    );
+    interpret(m.range_m, m.profile, &p.interp, &p.model, RES, &mut scratch, &mut it);
     mapper.integrate(m).unwrap();
     let after = mapper.export();
     if it.is_empty() {
@@ -101,12 +85,10 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
             let off_axis = angle_diff(dy.atan2(dx), m.bearing_rad).abs();
             let jf = (d - it.rho0_m) / RES;
             let dir = dy.atan2(dx).rem_euclid(TAU) / (TAU / k_bins);
-            let edge =
-                (d - s_lo).abs() < 1e-4 || (d - s_hi).abs() < 1e-4 || (off_axis - h).abs() < 1e-5;
+            let edge = (d - s_lo).abs() < 1e-4 || (d - s_hi).abs() < 1e-4 || (off_axis - h).abs() < 1e-5;
             let inside = d >= s_lo && d < s_hi && off_axis <= h;
-            let ambiguous = edge
-                || (inside
-                    && ((jf > -0.5 && near_half(jf) < 1e-3) || (dir - dir.round()).abs() < 1e-4));
+            let ambiguous =
+                edge || (inside && ((jf > -0.5 && near_half(jf) < 1e-3) || (dir - dir.round()).abs() < 1e-4));
             let old = cell(&before, col, row);
             let new = cell(&after, col, row);
             if ambiguous {
@@ -115,10 +97,7 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
             }
             if !inside {
                 // Untouched (the layers equal the snapshot's).
-                assert_eq!(
-                    new.known, old.known,
-                    "cell ({col}, {row}) outside the beam changed"
-                );
+                assert_eq!(new.known, old.known, "cell ({col}, {row}) outside the beam changed");
                 assert_eq!(new.p, old.p, "cell ({col}, {row}) outside the beam changed");
                 continue;
             }
@@ -136,10 +115,7 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
             }
             // Eq. 5.5.
             let cos_w = if a_max > 0.0 && d > 1e-6 {
-                ((nx * dx + ny * dy) / d)
-                    .abs()
-                    .min(1.0)
-                    .powi(p.normal_exponent)
+                ((nx * dx + ny * dy) / d).abs().min(1.0).powi(p.normal_exponent)
             } else {
                 1.0
             };
@@ -157,15 +133,8 @@ fn check_one(mapper: &mut Mapper, p: &ThesisParams, m: &Measurement) -> (usize, 
             }
             pn = pn.max(p_min as f64).min(p.p_max as f64);
             let at = format!("cell ({col}, {row}), d {d:.3} m, bin {j}");
-            assert!(
-                (new.p - pn).abs() <= 2e-6,
-                "{at}: p {} vs reference {pn}",
-                new.p
-            );
-            assert!(
-                (new.nx - nx).abs() <= 1e-5 && (new.ny - ny).abs() <= 1e-5,
-                "{at}: normal"
-            );
+            assert!((new.p - pn).abs() <= 2e-6, "{at}: p {} vs reference {pn}", new.p);
+            assert!((new.nx - nx).abs() <= 1e-5 && (new.ny - ny).abs() <= 1e-5, "{at}: normal");
             assert_eq!(new.a_max, a_max, "{at}: a_max");
             assert_eq!(new.mask, mask, "{at}: direction mask");
             assert_eq!(new.p_min, p_min, "{at}: p_min");
@@ -202,22 +171,13 @@ fn run_with(simd_cap: u8, p: ThesisParams, bw: f64) {
     let (mut compared, mut skipped) = (0, 0);
     for (i, &(x, y, b, target)) in poses.iter().enumerate() {
         let (r, a) = synthetic_profile(target, i as u32);
-        let m = Measurement {
-            sensor_xyz_m: [x, y, 0.5],
-            bearing_rad: b,
-            beamwidth_rad: bw,
-            range_m: &r,
-            profile: &a,
-        };
+        let m = Measurement { sensor_xyz_m: [x, y, 0.5], bearing_rad: b, beamwidth_rad: bw, range_m: &r, profile: &a };
         let (c, s) = check_one(&mut mapper, &p, &m);
         compared += c;
         skipped += s;
     }
     assert!(compared > 100_000, "compared {compared}");
-    assert!(
-        skipped * 50 < compared,
-        "too many ambiguous cells: {skipped} of {compared}"
-    );
+    assert!(skipped * 50 < compared, "too many ambiguous cells: {skipped} of {compared}");
 }
 
 #[test]
@@ -248,11 +208,7 @@ fn kernels_match_the_reference_with_a_wide_beam() {
 /// and an exponent other than 10 (powi instead of the four multiplications).
 #[test]
 fn kernels_match_the_reference_with_one_direction_bin_and_exponent_7() {
-    let p = ThesisParams {
-        direction_bins: 1,
-        normal_exponent: 7,
-        ..ThesisParams::default()
-    };
+    let p = ThesisParams { direction_bins: 1, normal_exponent: 7, ..ThesisParams::default() };
     for cap in [2, 1, 0] {
         run_with(cap, p.clone(), BW);
     }

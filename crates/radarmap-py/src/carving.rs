@@ -9,9 +9,7 @@ use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMetho
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use radarmap_core::dsp::{
-    detect_targets, NoiseModel, ProfileGeometry, Target, TargetDetector, TargetParams,
-};
+use radarmap_core::dsp::{detect_targets, NoiseModel, ProfileGeometry, Target, TargetDetector, TargetParams};
 use radarmap_grid::carving::{CarvingStats, CARVING_KEYS};
 use radarmap_grid::{CarvingMapper, CarvingParams, Echo, Look, ORIENTATION_BINS};
 
@@ -19,9 +17,7 @@ use crate::config::PySensorConfig;
 use crate::grid::{pairs_to_dict, to_value};
 
 fn contiguous(name: &str) -> PyErr {
-    PyValueError::new_err(format!(
-        "{name}: non-contiguous array (expected C-contiguous)"
-    ))
+    PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"))
 }
 
 /// Targets of many measurements as a dict of flat arrays + offsets.
@@ -47,20 +43,8 @@ fn targets_dict<'py>(py: Python<'py>, per_meas: Vec<Vec<Target>>) -> PyResult<Bo
     Ok(d)
 }
 
-fn target_params(
-    pfa: f64,
-    padding: u32,
-    guard_bins: usize,
-    training_bins: usize,
-    rank_fraction: f64,
-) -> TargetParams {
-    TargetParams {
-        pfa,
-        padding,
-        guard_bins,
-        training_bins,
-        rank_fraction,
-    }
+fn target_params(pfa: f64, padding: u32, guard_bins: usize, training_bins: usize, rank_fraction: f64) -> TargetParams {
+    TargetParams { pfa, padding, guard_bins, training_bins, rank_fraction }
 }
 
 /// Raw saw blocks (n, samples) int16 → targets (comb-free per-ramp spectra,
@@ -80,8 +64,7 @@ fn detect_targets_raw<'py>(
     rank_fraction: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = target_params(pfa, padding, guard_bins, training_bins, rank_fraction);
-    let mut det =
-        TargetDetector::new(&config.inner, p).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut det = TargetDetector::new(&config.inner, p).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let samples = config.inner.samples as usize;
     if blocks.shape()[1] != samples {
         return Err(PyValueError::new_err(format!(
@@ -90,8 +73,7 @@ fn detect_targets_raw<'py>(
         )));
     }
     let flat = blocks.as_slice().map_err(|_| contiguous("blocks"))?;
-    let per_meas: Vec<Vec<Target>> =
-        py.detach(|| flat.chunks_exact(samples).map(|b| det.detect(b)).collect());
+    let per_meas: Vec<Vec<Target>> = py.detach(|| flat.chunks_exact(samples).map(|b| det.detect(b)).collect());
     let g = *det.geometry();
     let d = targets_dict(py, per_meas)?;
     d.set_item("min_range_m", g.min_range_m)?;
@@ -148,20 +130,11 @@ fn detect_targets_profiles<'py>(
         max_range_m,
         reliable_min_range_m: min_range_m,
     };
-    let p = target_params(
-        pfa,
-        padding as u32,
-        guard_bins,
-        training_bins,
-        rank_fraction,
-    );
+    let p = target_params(pfa, padding as u32, guard_bins, training_bins, rank_fraction);
     let bins = profiles.shape()[1];
     let flat = profiles.as_slice().map_err(|_| contiguous("profiles"))?;
-    let per_meas: Vec<Vec<Target>> = py.detach(|| {
-        flat.chunks_exact(bins.max(1))
-            .map(|row| detect_targets(row, &g, &p, noise))
-            .collect()
-    });
+    let per_meas: Vec<Vec<Target>> =
+        py.detach(|| flat.chunks_exact(bins.max(1)).map(|row| detect_targets(row, &g, &p, noise)).collect());
     targets_dict(py, per_meas)
 }
 
@@ -181,15 +154,11 @@ impl PyCarvingMapper {
         if let Some(d) = params {
             for (k, v) in d.iter() {
                 let name: String = k.extract()?;
-                p.set(&name, &to_value(&v)?)
-                    .map_err(PyValueError::new_err)?;
+                p.set(&name, &to_value(&v)?).map_err(PyValueError::new_err)?;
             }
         }
         let inner = CarvingMapper::new(resolution_m, p).map_err(PyValueError::new_err)?;
-        Ok(PyCarvingMapper {
-            inner,
-            skipped: BTreeMap::new(),
-        })
+        Ok(PyCarvingMapper { inner, skipped: BTreeMap::new() })
     }
 
     #[staticmethod]
@@ -224,9 +193,7 @@ impl PyCarvingMapper {
         weight: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<(u64, u64, u64)> {
         let n = bearing_rad.len();
-        let xy = sensor_xy_m
-            .as_slice()
-            .map_err(|_| contiguous("sensor_xy_m"))?;
+        let xy = sensor_xy_m.as_slice().map_err(|_| contiguous("sensor_xy_m"))?;
         let slices = [
             ("bearing_rad", bearing_rad.as_slice()),
             ("beamwidth_rad", beamwidth_rad.as_slice()),
@@ -237,10 +204,7 @@ impl PyCarvingMapper {
         for (name, s) in slices {
             let s = s.map_err(|_| contiguous(name))?;
             if s.len() != n {
-                return Err(PyValueError::new_err(format!(
-                    "{name}: length {} is invalid (expected {n})",
-                    s.len()
-                )));
+                return Err(PyValueError::new_err(format!("{name}: length {} is invalid (expected {n})", s.len())));
             }
             cols.push(s);
         }
@@ -262,13 +226,7 @@ impl PyCarvingMapper {
                 "offsets: not a non-decreasing 0 … len(range_m) sequence (expected CSR offsets)",
             ));
         }
-        let echoes: Vec<Echo> = (0..r.len())
-            .map(|i| Echo {
-                range_m: r[i],
-                sigma_m: s[i],
-                weight: w[i],
-            })
-            .collect();
+        let echoes: Vec<Echo> = (0..r.len()).map(|i| Echo { range_m: r[i], sigma_m: s[i], weight: w[i] }).collect();
         let (inner, skipped) = (&mut self.inner, &mut self.skipped);
         Ok(py.detach(|| {
             let (mut ok, mut bad, mut cells) = (0u64, 0u64, 0u64);
@@ -302,9 +260,7 @@ impl PyCarvingMapper {
         let e = self.inner.export();
         let shape = (e.rows, e.cols, ORIENTATION_BINS);
         let d = PyDict::new(py);
-        let arr = |v: Vec<f32>| {
-            Array3::from_shape_vec(shape, v).map_err(|x| PyValueError::new_err(x.to_string()))
-        };
+        let arr = |v: Vec<f32>| Array3::from_shape_vec(shape, v).map_err(|x| PyValueError::new_err(x.to_string()));
         d.set_item("hit", arr(e.hit)?.into_pyarray(py))?;
         d.set_item("free", arr(e.free)?.into_pyarray(py))?;
         d.set_item("col_min", e.col_min)?;
@@ -313,12 +269,7 @@ impl PyCarvingMapper {
     }
 
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let CarvingStats {
-            integrated,
-            no_information,
-            cells_updated,
-            ..
-        } = self.inner.stats;
+        let CarvingStats { integrated, no_information, cells_updated, .. } = self.inner.stats;
         let d = PyDict::new(py);
         d.set_item("integrated", integrated)?;
         d.set_item("no_information", no_information)?;

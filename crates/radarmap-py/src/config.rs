@@ -16,9 +16,7 @@ fn parse_pattern(s: &str) -> PyResult<Pattern> {
     match s {
         "saw" => Ok(Pattern::Saw),
         "triangle" => Ok(Pattern::Triangle),
-        other => Err(PyValueError::new_err(format!(
-            "pattern: '{other}' is invalid (expected one of saw, triangle)"
-        ))),
+        other => Err(PyValueError::new_err(format!("pattern: '{other}' is invalid (expected one of saw, triangle)"))),
     }
 }
 
@@ -26,9 +24,7 @@ fn parse_window(s: &str) -> PyResult<Window> {
     match s {
         "none" => Ok(Window::None),
         "hann" => Ok(Window::Hann),
-        other => Err(PyValueError::new_err(format!(
-            "window: '{other}' is invalid (expected one of none, hann)"
-        ))),
+        other => Err(PyValueError::new_err(format!("window: '{other}' is invalid (expected one of none, hann)"))),
     }
 }
 
@@ -50,11 +46,8 @@ impl PySensorConfig {
     ) -> PyResult<Self> {
         // Negative or huge integers are reported like any other out-of-range value.
         let reg = |name: &str, v: i64| -> PyResult<u32> {
-            u32::try_from(v).map_err(|_| {
-                PyValueError::new_err(format!(
-                    "{name}: {v} is invalid (expected a non-negative integer)"
-                ))
-            })
+            u32::try_from(v)
+                .map_err(|_| PyValueError::new_err(format!("{name}: {v} is invalid (expected a non-negative integer)")))
         };
         let inner = SensorConfig {
             pattern: parse_pattern(pattern)?,
@@ -67,9 +60,7 @@ impl PySensorConfig {
             padding: reg("padding", padding)?,
             window: parse_window(window)?,
         };
-        inner
-            .validate()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        inner.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PySensorConfig { inner })
     }
 

@@ -54,9 +54,7 @@ fn range_profile<'py>(
         )));
     }
     let v: Vec<i16> = block.iter().copied().collect();
-    Ok(RangeProcessor::new(&config.inner)
-        .process(&v)
-        .into_pyarray(py))
+    Ok(RangeProcessor::new(&config.inner).process(&v).into_pyarray(py))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -73,8 +71,7 @@ use pyo3::types::PyDict;
 use radarmap_core::dsp::detect::{ca_cfar_alpha, interpolate_peak, os_cfar_alpha, os_rank};
 use radarmap_core::dsp::triangle::{split_ramps, Combine};
 use radarmap_core::dsp::{
-    CfarParams, DetectOptions, Detector, Interpolation, OsCfarParams, TriangleOptions,
-    TriangleProcessor,
+    CfarParams, DetectOptions, Detector, Interpolation, OsCfarParams, TriangleOptions, TriangleProcessor,
 };
 use radarmap_core::Window;
 
@@ -91,9 +88,7 @@ fn parse_interpolation(s: &str) -> PyResult<Interpolation> {
 
 fn check_pfa(pfa: f64) -> PyResult<()> {
     if !(pfa > 0.0 && pfa < 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "pfa: {pfa} is invalid (expected a probability in (0, 1))"
-        )));
+        return Err(PyValueError::new_err(format!("pfa: {pfa} is invalid (expected a probability in (0, 1))")));
     }
     Ok(())
 }
@@ -110,15 +105,9 @@ fn parse_detector(
     let cfar = || -> PyResult<CfarParams> {
         check_pfa(pfa)?;
         if training_cells == 0 {
-            return Err(PyValueError::new_err(
-                "training_cells: 0 is invalid (expected at least 1)",
-            ));
+            return Err(PyValueError::new_err("training_cells: 0 is invalid (expected at least 1)"));
         }
-        Ok(CfarParams {
-            guard_cells,
-            training_cells,
-            pfa,
-        })
+        Ok(CfarParams { guard_cells, training_cells, pfa })
     };
     match method {
         "max" | "max-response" => Ok(Detector::MaxResponse),
@@ -135,10 +124,7 @@ fn parse_detector(
                     "rank_fraction: {rank_fraction} is invalid (expected a fraction in (0, 1])"
                 )));
             }
-            Ok(Detector::OsCfar(OsCfarParams {
-                cfar: cfar()?,
-                rank_fraction,
-            }))
+            Ok(Detector::OsCfar(OsCfarParams { cfar: cfar()?, rank_fraction }))
         }
         other => Err(PyValueError::new_err(format!(
             "method: '{other}' is invalid (expected one of max-response, fixed, ca-cfar, os-cfar)"
@@ -158,7 +144,9 @@ fn detect_options(
         Some(c) => DetectOptions::for_config(&c.inner),
         None => DetectOptions {
             range_bin_m: range_bin_m.ok_or_else(|| {
-                PyValueError::new_err("range_bin_m: None is invalid (expected a bin size in metres when no config is given)")
+                PyValueError::new_err(
+                    "range_bin_m: None is invalid (expected a bin size in metres when no config is given)",
+                )
             })?,
             min_range_m: 0.0,
             max_range_m: f64::INFINITY,
@@ -206,36 +194,13 @@ fn detect<'py>(
     peaks_only: bool,
     interpolation: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let det = parse_detector(
-        method,
-        pfa,
-        guard_cells,
-        training_cells,
-        rank_fraction,
-        threshold,
-    )?;
-    let opts = detect_options(
-        config,
-        range_bin_m,
-        min_range_m,
-        max_range_m,
-        peaks_only,
-        interpolation,
-    )?;
+    let det = parse_detector(method, pfa, guard_cells, training_cells, rank_fraction, threshold)?;
+    let opts = detect_options(config, range_bin_m, min_range_m, max_range_m, peaks_only, interpolation)?;
     let prof: Vec<f32> = profile.as_array().iter().copied().collect();
     let r = py.detach(|| det.run(&prof, &opts));
     let d = PyDict::new(py);
-    let col = |f: fn(&radarmap_core::dsp::Detection) -> f64| -> Vec<f64> {
-        r.detections.iter().map(f).collect()
-    };
-    d.set_item(
-        "bin",
-        r.detections
-            .iter()
-            .map(|x| x.bin as i64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
+    let col = |f: fn(&radarmap_core::dsp::Detection) -> f64| -> Vec<f64> { r.detections.iter().map(f).collect() };
+    d.set_item("bin", r.detections.iter().map(|x| x.bin as i64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("bin_frac", col(|x| x.bin_frac).into_pyarray(py))?;
     d.set_item("range_m", col(|x| x.range_m).into_pyarray(py))?;
     d.set_item("amplitude", col(|x| x.amplitude).into_pyarray(py))?;
@@ -250,31 +215,19 @@ fn detect<'py>(
 fn cfar_alpha(method: &str, n_training: usize, pfa: f64, rank_fraction: f64) -> PyResult<f64> {
     check_pfa(pfa)?;
     if n_training == 0 {
-        return Err(PyValueError::new_err(
-            "n_training: 0 is invalid (expected at least 1)",
-        ));
+        return Err(PyValueError::new_err("n_training: 0 is invalid (expected at least 1)"));
     }
     match method {
         "ca-cfar" => Ok(ca_cfar_alpha(n_training, pfa)),
-        "os-cfar" => Ok(os_cfar_alpha(
-            n_training,
-            os_rank(n_training, rank_fraction),
-            pfa,
-        )),
-        other => Err(PyValueError::new_err(format!(
-            "method: '{other}' is invalid (expected ca-cfar or os-cfar)"
-        ))),
+        "os-cfar" => Ok(os_cfar_alpha(n_training, os_rank(n_training, rank_fraction), pfa)),
+        other => Err(PyValueError::new_err(format!("method: '{other}' is invalid (expected ca-cfar or os-cfar)"))),
     }
 }
 
 /// (offset in bins, peak amplitude) of the peak at `bin` from its neighbours.
 #[pyfunction]
 #[pyo3(signature = (profile, bin, interpolation="gaussian"))]
-fn interpolate_peak_bin(
-    profile: PyReadonlyArray1<'_, f32>,
-    bin: usize,
-    interpolation: &str,
-) -> PyResult<(f64, f64)> {
+fn interpolate_peak_bin(profile: PyReadonlyArray1<'_, f32>, bin: usize, interpolation: &str) -> PyResult<(f64, f64)> {
     let method = parse_interpolation(interpolation)?;
     let prof = profile.as_slice()?;
     if bin >= prof.len() {
@@ -290,9 +243,7 @@ fn parse_window(window: &str) -> PyResult<Window> {
     match window {
         "none" => Ok(Window::None),
         "hann" => Ok(Window::Hann),
-        other => Err(PyValueError::new_err(format!(
-            "window: '{other}' is invalid (expected none or hann)"
-        ))),
+        other => Err(PyValueError::new_err(format!("window: '{other}' is invalid (expected none or hann)"))),
     }
 }
 
@@ -307,20 +258,11 @@ fn triangle_processor(
         "concatenate" => Combine::Concatenate,
         "mean" => Combine::MeanMagnitude,
         other => {
-            return Err(PyValueError::new_err(format!(
-                "combine: '{other}' is invalid (expected concatenate or mean)"
-            )))
+            return Err(PyValueError::new_err(format!("combine: '{other}' is invalid (expected concatenate or mean)")))
         }
     };
-    TriangleProcessor::new(
-        &config.inner,
-        &TriangleOptions {
-            padding,
-            window,
-            combine,
-        },
-    )
-    .map_err(|e| PyValueError::new_err(e.to_string()))
+    TriangleProcessor::new(&config.inner, &TriangleOptions { padding, window, combine })
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 fn check_block_len(n: usize, config: &PySensorConfig) -> PyResult<()> {
@@ -389,28 +331,13 @@ fn triangle_range_rate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut proc = triangle_processor(config, padding, window, combine)?;
     check_block_len(blocks.shape()[1], config)?;
-    let opts = detect_options(
-        Some(config),
-        None,
-        min_range_m,
-        max_range_m,
-        true,
-        interpolation,
-    )?;
+    let opts = detect_options(Some(config), None, min_range_m, max_range_m, true, interpolation)?;
     let blocks = blocks.as_array();
     let n = blocks.nrows();
-    let mut cols = [
-        vec![f64::NAN; n],
-        vec![f64::NAN; n],
-        vec![f64::NAN; n],
-        vec![f64::NAN; n],
-    ];
+    let mut cols = [vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; n]];
     let mut row_buf = vec![0i16; blocks.ncols()];
     for (i, row) in blocks.rows().into_iter().enumerate() {
-        row_buf
-            .iter_mut()
-            .zip(row.iter())
-            .for_each(|(d, s)| *d = *s);
+        row_buf.iter_mut().zip(row.iter()).for_each(|(d, s)| *d = *s);
         if let Some(e) = proc.estimate(&row_buf, &opts) {
             cols[0][i] = e.range_m;
             cols[1][i] = e.range_rate_mps;
@@ -450,23 +377,16 @@ fn ramp_mean_profiles<'py>(
     padding: u32,
     window: &str,
 ) -> PyResult<(Bound<'py, PyArray2<f32>>, f64)> {
-    let mut proc =
-        radarmap_core::dsp::RampMeanProcessor::new(&config.inner, padding, parse_window(window)?)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut proc = radarmap_core::dsp::RampMeanProcessor::new(&config.inner, padding, parse_window(window)?)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     check_block_len(blocks.shape()[1], config)?;
     let blocks = blocks.as_array();
     let mut out = numpy::ndarray::Array2::<f32>::zeros((blocks.shape()[0], proc.n_bins()));
     let mut row_buf = vec![0i16; config.inner.samples as usize];
     for (i, row) in blocks.rows().into_iter().enumerate() {
-        row_buf
-            .iter_mut()
-            .zip(row.iter())
-            .for_each(|(d, s)| *d = *s);
+        row_buf.iter_mut().zip(row.iter()).for_each(|(d, s)| *d = *s);
         let prof = proc.process(&row_buf);
-        out.row_mut(i)
-            .iter_mut()
-            .zip(prof)
-            .for_each(|(d, s)| *d = s);
+        out.row_mut(i).iter_mut().zip(prof).for_each(|(d, s)| *d = s);
     }
     Ok((out.into_pyarray(py), proc.range_bin_m()))
 }

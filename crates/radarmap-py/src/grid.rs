@@ -2,17 +2,13 @@
 //! arrays. Parameters travel as a dict of name → number / string / None.
 
 use numpy::ndarray::Array2;
-use numpy::{
-    IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods,
-};
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use radarmap_grid::bench::measure_throughput;
 use radarmap_grid::params::{BAYES_KEYS, INTERPRET_KEYS, THESIS_KEYS};
-use radarmap_grid::{
-    Algorithm, BayesParams, Mapper, Measurement, ParamValue, RangeAxes, SkipReason, ThesisParams,
-};
+use radarmap_grid::{Algorithm, BayesParams, Mapper, Measurement, ParamValue, RangeAxes, SkipReason, ThesisParams};
 
 pub(crate) fn to_value(v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
     if v.is_none() {
@@ -22,15 +18,11 @@ pub(crate) fn to_value(v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
         return Ok(ParamValue::Text(s));
     }
     if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyValueError::new_err(format!(
-            "parameter: {v} is invalid (expected a number or a string)"
-        )));
+        return Err(PyValueError::new_err(format!("parameter: {v} is invalid (expected a number or a string)")));
     }
     match v.extract::<f64>() {
         Ok(x) => Ok(ParamValue::Num(x)),
-        Err(_) => Err(PyValueError::new_err(format!(
-            "parameter: {v} is invalid (expected a number or a string)"
-        ))),
+        Err(_) => Err(PyValueError::new_err(format!("parameter: {v} is invalid (expected a number or a string)"))),
     }
 }
 
@@ -66,9 +58,7 @@ pub(crate) fn pairs_to_dict<'py>(
     for (k, v) in pairs {
         match v {
             ParamValue::Num(x) => {
-                if x.fract() == 0.0
-                    && matches!(k, "sharpen_bins" | "normal_exponent" | "direction_bins")
-                {
+                if x.fract() == 0.0 && matches!(k, "sharpen_bins" | "normal_exponent" | "direction_bins") {
                     d.set_item(k, x as i64)?
                 } else {
                     d.set_item(k, x)?
@@ -98,11 +88,7 @@ pub struct PyGridMapper {
 impl PyGridMapper {
     #[new]
     #[pyo3(signature = (resolution_m=0.05, algorithm="thesis", params=None))]
-    fn new(
-        resolution_m: f64,
-        algorithm: &str,
-        params: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
+    fn new(resolution_m: f64, algorithm: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let algo = build_algorithm(algorithm, params)?;
         let inner = Mapper::new(resolution_m, algo).map_err(PyValueError::new_err)?;
         Ok(PyGridMapper { inner })
@@ -152,12 +138,12 @@ impl PyGridMapper {
         range_m: PyReadonlyArray1<'_, f64>,
         profile: PyReadonlyArray1<'_, f32>,
     ) -> PyResult<(u64, Option<&'static str>)> {
-        let r = range_m.as_slice().map_err(|_| {
-            PyValueError::new_err("range_m: non-contiguous array (expected contiguous float64)")
-        })?;
-        let a = profile.as_slice().map_err(|_| {
-            PyValueError::new_err("profile: non-contiguous array (expected contiguous float32)")
-        })?;
+        let r = range_m
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("range_m: non-contiguous array (expected contiguous float64)"))?;
+        let a = profile
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("profile: non-contiguous array (expected contiguous float32)"))?;
         let m = Measurement {
             sensor_xyz_m: [sensor_xyz_m.0, sensor_xyz_m.1, sensor_xyz_m.2],
             bearing_rad,
@@ -190,39 +176,21 @@ impl PyGridMapper {
                 shape[0], shape[1]
             )));
         }
-        let contiguous = |name: &str| {
-            PyValueError::new_err(format!(
-                "{name}: non-contiguous array (expected C-contiguous)"
-            ))
-        };
-        let xyz_flat = sensor_xyz_m
-            .as_slice()
-            .map_err(|_| contiguous("sensor_xyz_m"))?;
-        let xyz: Vec<[f64; 3]> = xyz_flat
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect();
+        let contiguous =
+            |name: &str| PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"));
+        let xyz_flat = sensor_xyz_m.as_slice().map_err(|_| contiguous("sensor_xyz_m"))?;
+        let xyz: Vec<[f64; 3]> = xyz_flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         let n_bins = profiles.shape()[1];
         let axes = match range_m.ndim() {
             1 => RangeAxes::Shared(range_m.as_slice().map_err(|_| contiguous("range_m"))?),
             2 => RangeAxes::PerRow(range_m.as_slice().map_err(|_| contiguous("range_m"))?),
-            d => {
-                return Err(PyValueError::new_err(format!(
-                    "range_m: {d} dimensions is invalid (expected 1 or 2)"
-                )))
-            }
+            d => return Err(PyValueError::new_err(format!("range_m: {d} dimensions is invalid (expected 1 or 2)"))),
         };
-        let b = bearing_rad
-            .as_slice()
-            .map_err(|_| contiguous("bearing_rad"))?;
-        let w = beamwidth_rad
-            .as_slice()
-            .map_err(|_| contiguous("beamwidth_rad"))?;
+        let b = bearing_rad.as_slice().map_err(|_| contiguous("bearing_rad"))?;
+        let w = beamwidth_rad.as_slice().map_err(|_| contiguous("beamwidth_rad"))?;
         let p = profiles.as_slice().map_err(|_| contiguous("profiles"))?;
         let inner = &mut self.inner;
-        let counts = py
-            .detach(|| inner.integrate_batch(&xyz, b, w, axes, p, n_bins))
-            .map_err(PyValueError::new_err)?;
+        let counts = py.detach(|| inner.integrate_batch(&xyz, b, w, axes, p, n_bins)).map_err(PyValueError::new_err)?;
         Ok((counts.integrated, counts.skipped, counts.cells_updated))
     }
 
@@ -240,10 +208,7 @@ impl PyGridMapper {
         d.set_item("skipped", sk)?;
         d.set_item("tiles", self.inner.grid().tile_count())?;
         d.set_item("bytes_allocated", self.inner.grid().bytes_allocated())?;
-        d.set_item(
-            "bytes_touched_per_cell_update",
-            self.inner.bytes_touched_per_cell_update(),
-        )?;
+        d.set_item("bytes_touched_per_cell_update", self.inner.bytes_touched_per_cell_update())?;
         Ok(d)
     }
 
@@ -254,49 +219,14 @@ impl PyGridMapper {
         let (h, w) = (m.height, m.width);
         let d = PyDict::new(py);
         let shape_err = |e: numpy::ndarray::ShapeError| PyValueError::new_err(e.to_string());
-        d.set_item(
-            "occupancy",
-            Array2::from_shape_vec((h, w), m.p)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "normal_x",
-            Array2::from_shape_vec((h, w), m.normal_x)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "normal_y",
-            Array2::from_shape_vec((h, w), m.normal_y)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "a_max",
-            Array2::from_shape_vec((h, w), m.a_max)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "direction_mask",
-            Array2::from_shape_vec((h, w), m.dir_mask)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
-        d.set_item(
-            "p_min",
-            Array2::from_shape_vec((h, w), m.p_min)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
+        d.set_item("occupancy", Array2::from_shape_vec((h, w), m.p).map_err(shape_err)?.into_pyarray(py))?;
+        d.set_item("normal_x", Array2::from_shape_vec((h, w), m.normal_x).map_err(shape_err)?.into_pyarray(py))?;
+        d.set_item("normal_y", Array2::from_shape_vec((h, w), m.normal_y).map_err(shape_err)?.into_pyarray(py))?;
+        d.set_item("a_max", Array2::from_shape_vec((h, w), m.a_max).map_err(shape_err)?.into_pyarray(py))?;
+        d.set_item("direction_mask", Array2::from_shape_vec((h, w), m.dir_mask).map_err(shape_err)?.into_pyarray(py))?;
+        d.set_item("p_min", Array2::from_shape_vec((h, w), m.p_min).map_err(shape_err)?.into_pyarray(py))?;
         let known: Vec<bool> = m.known.iter().map(|&k| k != 0).collect();
-        d.set_item(
-            "known",
-            Array2::from_shape_vec((h, w), known)
-                .map_err(shape_err)?
-                .into_pyarray(py),
-        )?;
+        d.set_item("known", Array2::from_shape_vec((h, w), known).map_err(shape_err)?.into_pyarray(py))?;
         d.set_item("origin_xy_m", m.origin_xy_m)?;
         d.set_item("resolution_m", m.resolution_m)?;
         Ok(d)
@@ -323,15 +253,9 @@ fn grid_throughput<'py>(
     d.set_item("measurements_per_s", t.measurements_per_s)?;
     d.set_item("cpu_seconds", t.cpu_seconds)?;
     d.set_item("cell_updates_per_s", t.cell_updates_per_s)?;
-    d.set_item(
-        "bytes_touched_per_cell_update",
-        t.bytes_touched_per_cell_update,
-    )?;
+    d.set_item("bytes_touched_per_cell_update", t.bytes_touched_per_cell_update)?;
     d.set_item("bytes_read_per_cell_update", t.bytes_read_per_cell_update)?;
-    d.set_item(
-        "bytes_written_per_cell_update",
-        t.bytes_written_per_cell_update,
-    )?;
+    d.set_item("bytes_written_per_cell_update", t.bytes_written_per_cell_update)?;
     Ok(d)
 }
 

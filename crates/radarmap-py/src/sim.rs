@@ -43,9 +43,7 @@ impl PyScene {
     }
     #[getter]
     fn config(&self) -> PySensorConfig {
-        PySensorConfig {
-            inner: self.inner.config.clone(),
-        }
+        PySensorConfig { inner: self.inner.config.clone() }
     }
     #[getter]
     fn has_laser(&self) -> bool {
@@ -64,10 +62,7 @@ impl PyScene {
             let d = PyDict::new(py);
             d.set_item("material", &self.inner.materials[w.material].name)?;
             d.set_item("thickness_m", w.thickness_m)?;
-            d.set_item(
-                "points",
-                w.points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
-            )?;
+            d.set_item("points", w.points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>())?;
             d.set_item("closed", w.closed)?;
             out.append(d)?;
         }
@@ -118,9 +113,7 @@ fn scene_from_yaml(text: &str, base_dir: Option<PathBuf>) -> PyResult<PyScene> {
         let p = base.join(name);
         std::fs::read_to_string(&p).map_err(|e| e.to_string())
     };
-    Scene::from_yaml_str(text, &load)
-        .map(|inner| PyScene { inner })
-        .map_err(|e| PyValueError::new_err(e.to_string()))
+    Scene::from_yaml_str(text, &load).map(|inner| PyScene { inner }).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// The scene simulator (deterministic for a given seed).
@@ -131,13 +124,7 @@ pub struct PySimulator {
 }
 
 fn pose(x_m: f64, y_m: f64, z_m: f64, yaw_rad: f64, tilt_rad: f64) -> SensorPose {
-    SensorPose {
-        x_m,
-        y_m,
-        z_m,
-        yaw_rad,
-        tilt_rad,
-    }
+    SensorPose { x_m, y_m, z_m, yaw_rad, tilt_rad }
 }
 
 #[pymethods]
@@ -152,9 +139,7 @@ impl PySimulator {
     }
     #[getter]
     fn config(&self) -> PySensorConfig {
-        PySensorConfig {
-            inner: self.sim.config().clone(),
-        }
+        PySensorConfig { inner: self.sim.config().clone() }
     }
     #[getter]
     fn scene_name(&self) -> String {
@@ -210,10 +195,7 @@ impl PySimulator {
         d.set_item("seq", m.seq)?;
         d.set_item("t_s", m.t_s)?;
         d.set_item("robot", (m.robot.x_m, m.robot.y_m, m.robot.theta_rad))?;
-        d.set_item(
-            "odometry",
-            (m.odometry.x_m, m.odometry.y_m, m.odometry.theta_rad),
-        )?;
+        d.set_item("odometry", (m.odometry.x_m, m.odometry.y_m, m.odometry.theta_rad))?;
         d.set_item("pan_rad", m.pan_rad)?;
         d.set_item("agc_gain_db", m.if_info.agc_gain_db)?;
         d.set_item("raw_if", m.raw_if.into_pyarray(py))?;
@@ -223,11 +205,7 @@ impl PySimulator {
 
     /// Laser scan at `t_s`: dict with t_s, robot, angle_min_rad, angle_increment_rad,
     /// ranges_m (float32, inf = no return), max_range_m, mount_yaw_rad; None without a laser.
-    fn laser_scan<'py>(
-        &mut self,
-        py: Python<'py>,
-        t_s: f64,
-    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+    fn laser_scan<'py>(&mut self, py: Python<'py>, t_s: f64) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(s) = self.sim.laser_scan(t_s) else {
             return Ok(None);
         };
@@ -254,9 +232,7 @@ impl PySimulator {
         tilt_rad: f64,
         t_s: f64,
     ) -> Bound<'py, PyArray1<i16>> {
-        self.sim
-            .measure_at(pose(x_m, y_m, z_m, yaw_rad, tilt_rad), t_s)
-            .into_pyarray(py)
+        self.sim.measure_at(pose(x_m, y_m, z_m, yaw_rad, tilt_rad), t_s).into_pyarray(py)
     }
 
     /// Propagation returns at a world pose: list of dicts {range_m, amplitude,
@@ -273,10 +249,7 @@ impl PySimulator {
         t_s: f64,
     ) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
-        for r in self
-            .sim
-            .returns_at(pose(x_m, y_m, z_m, yaw_rad, tilt_rad), t_s)
-        {
+        for r in self.sim.returns_at(pose(x_m, y_m, z_m, yaw_rad, tilt_rad), t_s) {
             let d = PyDict::new(py);
             d.set_item("range_m", r.range_m)?;
             d.set_item("amplitude", r.amplitude)?;
@@ -318,8 +291,7 @@ impl PySimulator {
             let buf = row.as_slice_mut().expect("row-major");
             let m = self.sim.next_measurement_into(buf);
             let mut prow = prof.row_mut(i);
-            self.proc
-                .process_into(buf, prow.as_slice_mut().expect("row-major"));
+            self.proc.process_into(buf, prow.as_slice_mut().expect("row-major"));
             t[i] = m.t_s;
             seq[i] = m.seq;
             pan[i] = m.pan_rad;

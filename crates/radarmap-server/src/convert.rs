@@ -5,11 +5,7 @@ use crate::engine::Versioned;
 use crate::proto;
 use radarmap_core::{Pattern, SensorConfig, Window};
 
-pub fn invalid(
-    field: &str,
-    value: impl std::fmt::Display,
-    expected: impl std::fmt::Display,
-) -> String {
+pub fn invalid(field: &str, value: impl std::fmt::Display, expected: impl std::fmt::Display) -> String {
     format!("{field}: {value} is invalid (expected {expected})")
 }
 
@@ -43,22 +39,13 @@ pub fn config_to_wire(v: &Versioned) -> proto::SensorConfig {
 
 /// Applies the set fields of `req` to `base`; enum values are checked here,
 /// everything else by [`SensorConfig::validate`].
-pub fn merge_request(
-    base: &SensorConfig,
-    req: &proto::SetConfigRequest,
-) -> Result<SensorConfig, String> {
+pub fn merge_request(base: &SensorConfig, req: &proto::SetConfigRequest) -> Result<SensorConfig, String> {
     let mut c = base.clone();
     if let Some(p) = req.pattern {
         c.pattern = match proto::Pattern::try_from(p) {
             Ok(proto::Pattern::Saw) => Pattern::Saw,
             Ok(proto::Pattern::Triangle) => Pattern::Triangle,
-            _ => {
-                return Err(invalid(
-                    "pattern",
-                    p,
-                    "PATTERN_SAW (1) or PATTERN_TRIANGLE (2)",
-                ))
-            }
+            _ => return Err(invalid("pattern", p, "PATTERN_SAW (1) or PATTERN_TRIANGLE (2)")),
         };
     }
     if let Some(w) = req.window {

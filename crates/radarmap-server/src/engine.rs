@@ -38,11 +38,7 @@ pub struct EngineOptions {
 
 impl Default for EngineOptions {
     fn default() -> Self {
-        EngineOptions {
-            as_fast_as_possible: false,
-            rate_hz: None,
-            max_clients: 64,
-        }
+        EngineOptions { as_fast_as_possible: false, rate_hz: None, max_clients: 64 }
     }
 }
 
@@ -83,19 +79,12 @@ impl Shared {
     }
 
     /// Validates and installs a new configuration; the state is unchanged on error.
-    pub fn set_config(
-        &self,
-        new: SensorConfig,
-        expected_revision: Option<u64>,
-    ) -> Result<Versioned, SetConfigError> {
+    pub fn set_config(&self, new: SensorConfig, expected_revision: Option<u64>) -> Result<Versioned, SetConfigError> {
         new.validate().map_err(SetConfigError::Invalid)?;
         let mut g = self.config.lock().unwrap();
         if let Some(want) = expected_revision {
             if want != g.revision {
-                return Err(SetConfigError::Stale {
-                    expected: want,
-                    current: g.revision,
-                });
+                return Err(SetConfigError::Stale { expected: want, current: g.revision });
             }
         }
         g.config = new;
@@ -116,10 +105,7 @@ impl Shared {
     pub fn set_sweep(&self, amplitude_rad: f64, period_s: f64) -> Result<(), PanError> {
         crate::pan::validate_sweep(amplitude_rad, period_s)?;
         let t = self.last_t_s();
-        self.pan
-            .lock()
-            .unwrap()
-            .set_sweep(amplitude_rad, period_s, t)
+        self.pan.lock().unwrap().set_sweep(amplitude_rad, period_s, t)
     }
 }
 
@@ -146,18 +132,11 @@ pub struct Engine {
 }
 
 impl Engine {
-    pub fn start(
-        frontend: Box<dyn FrontEnd>,
-        pan: Box<dyn PanSource>,
-        options: EngineOptions,
-    ) -> Engine {
+    pub fn start(frontend: Box<dyn FrontEnd>, pan: Box<dyn PanSource>, options: EngineOptions) -> Engine {
         let initial = frontend.initial_config().unwrap_or_default();
         let shared = Arc::new(Shared {
             hub: Hub::new(options.max_clients),
-            config: Mutex::new(Versioned {
-                config: initial,
-                revision: 1,
-            }),
+            config: Mutex::new(Versioned { config: initial, revision: 1 }),
             pan_name: pan.name(),
             pan: Mutex::new(pan),
             frontend_name: frontend.name(),
@@ -192,10 +171,7 @@ impl Engine {
             .name("radarmap-processing".into())
             .spawn(move || processing_loop(s2, full_rx, free_tx))
             .expect("spawn processing thread");
-        Engine {
-            shared,
-            threads: vec![acq, proc_],
-        }
+        Engine { shared, threads: vec![acq, proc_] }
     }
 
     pub fn stop(&mut self) {
@@ -217,10 +193,7 @@ impl Drop for Engine {
 }
 
 fn unix_ns() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or(0)
+    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(0)
 }
 
 fn acquisition_loop(
@@ -243,11 +216,7 @@ fn acquisition_loop(
         // Idle while nobody listens or while held.
         if !shared.running.load(Ordering::SeqCst) || shared.hub.client_count() == 0 {
             let g = shared.hub.demand_lock.lock().unwrap();
-            let _ = shared
-                .hub
-                .demand
-                .wait_timeout(g, Duration::from_millis(50))
-                .unwrap();
+            let _ = shared.hub.demand.wait_timeout(g, Duration::from_millis(50)).unwrap();
             next_deadline = None;
             continue;
         }
@@ -264,15 +233,8 @@ fn acquisition_loop(
         }
         let cfg = applied.clone().expect("configured");
         // Real-time pacing.
-        let rate = shared
-            .options
-            .rate_hz
-            .or_else(|| frontend.nominal_rate_hz(&cfg.config));
-        *shared.pacing_rate_hz.lock().unwrap() = if shared.options.as_fast_as_possible {
-            None
-        } else {
-            rate
-        };
+        let rate = shared.options.rate_hz.or_else(|| frontend.nominal_rate_hz(&cfg.config));
+        *shared.pacing_rate_hz.lock().unwrap() = if shared.options.as_fast_as_possible { None } else { rate };
         if let (false, Some(rate)) = (shared.options.as_fast_as_possible, rate) {
             let period = Duration::from_secs_f64(1.0 / rate.max(1e-3));
             let now = Instant::now();
@@ -304,11 +266,7 @@ fn acquisition_loop(
             }
         };
         let acquired_unix_ns = unix_ns();
-        let req = AcquireRequest {
-            seq: seq + 1,
-            t_s,
-            pan_rad,
-        };
+        let req = AcquireRequest { seq: seq + 1, t_s, pan_rad };
         match frontend.acquire(&req, &mut buf) {
             Ok(meta) => {
                 virtual_k += 1;
@@ -321,24 +279,14 @@ fn acquisition_loop(
                 shared.acquired.fetch_add(1, Ordering::Relaxed);
                 shared.last_seq.store(seq, Ordering::Relaxed);
                 shared.last_t_s_bits.store(t_s.to_bits(), Ordering::Relaxed);
-                shared
-                    .last_pan_bits
-                    .store(pan_rad.to_bits(), Ordering::Relaxed);
+                shared.last_pan_bits.store(pan_rad.to_bits(), Ordering::Relaxed);
                 if pan_rad.is_finite() {
                     let mut h = shared.health.lock().unwrap();
                     if *h != "ok" {
                         *h = "ok".into();
                     }
                 }
-                let item = Acquired {
-                    seq,
-                    t_s,
-                    pan_rad,
-                    acquired_unix_ns,
-                    config: cfg,
-                    buf,
-                    meta,
-                };
+                let item = Acquired { seq, t_s, pan_rad, acquired_unix_ns, config: cfg, buf, meta };
                 if full_tx.send(item).is_err() {
                     return;
                 }
@@ -353,11 +301,7 @@ fn acquisition_loop(
     }
 }
 
-fn processing_loop(
-    shared: Arc<Shared>,
-    full_rx: mpsc::Receiver<Acquired>,
-    free_tx: mpsc::Sender<Vec<i16>>,
-) {
+fn processing_loop(shared: Arc<Shared>, full_rx: mpsc::Receiver<Acquired>, free_tx: mpsc::Sender<Vec<i16>>) {
     let mut processor: Option<(u64, RangeProcessor)> = None;
     let beamwidth_rad = BEAMWIDTH_DEG.to_radians();
     let mut profile = Vec::new();

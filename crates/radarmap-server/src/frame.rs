@@ -28,17 +28,11 @@ pub struct Frame {
 
 impl Frame {
     pub fn raw(&self) -> Vec<i16> {
-        self.raw_le
-            .chunks_exact(2)
-            .map(|b| i16::from_le_bytes([b[0], b[1]]))
-            .collect()
+        self.raw_le.chunks_exact(2).map(|b| i16::from_le_bytes([b[0], b[1]])).collect()
     }
 
     pub fn profile(&self) -> Vec<f32> {
-        self.profile_le
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect()
+        self.profile_le.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
     }
 
     pub fn header(&self) -> proto::FrameHeader {

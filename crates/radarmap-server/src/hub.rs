@@ -105,12 +105,7 @@ pub struct TooManyClients(pub usize);
 
 impl Hub {
     pub fn new(max_clients: usize) -> Arc<Hub> {
-        Arc::new(Hub {
-            inner: Mutex::default(),
-            demand: Condvar::new(),
-            demand_lock: Mutex::new(()),
-            max_clients,
-        })
+        Arc::new(Hub { inner: Mutex::default(), demand: Condvar::new(), demand_lock: Mutex::new(()), max_clients })
     }
 
     pub fn subscribe(self: &Arc<Self>, info: ClientInfo) -> Result<Subscription, TooManyClients> {
@@ -125,24 +120,12 @@ impl Hub {
             g.next_id += 1;
             g.total_clients += 1;
             let id = g.next_id;
-            g.clients.insert(
-                id,
-                Entry {
-                    tx,
-                    counters: counters.clone(),
-                    info: ClientInfo { capacity, ..info },
-                },
-            );
+            g.clients.insert(id, Entry { tx, counters: counters.clone(), info: ClientInfo { capacity, ..info } });
             id
         };
         let _g = self.demand_lock.lock().unwrap();
         self.demand.notify_all();
-        Ok(Subscription {
-            id,
-            rx,
-            counters,
-            hub: self.clone(),
-        })
+        Ok(Subscription { id, rx, counters, hub: self.clone() })
     }
 
     fn remove(&self, id: u64) {
@@ -178,10 +161,7 @@ impl Hub {
         let mut taken = 0;
         for (&id, e) in g.clients.iter() {
             let dropped_before = e.counters.dropped.load(Ordering::Relaxed);
-            match e.tx.try_send(Delivery {
-                frame: frame.clone(),
-                dropped_before,
-            }) {
+            match e.tx.try_send(Delivery { frame: frame.clone(), dropped_before }) {
                 Ok(()) => taken += 1,
                 Err(mpsc::error::TrySendError::Full(_)) => {
                     e.counters.dropped.fetch_add(1, Ordering::Relaxed);
@@ -215,20 +195,8 @@ impl Hub {
     /// (clients ever, sent over all clients, dropped over all clients)
     pub fn totals(&self) -> (u64, u64, u64) {
         let g = self.inner.lock().unwrap();
-        let live_sent: u64 = g
-            .clients
-            .values()
-            .map(|e| e.counters.sent.load(Ordering::Relaxed))
-            .sum();
-        let live_dropped: u64 = g
-            .clients
-            .values()
-            .map(|e| e.counters.dropped.load(Ordering::Relaxed))
-            .sum();
-        (
-            g.total_clients,
-            g.departed_sent + live_sent,
-            g.departed_dropped + live_dropped,
-        )
+        let live_sent: u64 = g.clients.values().map(|e| e.counters.sent.load(Ordering::Relaxed)).sum();
+        let live_dropped: u64 = g.clients.values().map(|e| e.counters.dropped.load(Ordering::Relaxed)).sum();
+        (g.total_clients, g.departed_sent + live_sent, g.departed_dropped + live_dropped)
     }
 }

@@ -19,6 +19,5 @@ pub mod service;
 pub mod proto {
     #![allow(clippy::all)]
     tonic::include_proto!("radarmap.v1");
-    pub const FILE_DESCRIPTOR_SET: &[u8] =
-        tonic::include_file_descriptor_set!("radarmap_descriptor");
+    pub const FILE_DESCRIPTOR_SET: &[u8] = tonic::include_file_descriptor_set!("radarmap_descriptor");
 }

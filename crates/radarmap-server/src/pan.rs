@@ -15,11 +15,7 @@ pub const MAX_PERIOD_S: f64 = 3600.0;
 #[derive(Clone, Debug, PartialEq)]
 pub enum PanError {
     /// A rejected parameter: (field, value, expected).
-    Invalid {
-        field: &'static str,
-        value: String,
-        expected: String,
-    },
+    Invalid { field: &'static str, value: String, expected: String },
     /// The device failed.
     Device(String),
 }
@@ -27,11 +23,7 @@ pub enum PanError {
 impl fmt::Display for PanError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            PanError::Invalid {
-                field,
-                value,
-                expected,
-            } => {
+            PanError::Invalid { field, value, expected } => {
                 write!(f, "{field}: {value} is invalid (expected {expected})")
             }
             PanError::Device(m) => write!(f, "pan device: {m}"),
@@ -56,9 +48,7 @@ pub fn validate_sweep(amplitude_rad: f64, period_s: f64) -> Result<(), PanError>
         return Err(PanError::Invalid {
             field: "period_s",
             value: period_s.to_string(),
-            expected: format!(
-                "a number of seconds in {MIN_PERIOD_S}..={MAX_PERIOD_S} (or 0 with amplitude 0)"
-            ),
+            expected: format!("a number of seconds in {MIN_PERIOD_S}..={MAX_PERIOD_S} (or 0 with amplitude 0)"),
         });
     }
     Ok(())
@@ -88,12 +78,7 @@ pub struct SimulatedSweeper {
 
 impl SimulatedSweeper {
     pub fn new(amplitude_rad: f64, period_s: f64) -> Self {
-        SimulatedSweeper {
-            amplitude_rad,
-            period_s,
-            phase_rad: 0.0,
-            phase_t_s: 0.0,
-        }
+        SimulatedSweeper { amplitude_rad, period_s, phase_rad: 0.0, phase_t_s: 0.0 }
     }
 
     fn phase_at(&self, t_s: f64) -> f64 {
@@ -187,10 +172,7 @@ impl SerialPortLink {
             .timeout(Duration::from_millis(stepper_protocol::REPLY_TIMEOUT_MS))
             .open()
             .map_err(io::Error::other)?;
-        Ok(SerialPortLink {
-            port,
-            pending: Vec::new(),
-        })
+        Ok(SerialPortLink { port, pending: Vec::new() })
     }
 }
 
@@ -205,15 +187,10 @@ impl SerialLink for SerialPortLink {
         loop {
             if let Some(pos) = self.pending.iter().position(|&b| b == b'\n') {
                 let line: Vec<u8> = self.pending.drain(..=pos).collect();
-                return Ok(String::from_utf8_lossy(&line[..pos])
-                    .trim_end_matches('\r')
-                    .to_string());
+                return Ok(String::from_utf8_lossy(&line[..pos]).trim_end_matches('\r').to_string());
             }
             if std::time::Instant::now() >= deadline {
-                return Err(io::Error::new(
-                    io::ErrorKind::TimedOut,
-                    "no reply from the stepper controller",
-                ));
+                return Err(io::Error::new(io::ErrorKind::TimedOut, "no reply from the stepper controller"));
             }
             match io::Read::read(&mut self.port, &mut byte) {
                 Ok(n) => self.pending.extend_from_slice(&byte[..n]),
@@ -235,12 +212,7 @@ pub struct SerialSweeper {
 
 impl SerialSweeper {
     pub fn new(link: Box<dyn SerialLink>, name: &str) -> Result<Self, PanError> {
-        let mut s = SerialSweeper {
-            link,
-            name: name.to_string(),
-            amplitude_rad: 0.0,
-            period_s: 0.0,
-        };
+        let mut s = SerialSweeper { link, name: name.to_string(), amplitude_rad: 0.0, period_s: 0.0 };
         s.command(&stepper_protocol::identify())?;
         s.command(&stepper_protocol::stop())?;
         Ok(s)
@@ -249,10 +221,7 @@ impl SerialSweeper {
     fn command(&mut self, cmd: &str) -> Result<String, PanError> {
         let dev = |e: io::Error| PanError::Device(e.to_string());
         self.link.write_all(cmd.as_bytes()).map_err(dev)?;
-        let reply = self
-            .link
-            .read_line(Duration::from_millis(stepper_protocol::REPLY_TIMEOUT_MS))
-            .map_err(dev)?;
+        let reply = self.link.read_line(Duration::from_millis(stepper_protocol::REPLY_TIMEOUT_MS)).map_err(dev)?;
         if reply.starts_with("ERR") {
             return Err(PanError::Device(format!("{} -> {}", cmd.trim(), reply)));
         }
@@ -277,10 +246,7 @@ impl PanSource for SerialSweeper {
         if steps == 0 || period_s == 0.0 {
             self.command(&stepper_protocol::stop())?;
         } else {
-            self.command(&stepper_protocol::sweep(
-                steps,
-                (period_s * 1000.0).round() as u64,
-            ))?;
+            self.command(&stepper_protocol::sweep(steps, (period_s * 1000.0).round() as u64))?;
         }
         self.amplitude_rad = amplitude_rad;
         self.period_s = period_s;
@@ -382,12 +348,9 @@ impl SerialLink for EmulatedStepper {
     }
 
     fn read_line(&mut self, _timeout: Duration) -> io::Result<String> {
-        self.replies.pop_front().ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::TimedOut,
-                "no reply from the stepper controller",
-            )
-        })
+        self.replies
+            .pop_front()
+            .ok_or_else(|| io::Error::new(io::ErrorKind::TimedOut, "no reply from the stepper controller"))
     }
 }
 
@@ -407,10 +370,7 @@ mod tests {
     #[test]
     fn sweep_limits_name_the_field() {
         let e = validate_sweep(4.0, 6.0).unwrap_err().to_string();
-        assert!(
-            e.starts_with("amplitude_rad: 4 is invalid (expected"),
-            "{e}"
-        );
+        assert!(e.starts_with("amplitude_rad: 4 is invalid (expected"), "{e}");
         let e = validate_sweep(1.0, 0.1).unwrap_err().to_string();
         assert!(e.starts_with("period_s:"), "{e}");
         validate_sweep(0.0, 0.0).unwrap();

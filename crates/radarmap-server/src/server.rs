@@ -28,11 +28,7 @@ pub struct ServeOptions {
 
 impl Default for ServeOptions {
     fn default() -> Self {
-        ServeOptions {
-            token: None,
-            tls: None,
-            default_queue: 64,
-        }
+        ServeOptions { token: None, tls: None, default_queue: 64 }
     }
 }
 
@@ -64,18 +60,12 @@ impl tonic::service::Interceptor for Auth {
         let Some(expected) = &self.expected else {
             return Ok(req);
         };
-        let got = req
-            .metadata()
-            .get("authorization")
-            .and_then(|v| v.to_str().ok())
-            .unwrap_or("");
+        let got = req.metadata().get("authorization").and_then(|v| v.to_str().ok()).unwrap_or("");
         let token = got.strip_prefix("Bearer ").unwrap_or("");
         if constant_time_eq(token.as_bytes(), expected.as_bytes()) {
             Ok(req)
         } else {
-            Err(Status::unauthenticated(
-                "authorization: missing or wrong bearer token",
-            ))
+            Err(Status::unauthenticated("authorization: missing or wrong bearer token"))
         }
     }
 }
@@ -89,14 +79,8 @@ pub async fn serve(
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let addr = listener.local_addr()?;
     check_bind(&addr, opts.token.as_deref())?;
-    let auth = Auth {
-        expected: opts.token.clone().map(Arc::new),
-    };
-    let svc = RadarService {
-        shared,
-        default_queue: opts.default_queue,
-        max_response_bytes: MAX_RESPONSE_BYTES,
-    };
+    let auth = Auth { expected: opts.token.clone().map(Arc::new) };
+    let svc = RadarService { shared, default_queue: opts.default_queue, max_response_bytes: MAX_RESPONSE_BYTES };
     let api = RadarSensorServer::new(svc)
         .max_decoding_message_size(MAX_REQUEST_BYTES)
         .max_encoding_message_size(MAX_RESPONSE_BYTES);
@@ -115,8 +99,7 @@ pub async fn serve(
     if let Some((cert, key)) = &opts.tls {
         let cert = std::fs::read(cert).map_err(|e| format!("tls-cert: {}: {e}", cert.display()))?;
         let key = std::fs::read(key).map_err(|e| format!("tls-key: {}: {e}", key.display()))?;
-        builder =
-            builder.tls_config(ServerTlsConfig::new().identity(Identity::from_pem(cert, key)))?;
+        builder = builder.tls_config(ServerTlsConfig::new().identity(Identity::from_pem(cert, key)))?;
     }
     let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
     builder

@@ -49,9 +49,7 @@ fn kind_to(k: Kind) -> i32 {
 }
 
 fn peer<T>(req: &Request<T>) -> String {
-    req.remote_addr()
-        .map(|a| a.to_string())
-        .unwrap_or_else(|| "unknown".into())
+    req.remote_addr().map(|a| a.to_string()).unwrap_or_else(|| "unknown".into())
 }
 
 /// A client's frame stream; dropping it (client gone) unsubscribes.
@@ -66,16 +64,9 @@ impl tokio_stream::Stream for ClientStream {
 
     fn poll_next(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Option<Self::Item>> {
         match self.sub.rx.poll_recv(cx) {
-            Poll::Ready(Some(Delivery {
-                frame,
-                dropped_before,
-            })) => {
+            Poll::Ready(Some(Delivery { frame, dropped_before })) => {
                 self.sub.counters.sent.fetch_add(1, Ordering::Relaxed);
-                Poll::Ready(Some(Ok(frame.to_wire(
-                    self.kind,
-                    dropped_before,
-                    self.sub.id,
-                ))))
+                Poll::Ready(Some(Ok(frame.to_wire(self.kind, dropped_before, self.sub.id))))
             }
             // The hub closed the subscription: the server is shutting down.
             // UNAVAILABLE tells reconnecting clients to come back.
@@ -137,33 +128,14 @@ impl RadarService {
 
     fn sweep_state(&self, amplitude_rad: f64, period_s: f64) -> proto::SweepState {
         let pan = f64::from_bits(self.shared.last_pan_bits.load(Ordering::Relaxed));
-        proto::SweepState {
-            amplitude_rad,
-            period_s,
-            pan_rad: pan,
-            source: self.shared.pan_name.clone(),
-        }
+        proto::SweepState { amplitude_rad, period_s, pan_rad: pan, source: self.shared.pan_name.clone() }
     }
 
-    fn subscribe(
-        &self,
-        peer: String,
-        rpc: &'static str,
-        kind: Kind,
-        capacity: usize,
-    ) -> Result<Subscription, Status> {
+    fn subscribe(&self, peer: String, rpc: &'static str, kind: Kind, capacity: usize) -> Result<Subscription, Status> {
         self.shared
             .hub
-            .subscribe(ClientInfo {
-                peer,
-                rpc,
-                kind,
-                capacity,
-                connected: Instant::now(),
-            })
-            .map_err(|e| {
-                Status::resource_exhausted(format!("clients: {} connected is the limit", e.0))
-            })
+            .subscribe(ClientInfo { peer, rpc, kind, capacity, connected: Instant::now() })
+            .map_err(|e| Status::resource_exhausted(format!("clients: {} connected is the limit", e.0)))
     }
 }
 
@@ -176,10 +148,7 @@ impl RadarSensor for RadarService {
         Ok(Response::new(config_to_wire(&self.shared.current())))
     }
 
-    async fn set_config(
-        &self,
-        req: Request<proto::SetConfigRequest>,
-    ) -> Result<Response<proto::SensorConfig>, Status> {
+    async fn set_config(&self, req: Request<proto::SetConfigRequest>) -> Result<Response<proto::SensorConfig>, Status> {
         let req = req.into_inner();
         let base = self.shared.current();
         let merged = merge_request(&base.config, &req).map_err(Status::invalid_argument)?;
@@ -195,18 +164,13 @@ impl RadarSensor for RadarService {
                         "expected_revision: {expected} is stale (current revision {current})"
                     )))
                 } else {
-                    Err(Status::aborted(format!(
-                        "configuration changed concurrently (revision {current}); retry"
-                    )))
+                    Err(Status::aborted(format!("configuration changed concurrently (revision {current}); retry")))
                 }
             }
         }
     }
 
-    async fn measure(
-        &self,
-        req: Request<proto::MeasureRequest>,
-    ) -> Result<Response<proto::MeasureResponse>, Status> {
+    async fn measure(&self, req: Request<proto::MeasureRequest>) -> Result<Response<proto::MeasureResponse>, Status> {
         let peer = peer(&req);
         let req = req.into_inner();
         let kind = kind_from(req.kind)?;
@@ -219,8 +183,7 @@ impl RadarSensor for RadarService {
             )));
         }
         let cur = self.shared.current();
-        let per_frame =
-            Frame::wire_size_estimate(cur.config.samples as usize, cur.config.n_bins(), kind);
+        let per_frame = Frame::wire_size_estimate(cur.config.samples as usize, cur.config.n_bins(), kind);
         let max_count = (self.max_response_bytes / per_frame).max(1) as u32;
         if count > max_count {
             return Err(Status::invalid_argument(invalid(
@@ -237,22 +200,11 @@ impl RadarSensor for RadarService {
             )));
         }
         if !self.shared.running.load(Ordering::SeqCst) {
-            return Err(Status::failed_precondition(
-                "acquisition is held; call SetAcquisition(running=true) first",
-            ));
+            return Err(Status::failed_precondition("acquisition is held; call SetAcquisition(running=true) first"));
         }
-        let rate = cur.config.max_measurement_rate_hz().min(
-            self.shared
-                .pacing_rate_hz
-                .lock()
-                .unwrap()
-                .unwrap_or(f64::MAX),
-        );
-        let timeout = if req.timeout_s > 0.0 {
-            req.timeout_s
-        } else {
-            5.0 + 2.0 * count as f64 / rate.max(1.0)
-        };
+        let rate =
+            cur.config.max_measurement_rate_hz().min(self.shared.pacing_rate_hz.lock().unwrap().unwrap_or(f64::MAX));
+        let timeout = if req.timeout_s > 0.0 { req.timeout_s } else { 5.0 + 2.0 * count as f64 / rate.max(1.0) };
         // Room for frames of the previous revision still in the pipeline.
         let mut sub = self.subscribe(peer, "Measure", kind, count as usize + 8)?;
         let deadline = tokio::time::Instant::now() + Duration::from_secs_f64(timeout);
@@ -281,10 +233,7 @@ impl RadarSensor for RadarService {
 
     type StreamStream = ClientStream;
 
-    async fn stream(
-        &self,
-        req: Request<proto::StreamRequest>,
-    ) -> Result<Response<Self::StreamStream>, Status> {
+    async fn stream(&self, req: Request<proto::StreamRequest>) -> Result<Response<Self::StreamStream>, Status> {
         let peer = peer(&req);
         let req = req.into_inner();
         let kind = kind_from(req.kind)?;
@@ -292,23 +241,12 @@ impl RadarSensor for RadarService {
             return Err(Status::invalid_argument(invalid(
                 "queue_capacity",
                 req.queue_capacity,
-                format!(
-                    "an integer in 0..={MAX_QUEUE_CAPACITY} (0: server default {})",
-                    self.default_queue
-                ),
+                format!("an integer in 0..={MAX_QUEUE_CAPACITY} (0: server default {})", self.default_queue),
             )));
         }
-        let capacity = if req.queue_capacity == 0 {
-            self.default_queue
-        } else {
-            req.queue_capacity as usize
-        };
+        let capacity = if req.queue_capacity == 0 { self.default_queue } else { req.queue_capacity as usize };
         let sub = self.subscribe(peer, "Stream", kind, capacity)?;
-        Ok(Response::new(ClientStream {
-            sub,
-            kind,
-            ended: false,
-        }))
+        Ok(Response::new(ClientStream { sub, kind, ended: false }))
     }
 
     async fn get_status(
@@ -318,10 +256,7 @@ impl RadarSensor for RadarService {
         Ok(Response::new(self.status()))
     }
 
-    async fn set_sweep(
-        &self,
-        req: Request<proto::SetSweepRequest>,
-    ) -> Result<Response<proto::SweepState>, Status> {
+    async fn set_sweep(&self, req: Request<proto::SetSweepRequest>) -> Result<Response<proto::SweepState>, Status> {
         let req = req.into_inner();
         let (a0, p0) = self.shared.pan.lock().unwrap().sweep();
         let a = req.amplitude_rad.unwrap_or(a0);
@@ -336,10 +271,7 @@ impl RadarSensor for RadarService {
         Ok(Response::new(self.sweep_state(a, p)))
     }
 
-    async fn get_sweep(
-        &self,
-        _req: Request<proto::GetSweepRequest>,
-    ) -> Result<Response<proto::SweepState>, Status> {
+    async fn get_sweep(&self, _req: Request<proto::GetSweepRequest>) -> Result<Response<proto::SweepState>, Status> {
         let (a, p) = self.shared.pan.lock().unwrap().sweep();
         Ok(Response::new(self.sweep_state(a, p)))
     }

@@ -40,21 +40,10 @@ fn table_4_1_register_writes() {
     assert_eq!(w[4], vec![0x04, 0x00, 0x80]);
     // Triangle pattern.
     dds.writes.lock().unwrap().clear();
-    fe.configure(&SensorConfig {
-        pattern: Pattern::Triangle,
-        ..c.clone()
-    })
-    .unwrap();
-    assert_eq!(
-        dds.writes.lock().unwrap().last().unwrap(),
-        &frame("CONTROL", CONTROL_PATTERN_TRIANGLE)
-    );
+    fe.configure(&SensorConfig { pattern: Pattern::Triangle, ..c.clone() }).unwrap();
+    assert_eq!(dds.writes.lock().unwrap().last().unwrap(), &frame("CONTROL", CONTROL_PATTERN_TRIANGLE));
     // A larger sweep per increment gives a real STEP value: 12.5 MHz/LSB at RF.
-    let wide = SensorConfig {
-        nincr: 10,
-        bw_mhz: 250.0,
-        ..c
-    };
+    let wide = SensorConfig { nincr: 10, bw_mhz: 250.0, ..c };
     assert_eq!(register_value(reg("STEP"), &wide), 2);
     let step_rf_hz: f64 = 50e6 / 8192.0 * 2048.0;
     assert!((step_rf_hz - 12.5e6).abs() < 1.0);
@@ -77,29 +66,14 @@ fn every_measurement_restarts_the_modulation_and_reads_samples_times_divisor_fra
     dds.writes.lock().unwrap().clear();
     let mut buf = Vec::new();
     for seq in 1..=3 {
-        fe.acquire(
-            &AcquireRequest {
-                seq,
-                t_s: 0.0,
-                pan_rad: 0.0,
-            },
-            &mut buf,
-        )
-        .unwrap();
+        fe.acquire(&AcquireRequest { seq, t_s: 0.0, pan_rad: 0.0 }, &mut buf).unwrap();
         assert_eq!(buf.len(), 288);
         assert!(buf.iter().all(|&v| v == -50), "{:?}", &buf[..4]);
     }
     let w = dds.writes.lock().unwrap().clone();
     assert_eq!(w, vec![restart_frame(&c); 3]);
-    assert_eq!(
-        restart_frame(&c),
-        vec![0x00, (CONTROL_PATTERN_SAW | CONTROL_START) as u8]
-    );
-    assert_eq!(
-        *adc.reads.lock().unwrap(),
-        vec![288 * 8 * 2; 3],
-        "288 samples × divisor 8, 16-bit frames"
-    );
+    assert_eq!(restart_frame(&c), vec![0x00, (CONTROL_PATTERN_SAW | CONTROL_START) as u8]);
+    assert_eq!(*adc.reads.lock().unwrap(), vec![288 * 8 * 2; 3], "288 samples × divisor 8, 16-bit frames");
 }
 
 #[test]
@@ -127,16 +101,10 @@ fn serial_sweeper_commands_and_reads_back_the_pan() {
     let amp = 70f64.to_radians();
     s.set_sweep(amp, 6.0, 0.0).unwrap();
     let steps = stepper_protocol::rad_to_steps(amp);
-    assert_eq!(
-        log.lock().unwrap().last().unwrap(),
-        &format!("SWEEP {steps} 6000")
-    );
+    assert_eq!(log.lock().unwrap().last().unwrap(), &format!("SWEEP {steps} 6000"));
     *clock.lock().unwrap() = 1.5; // quarter period: full amplitude
     let p = s.pan_at(1.5).unwrap();
-    assert!(
-        (p - amp).abs() < 2.0 * std::f64::consts::PI / 3200.0,
-        "{p} vs {amp}"
-    );
+    assert!((p - amp).abs() < 2.0 * std::f64::consts::PI / 3200.0, "{p} vs {amp}");
     *clock.lock().unwrap() = 4.5;
     assert!((s.pan_at(4.5).unwrap() + amp).abs() < 0.01);
     assert_eq!(s.sweep(), (amp, 6.0));
@@ -154,10 +122,7 @@ fn serial_sweeper_reports_device_errors() {
             Ok(())
         }
         fn read_line(&mut self, _t: std::time::Duration) -> std::io::Result<String> {
-            Err(std::io::Error::new(
-                std::io::ErrorKind::TimedOut,
-                "no reply",
-            ))
+            Err(std::io::Error::new(std::io::ErrorKind::TimedOut, "no reply"))
         }
     }
     let e = SerialSweeper::new(Box::new(Dead), "dead").err().unwrap();

@@ -53,11 +53,7 @@ fn profile_shows_the_tone_target_at_its_range() {
     let mut sub = subscribe(&engine, 16, Kind::Profile);
     let d = recv_blocking(&mut sub, Duration::from_secs(10)).unwrap();
     let p = d.frame.profile();
-    let (imax, _) = p
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap();
+    let (imax, _) = p.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
     let r = imax as f64 * d.frame.range_bin_m;
     assert!((r - 5.0).abs() < 0.3, "peak at {r} m");
 }
@@ -84,9 +80,7 @@ fn a_slow_consumer_loses_exactly_the_counted_frames_and_nobody_else_loses_any() 
     // Hold acquisition and let the pipeline drain, then drain both queues.
     engine.shared.set_running(false);
     let wait = Instant::now();
-    while engine.shared.processed.load(Ordering::SeqCst)
-        != engine.shared.acquired.load(Ordering::SeqCst)
-    {
+    while engine.shared.processed.load(Ordering::SeqCst) != engine.shared.acquired.load(Ordering::SeqCst) {
         assert!(wait.elapsed() < Duration::from_secs(5));
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -108,25 +102,13 @@ fn a_slow_consumer_loses_exactly_the_counted_frames_and_nobody_else_loses_any() 
     let mut gaps = 0;
     for (i, w) in slow_seqs.windows(2).enumerate() {
         gaps += w[1] - w[0] - 1;
-        assert_eq!(
-            slow_marks[i + 1],
-            gaps,
-            "dropped_before equals the gaps so far"
-        );
+        assert_eq!(slow_marks[i + 1], gaps, "dropped_before equals the gaps so far");
     }
     let dropped = slow.counters.dropped.load(Ordering::SeqCst);
     let trailing = last_seq - slow_seqs.last().unwrap();
     assert!(gaps > 0, "the slow consumer should have lost frames");
-    assert_eq!(
-        dropped,
-        gaps + trailing,
-        "status counter == sequence gaps (+ drops after the last delivery)"
-    );
-    assert_eq!(
-        slow_seqs.len() as u64 + dropped,
-        last_seq - slow_seqs[0] + 1,
-        "every frame is delivered or dropped"
-    );
+    assert_eq!(dropped, gaps + trailing, "status counter == sequence gaps (+ drops after the last delivery)");
+    assert_eq!(slow_seqs.len() as u64 + dropped, last_seq - slow_seqs[0] + 1, "every frame is delivered or dropped");
     eprintln!(
         "slow consumer: {} received, {} dropped ({} gaps + {} trailing); fast: {} received",
         slow_seqs.len(),
@@ -140,41 +122,21 @@ fn a_slow_consumer_loses_exactly_the_counted_frames_and_nobody_else_loses_any() 
 #[test]
 fn configuration_changes_take_effect_at_a_measurement_boundary() {
     let log = Arc::new(Mutex::new(Vec::new()));
-    let engine = fast_engine(Box::new(Recording {
-        inner: ToneFrontEnd::default(),
-        log: log.clone(),
-    }));
+    let engine = fast_engine(Box::new(Recording { inner: ToneFrontEnd::default(), log: log.clone() }));
     let mut sub = subscribe(&engine, 100_000, Kind::Both);
     let mut frames = Vec::new();
     let mut changes = Vec::new();
     let samples_for = |k: usize| [288u32, 384, 480, 192][k % 4];
     for k in 0..40 {
         for _ in 0..25 {
-            frames.push(
-                recv_blocking(&mut sub, Duration::from_secs(10))
-                    .expect("frame")
-                    .frame,
-            );
+            frames.push(recv_blocking(&mut sub, Duration::from_secs(10)).expect("frame").frame);
         }
         let cur = engine.shared.current().config;
-        let v = engine
-            .shared
-            .set_config(
-                SensorConfig {
-                    samples: samples_for(k + 1),
-                    ..cur
-                },
-                None,
-            )
-            .unwrap();
+        let v = engine.shared.set_config(SensorConfig { samples: samples_for(k + 1), ..cur }, None).unwrap();
         changes.push((v.revision, v.config.samples));
     }
     for _ in 0..50 {
-        frames.push(
-            recv_blocking(&mut sub, Duration::from_secs(10))
-                .expect("frame")
-                .frame,
-        );
+        frames.push(recv_blocking(&mut sub, Duration::from_secs(10)).expect("frame").frame);
     }
     let samples_of = |rev: u64| {
         if rev == 1 {
@@ -185,10 +147,7 @@ fn configuration_changes_take_effect_at_a_measurement_boundary() {
     };
     for w in frames.windows(2) {
         assert_eq!(w[1].seq, w[0].seq + 1);
-        assert!(
-            w[1].config_revision >= w[0].config_revision,
-            "revisions never go back"
-        );
+        assert!(w[1].config_revision >= w[0].config_revision, "revisions never go back");
     }
     for f in &frames {
         // Every frame is entirely of one configuration: its samples and bins match its revision.
@@ -210,10 +169,7 @@ fn configuration_changes_take_effect_at_a_measurement_boundary() {
             Event::Configure { .. } => assert!(!inside, "configure() during an acquisition"),
         }
     }
-    let configures = log
-        .iter()
-        .filter(|e| matches!(e, Event::Configure { .. }))
-        .count();
+    let configures = log.iter().filter(|e| matches!(e, Event::Configure { .. })).count();
     assert!((2..=41).contains(&configures), "{configures}");
 }
 
@@ -225,12 +181,7 @@ fn front_end_failures_leave_no_sequence_gaps_and_show_in_health() {
     let mut sub = subscribe(&engine, 4096, Kind::Profile);
     let mut seqs = Vec::new();
     for _ in 0..20 {
-        seqs.push(
-            recv_blocking(&mut sub, Duration::from_secs(10))
-                .unwrap()
-                .frame
-                .seq,
-        );
+        seqs.push(recv_blocking(&mut sub, Duration::from_secs(10)).unwrap().frame.seq);
     }
     assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1));
     assert!(engine.shared.frontend_errors.load(Ordering::SeqCst) >= 1);
@@ -248,10 +199,7 @@ fn vanished_clients_are_removed_and_acquisition_idles() {
     std::thread::sleep(Duration::from_millis(100));
     let a = engine.shared.acquired.load(Ordering::SeqCst);
     std::thread::sleep(Duration::from_millis(200));
-    assert!(
-        engine.shared.acquired.load(Ordering::SeqCst) <= a + 2,
-        "no clients: acquisition idles"
-    );
+    assert!(engine.shared.acquired.load(Ordering::SeqCst) <= a + 2, "no clients: acquisition idles");
 }
 
 #[test]
@@ -259,10 +207,7 @@ fn real_time_pacing_follows_the_measurement_rate() {
     let engine = radarmap_server::engine::Engine::start(
         Box::new(ToneFrontEnd::default()),
         Box::new(radarmap_server::pan::SimulatedSweeper::new(0.0, 0.0)),
-        radarmap_server::engine::EngineOptions {
-            rate_hz: Some(100.0),
-            ..Default::default()
-        },
+        radarmap_server::engine::EngineOptions { rate_hz: Some(100.0), ..Default::default() },
     );
     let mut sub = subscribe(&engine, 4096, Kind::Profile);
     let first = recv_blocking(&mut sub, Duration::from_secs(5)).unwrap();

@@ -34,13 +34,7 @@ impl Antenna {
         }
         let hw = (p.elevation_lobe_width_deg / 2.0).to_radians();
         let k_v = std::f64::consts::LN_2 / (hw * hw);
-        let mut a = Antenna {
-            k_h,
-            fan_half_rad,
-            lobes,
-            k_v,
-            v_norm: 1.0,
-        };
+        let mut a = Antenna { k_h, fan_half_rad, lobes, k_v, v_norm: 1.0 };
         a.v_norm = 1.0 / a.vertical_raw(0.0);
         a
     }
@@ -57,10 +51,7 @@ impl Antenna {
     }
 
     fn vertical_raw(&self, e: f64) -> f64 {
-        self.lobes
-            .iter()
-            .map(|&(c, l)| l * (-self.k_v * (e - c) * (e - c)).exp())
-            .sum()
+        self.lobes.iter().map(|&(c, l)| l * (-self.k_v * (e - c) * (e - c)).exp()).sum()
     }
 
     /// Two-way vertical power gain at elevation `elev_rad` off boresight (1 on boresight).
@@ -96,11 +87,6 @@ mod tests {
         assert!(db(6.5) < -6.0, "blind spot {}", db(6.5));
         assert!(db(19.0) < -7.0, "blind spot {}", db(19.0));
         // ≈ 60° combined: −10 dB edge near ±30°.
-        assert!(
-            db(28.0) > -10.0 && db(33.0) < -10.0,
-            "{} {}",
-            db(28.0),
-            db(33.0)
-        );
+        assert!(db(28.0) > -10.0 && db(33.0) < -10.0, "{} {}", db(28.0), db(33.0));
     }
 }

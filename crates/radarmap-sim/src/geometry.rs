@@ -128,12 +128,7 @@ mod tests {
 
     #[test]
     fn ray_hits_perpendicular_wall() {
-        let s = Segment {
-            a: Vec2::new(3.0, -1.0),
-            b: Vec2::new(3.0, 1.0),
-            material: 0,
-            wall: 0,
-        };
+        let s = Segment { a: Vec2::new(3.0, -1.0), b: Vec2::new(3.0, 1.0), material: 0, wall: 0 };
         let t = ray_segment(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), &s, 1e-9).unwrap();
         assert!((t - 3.0).abs() < 1e-12);
         assert!(ray_segment(Vec2::new(0.0, 0.0), Vec2::new(-1.0, 0.0), &s, 1e-9).is_none());

@@ -25,8 +25,7 @@ use std::sync::Arc;
 
 /// Butterworth band-pass response at signed frequency `f_hz` (H(−f) = H(f)*).
 pub fn bandpass_response(p: &IfChainParams, f_hz: f64) -> Complex64 {
-    butter_lowpass(f_hz / p.lowpass_hz, p.lowpass_order)
-        * butter_highpass(f_hz / p.highpass_hz, p.highpass_order)
+    butter_lowpass(f_hz / p.lowpass_hz, p.lowpass_order) * butter_highpass(f_hz / p.highpass_hz, p.highpass_order)
 }
 
 fn butter_poles(n: u32) -> impl Iterator<Item = Complex64> {
@@ -103,13 +102,7 @@ impl IfChain {
             let n1 = ((((k + 1) as f64 * ramp_s) / dt_s - 1e-9).ceil() as usize).min(n);
             if n1 > n0 {
                 let rising = config.pattern == Pattern::Saw || k % 2 == 0;
-                spans.push(RampSpan {
-                    n0,
-                    n1,
-                    t_start_s: t0,
-                    t_first_s: n0 as f64 * dt_s - t0,
-                    rising,
-                });
+                spans.push(RampSpan { n0, n1, t_start_s: t0, t_first_s: n0 as f64 * dt_s - t0, rising });
             }
             k += 1;
         }
@@ -177,18 +170,10 @@ impl IfChain {
             // A rough wall's diffuse return is the sum of many facets whose phases
             // change with sub-wavelength motion: a new random phase per measurement,
             // so averaged measurements add it in power (thesis 6.2.2's smooth −4 dB).
-            let speckle = if matches!(r.source, ReturnSource::WallDiffuse(_)) {
-                rng.gen::<f64>() * TAU
-            } else {
-                0.0
-            };
+            let speckle = if matches!(r.source, ReturnSource::WallDiffuse(_)) { rng.gen::<f64>() * TAU } else { 0.0 };
             for sp in &self.spans {
                 let tau = 2.0 * (r.range_m + r.range_rate_mps * sp.t_start_s) / c;
-                let (f0, sign) = if sp.rising {
-                    (self.f_start_hz, 1.0)
-                } else {
-                    (self.f_stop_hz, -1.0)
-                };
+                let (f0, sign) = if sp.rising { (self.f_start_hz, 1.0) } else { (self.f_stop_hz, -1.0) };
                 // Beat frequency in this ramp (signed) including Doppler from F·τ(t).
                 let f_beat = sign * self.chirp_hz_per_s * tau + 2.0 * r.range_rate_mps * f0 / c;
                 let h = bandpass_response(&self.params, f_beat);
@@ -225,10 +210,7 @@ impl IfChain {
             } else if k == last && self.n % 2 == 0 {
                 Complex64::new(re * sd, 0.0)
             } else {
-                Complex64::new(
-                    re * sd * std::f64::consts::FRAC_1_SQRT_2,
-                    im * sd * std::f64::consts::FRAC_1_SQRT_2,
-                )
+                Complex64::new(re * sd * std::f64::consts::FRAC_1_SQRT_2, im * sd * std::f64::consts::FRAC_1_SQRT_2)
             };
         }
         self.irfft
@@ -240,12 +222,7 @@ impl IfChain {
     }
 
     /// Synthesizes one measurement into `out` (length `samples`).
-    pub fn synthesize<R: Rng>(
-        &mut self,
-        returns: &[Return],
-        rng: &mut R,
-        out: &mut [i16],
-    ) -> IfInfo {
+    pub fn synthesize<R: Rng>(&mut self, returns: &[Return], rng: &mut R, out: &mut [i16]) -> IfInfo {
         assert_eq!(out.len(), self.n, "output length must equal config.samples");
         self.x.iter_mut().for_each(|v| *v = 0.0);
         self.add_tones(returns, rng);
@@ -266,10 +243,7 @@ impl IfChain {
             }
             *o = q.clamp(-2048.0, 2047.0) as i16;
         }
-        IfInfo {
-            agc_gain_db: 20.0 * gain.log10(),
-            clipped_samples: clipped,
-        }
+        IfInfo { agc_gain_db: 20.0 * gain.log10(), clipped_samples: clipped }
     }
 }
 

@@ -23,18 +23,9 @@ pub struct LaserScan {
 }
 
 /// Casts one scan from `robot` at scene time `t_s`.
-pub fn cast_scan<R: Rng>(
-    scene: &Scene,
-    spec: &LaserSpec,
-    robot: Pose2,
-    t_s: f64,
-    rng: &mut R,
-) -> LaserScan {
+pub fn cast_scan<R: Rng>(scene: &Scene, spec: &LaserSpec, robot: Pose2, t_s: f64, rng: &mut R) -> LaserScan {
     let (c, s) = (robot.theta_rad.cos(), robot.theta_rad.sin());
-    let o = Vec2::new(
-        robot.x_m + c * spec.x_m - s * spec.y_m,
-        robot.y_m + s * spec.x_m + c * spec.y_m,
-    );
+    let o = Vec2::new(robot.x_m + c * spec.x_m - s * spec.y_m, robot.y_m + s * spec.x_m + c * spec.y_m);
     let n = spec.beams as usize;
     let full_circle = (spec.fov_rad - std::f64::consts::TAU).abs() < 1e-9;
     let inc = if n > 1 {

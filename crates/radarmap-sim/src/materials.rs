@@ -83,16 +83,7 @@ pub fn builtin_materials() -> Vec<Material> {
         m("paper", -0.139, -5.742, 26.0, None, false, 0.0, 0.02),
         m("polystyrene", -0.124, -5.993, 26.0, None, false, 0.0, 0.01),
         m("cloth", -1.001, -4.331, 26.0, Some(-6.0), false, 0.0, 0.1),
-        m(
-            "cardboard",
-            -2.779,
-            -2.875,
-            26.0,
-            Some(-8.0),
-            false,
-            0.0,
-            0.2,
-        ),
+        m("cardboard", -2.779, -2.875, 26.0, Some(-8.0), false, 0.0, 0.2),
         m("glass", -2.688, -2.768, 18.0, None, false, 0.9, 0.35),
         m("spruce", -3.893, -5.073, 26.0, Some(-6.0), false, 0.0, 0.2),
         m("aluminium", -6.370, -1.703, 10.0, None, true, 0.0, 0.9),
@@ -106,91 +97,41 @@ pub fn builtin_materials() -> Vec<Material> {
 impl Material {
     /// Builds a material from a scene entry, starting from `base` when it overrides one.
     /// Errors name the missing or bad field (relative to the entry).
-    pub fn from_spec(
-        name: &str,
-        spec: &MaterialSpec,
-        base: Option<&Material>,
-    ) -> Result<Material, (String, String)> {
+    pub fn from_spec(name: &str, spec: &MaterialSpec, base: Option<&Material>) -> Result<Material, (String, String)> {
         let need = |v: Option<f64>, b: Option<f64>, field: &str| -> Result<f64, (String, String)> {
-            v.or(b).ok_or_else(|| {
-                (
-                    field.to_string(),
-                    "missing (expected a number of dB)".to_string(),
-                )
-            })
+            v.or(b).ok_or_else(|| (field.to_string(), "missing (expected a number of dB)".to_string()))
         };
-        let transmittance_db = need(
-            spec.transmittance_db,
-            base.map(|b| b.transmittance_db),
-            "transmittance_db",
-        )?;
-        let reflectivity_db = need(
-            spec.reflectivity_db,
-            base.map(|b| b.reflectivity_db),
-            "reflectivity_db",
-        )?;
-        let visibility_deg = spec
-            .visibility_deg
-            .or(base.map(|b| b.visibility_deg))
-            .unwrap_or(26.0);
+        let transmittance_db = need(spec.transmittance_db, base.map(|b| b.transmittance_db), "transmittance_db")?;
+        let reflectivity_db = need(spec.reflectivity_db, base.map(|b| b.reflectivity_db), "reflectivity_db")?;
+        let visibility_deg = spec.visibility_deg.or(base.map(|b| b.visibility_deg)).unwrap_or(26.0);
         let diffuse_db = match (spec.diffuse, spec.diffuse_db) {
             (Some(false), _) => None,
             (_, Some(d)) => Some(d),
             _ => base.map(|b| b.diffuse_db).unwrap_or(Some(-4.0)),
         };
-        let opaque = spec
-            .opaque
-            .or(base.map(|b| b.opaque))
-            .unwrap_or(transmittance_db < OPAQUE_BELOW_TRANSMITTANCE_DB);
-        let laser_transparency = spec
-            .laser_transparency
-            .or(base.map(|b| b.laser_transparency))
-            .unwrap_or(0.0);
-        let out = m(
-            name,
-            transmittance_db,
-            reflectivity_db,
-            visibility_deg,
-            diffuse_db,
-            opaque,
-            laser_transparency,
-            0.0,
-        );
+        let opaque = spec.opaque.or(base.map(|b| b.opaque)).unwrap_or(transmittance_db < OPAQUE_BELOW_TRANSMITTANCE_DB);
+        let laser_transparency = spec.laser_transparency.or(base.map(|b| b.laser_transparency)).unwrap_or(0.0);
+        let out =
+            m(name, transmittance_db, reflectivity_db, visibility_deg, diffuse_db, opaque, laser_transparency, 0.0);
         let mirror_coefficient = spec
             .mirror_coefficient
             .or(base.map(|b| b.mirror_coefficient))
             .unwrap_or_else(|| out.derived_mirror_coefficient());
-        let out = Material {
-            mirror_coefficient,
-            ..out
-        };
+        let out = Material { mirror_coefficient, ..out };
         out.check().map_err(|(f, e)| (f.to_string(), e))?;
         Ok(out)
     }
 
     fn check(&self) -> Result<(), (&'static str, String)> {
-        let bad =
-            |f: &'static str, v: f64, e: &str| Err((f, format!("{v} is invalid (expected {e})")));
+        let bad = |f: &'static str, v: f64, e: &str| Err((f, format!("{v} is invalid (expected {e})")));
         if !(self.transmittance_db.is_finite() && self.transmittance_db <= 0.0) {
-            return bad(
-                "transmittance_db",
-                self.transmittance_db,
-                "a number of dB ≤ 0",
-            );
+            return bad("transmittance_db", self.transmittance_db, "a number of dB ≤ 0");
         }
         if !(self.reflectivity_db.is_finite() && self.reflectivity_db <= 20.0) {
-            return bad(
-                "reflectivity_db",
-                self.reflectivity_db,
-                "a number of dB ≤ 20",
-            );
+            return bad("reflectivity_db", self.reflectivity_db, "a number of dB ≤ 20");
         }
         if !(self.visibility_deg > 0.0 && self.visibility_deg <= 180.0) {
-            return bad(
-                "visibility_deg",
-                self.visibility_deg,
-                "an angle in (0, 180] degrees",
-            );
+            return bad("visibility_deg", self.visibility_deg, "an angle in (0, 180] degrees");
         }
         if let Some(d) = self.diffuse_db {
             if !(d.is_finite() && d < 0.0) {
@@ -198,18 +139,10 @@ impl Material {
             }
         }
         if !(0.0..=1.0).contains(&self.laser_transparency) {
-            return bad(
-                "laser_transparency",
-                self.laser_transparency,
-                "a probability in 0..=1",
-            );
+            return bad("laser_transparency", self.laser_transparency, "a probability in 0..=1");
         }
         if !(0.0..=1.0).contains(&self.mirror_coefficient) {
-            return bad(
-                "mirror_coefficient",
-                self.mirror_coefficient,
-                "an amplitude coefficient in 0..=1",
-            );
+            return bad("mirror_coefficient", self.mirror_coefficient, "an amplitude coefficient in 0..=1");
         }
         Ok(())
     }
@@ -218,9 +151,7 @@ impl Material {
     /// Table 6.1 setup (sample 3 m, reflector 5 m): the excess over background.
     /// Power excess over the background (a random-phase background adds in power).
     pub fn echo_amplitude_ratio(&self) -> f64 {
-        (10f64.powf(self.reflectivity_db / 10.0) - 10f64.powf(BACKGROUND_REFLECTIVITY_DB / 10.0))
-            .max(0.0)
-            .sqrt()
+        (10f64.powf(self.reflectivity_db / 10.0) - 10f64.powf(BACKGROUND_REFLECTIVITY_DB / 10.0)).max(0.0).sqrt()
     }
 
     /// One-way transmitted amplitude factor: Table 6.1 measures the two-way
@@ -248,10 +179,7 @@ impl Material {
 
 /// Names of a list of materials, for error messages.
 pub fn known_names(ms: &[Material]) -> String {
-    ms.iter()
-        .map(|m| m.name.as_str())
-        .collect::<Vec<_>>()
-        .join(", ")
+    ms.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
 }
 
 #[cfg(test)]

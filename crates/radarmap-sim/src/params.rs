@@ -132,18 +132,12 @@ impl PropagationParams {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err((
-                    n.to_string(),
-                    format!("{v} is invalid (expected a positive number)"),
-                ))
+                Err((n.to_string(), format!("{v} is invalid (expected a positive number)")))
             }
         };
         pos("beamwidth_3db_deg", self.beamwidth_3db_deg)?;
         pos("elevation_lobe_width_deg", self.elevation_lobe_width_deg)?;
-        pos(
-            "reference_reflector_range_m",
-            self.reference_reflector_range_m,
-        )?;
+        pos("reference_reflector_range_m", self.reference_reflector_range_m)?;
         pos("material_sample_range_m", self.material_sample_range_m)?;
         pos("reference_amplitude_code0", self.reference_amplitude_code0)?;
         pos("max_trace_range_m", self.max_trace_range_m)?;
@@ -152,19 +146,13 @@ impl PropagationParams {
         if !(self.fan_floor_two_way_db < -3.0) {
             return Err((
                 "fan_floor_two_way_db".into(),
-                format!(
-                    "{} is invalid (expected a number of dB below -3)",
-                    self.fan_floor_two_way_db
-                ),
+                format!("{} is invalid (expected a number of dB below -3)", self.fan_floor_two_way_db),
             ));
         }
         if !(1..=1000).contains(&self.rays_per_beam) {
             return Err((
                 "rays_per_beam".into(),
-                format!(
-                    "{} is invalid (expected an integer in 1..=1000)",
-                    self.rays_per_beam
-                ),
+                format!("{} is invalid (expected an integer in 1..=1000)", self.rays_per_beam),
             ));
         }
         Ok(())
@@ -174,29 +162,15 @@ impl PropagationParams {
 impl IfChainParams {
     /// First invalid field as (name, message).
     pub fn check(&self) -> Result<(), (String, String)> {
-        let bad = |n: &str, v: String, e: &str| {
-            Err((n.to_string(), format!("{v} is invalid (expected {e})")))
-        };
+        let bad = |n: &str, v: String, e: &str| Err((n.to_string(), format!("{v} is invalid (expected {e})")));
         if !(self.highpass_hz > 0.0 && self.highpass_hz < self.lowpass_hz) {
-            return bad(
-                "highpass_hz",
-                self.highpass_hz.to_string(),
-                "a positive frequency below lowpass_hz",
-            );
+            return bad("highpass_hz", self.highpass_hz.to_string(), "a positive frequency below lowpass_hz");
         }
         if !(1..=16).contains(&self.highpass_order) {
-            return bad(
-                "highpass_order",
-                self.highpass_order.to_string(),
-                "an integer in 1..=16",
-            );
+            return bad("highpass_order", self.highpass_order.to_string(), "an integer in 1..=16");
         }
         if !(1..=16).contains(&self.lowpass_order) {
-            return bad(
-                "lowpass_order",
-                self.lowpass_order.to_string(),
-                "an integer in 1..=16",
-            );
+            return bad("lowpass_order", self.lowpass_order.to_string(), "an integer in 1..=16");
         }
         if !(self.noise_psd_code0_sq_per_hz >= 0.0 && self.noise_psd_code0_sq_per_hz.is_finite()) {
             return bad(
@@ -206,32 +180,16 @@ impl IfChainParams {
             );
         }
         if !(self.flicker_corner_hz >= 0.0 && self.flicker_corner_hz.is_finite()) {
-            return bad(
-                "flicker_corner_hz",
-                self.flicker_corner_hz.to_string(),
-                "a non-negative frequency",
-            );
+            return bad("flicker_corner_hz", self.flicker_corner_hz.to_string(), "a non-negative frequency");
         }
         if !(self.agc_range_db >= 0.0 && self.agc_range_db <= 120.0) {
-            return bad(
-                "agc_range_db",
-                self.agc_range_db.to_string(),
-                "a number of dB in 0..=120",
-            );
+            return bad("agc_range_db", self.agc_range_db.to_string(), "a number of dB in 0..=120");
         }
         if !(self.agc_target_fraction > 0.0 && self.agc_target_fraction <= 1.0) {
-            return bad(
-                "agc_target_fraction",
-                self.agc_target_fraction.to_string(),
-                "a fraction in (0, 1]",
-            );
+            return bad("agc_target_fraction", self.agc_target_fraction.to_string(), "a fraction in (0, 1]");
         }
         if !(self.adc_base_rate_sps > 0.0) {
-            return bad(
-                "adc_base_rate_sps",
-                self.adc_base_rate_sps.to_string(),
-                "a positive rate",
-            );
+            return bad("adc_base_rate_sps", self.adc_base_rate_sps.to_string(), "a positive rate");
         }
         Ok(())
     }

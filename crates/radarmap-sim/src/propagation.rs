@@ -170,11 +170,7 @@ impl Propagator {
         let half = antenna.fan_half_rad;
         let mut rays: Vec<(f64, f64)> = (0..n)
             .map(|i| {
-                let b = if n == 1 {
-                    0.0
-                } else {
-                    -half + 2.0 * half * i as f64 / (n - 1) as f64
-                };
+                let b = if n == 1 { 0.0 } else { -half + 2.0 * half * i as f64 / (n - 1) as f64 };
                 (b, antenna.horizontal(b))
             })
             .collect();
@@ -244,19 +240,11 @@ impl Propagator {
     /// Point echo amplitude (code0) of RCS `sigma_m2` over one-way path lengths r1, r2.
     #[inline]
     fn point_amp(&self, sigma_m2: f64, r1: f64, r2: f64) -> f64 {
-        self.a_ref * (sigma_m2 / self.sigma_ref_m2).sqrt() * self.r_ref_m * self.r_ref_m
-            / (r1.max(0.05) * r2.max(0.05))
+        self.a_ref * (sigma_m2 / self.sigma_ref_m2).sqrt() * self.r_ref_m * self.r_ref_m / (r1.max(0.05) * r2.max(0.05))
     }
 
     /// All returns for the sensor at `pose` moving at `vel` (m/s), scene time `t_s`.
-    pub fn compute(
-        &mut self,
-        scene: &Scene,
-        pose: &SensorPose,
-        vel: Vec2,
-        t_s: f64,
-        out: &mut Vec<Return>,
-    ) {
+    pub fn compute(&mut self, scene: &Scene, pose: &SensorPose, vel: Vec2, t_s: f64, out: &mut Vec<Return>) {
         out.clear();
         let s = Vec2::new(pose.x_m, pose.y_m);
         let segs = &scene.segments;
@@ -372,14 +360,12 @@ impl Propagator {
                         continue;
                     }
                     let mp2 = &self.mats[w2.material];
-                    let g =
-                        self.antenna.horizontal(beta) * (-mp2.spec_k * beta * beta).exp() * v_wall;
+                    let g = self.antenna.horizontal(beta) * (-mp2.spec_k * beta * beta).exp() * v_wall;
                     let amp0 = self.wall_amp(w2.material, r) * g.sqrt() * g1 * g1;
                     if amp0 < 1e-9 {
                         continue;
                     }
-                    let tr = self.transmission(segs, s, q, [i1, i2])
-                        * self.transmission(segs, q, f, [i1, i2]);
+                    let tr = self.transmission(segs, s, q, [i1, i2]) * self.transmission(segs, q, f, [i1, i2]);
                     if tr == 0.0 {
                         continue;
                     }
@@ -397,10 +383,9 @@ impl Propagator {
         }
 
         // --- ceiling / floor seen directly (only when tilted towards them).
-        for (plane, src, up) in [
-            (&scene.ceiling, ReturnSource::Ceiling, true),
-            (&scene.floor, ReturnSource::Floor, false),
-        ] {
+        for (plane, src, up) in
+            [(&scene.ceiling, ReturnSource::Ceiling, true), (&scene.floor, ReturnSource::Floor, false)]
+        {
             let Some(pl) = plane else { continue };
             let h = pl.height_m - pose.z_m;
             if (up && h <= 0.0) || (!up && h >= 0.0) {
@@ -433,10 +418,7 @@ impl Propagator {
         // Constant-γ model: σ⁰(ψ) = γ·sin ψ at grazing angle ψ. Facet heights are
         // random on the wavelength scale but fixed to the floor: a deterministic
         // sub-wavelength range offset per world patch (same pose → same echo, 6.3.1).
-        for (plane, src) in [
-            (&scene.ceiling, ReturnSource::Ceiling),
-            (&scene.floor, ReturnSource::Floor),
-        ] {
+        for (plane, src) in [(&scene.ceiling, ReturnSource::Ceiling), (&scene.floor, ReturnSource::Floor)] {
             let Some(pl) = plane else { continue };
             if pl.clutter_sigma0 <= 0.0 {
                 continue;
@@ -446,11 +428,7 @@ impl Propagator {
                 continue;
             }
             let n = self.rays.len();
-            let dbeta = if n > 1 {
-                2.0 * half / (n - 1) as f64
-            } else {
-                2.0 * half
-            };
+            let dbeta = if n > 1 { 2.0 * half / (n - 1) as f64 } else { 2.0 * half };
             let dx = self.clutter_dx_m;
             for ri in 0..n {
                 let (beta, _) = self.rays[ri];
@@ -488,12 +466,8 @@ impl Propagator {
                     let amp = self.point_amp(sigma, rs, rs) * (g_h * g_v).sqrt() * tr * tr;
                     let p = s.add(dir.scale(x));
                     let (qx, qy) = ((p.x / dx).floor() as i64, (p.y / dx).floor() as i64);
-                    let jitter = hash01(
-                        self.seed,
-                        qx,
-                        qy,
-                        ri as u64 ^ ((src == ReturnSource::Ceiling) as u64) << 32,
-                    ) * 0.5
+                    let jitter = hash01(self.seed, qx, qy, ri as u64 ^ ((src == ReturnSource::Ceiling) as u64) << 32)
+                        * 0.5
                         * WAVELENGTH_M;
                     out.push(Return {
                         range_m: rs + jitter,
@@ -523,20 +497,13 @@ impl Propagator {
             let rr = vrel.dot(uh) * rh / r;
             let beta = wrap_angle(rel.angle() - pose.yaw_rad);
             let in_fan = beta.abs() <= half && r <= self.max_range_m;
-            let tr_direct = if in_fan || self.multipath_planes {
-                self.transmission(segs, s, p, none)
-            } else {
-                0.0
-            };
+            let tr_direct = if in_fan || self.multipath_planes { self.transmission(segs, s, p, none) } else { 0.0 };
             let g_h = self.antenna.horizontal(beta);
             let g_direct = g_h * self.antenna.vertical(dz.atan2(rh) - pose.tilt_rad);
             if in_fan && tr_direct > 0.0 && g_direct > 0.0 {
                 out.push(Return {
                     range_m: r,
-                    amplitude: self.point_amp(sigma, r, r)
-                        * g_direct.sqrt()
-                        * tr_direct
-                        * tr_direct,
+                    amplitude: self.point_amp(sigma, r, r) * g_direct.sqrt() * tr_direct * tr_direct,
                     range_rate_mps: rr,
                     kind: ReturnKind::Direct,
                     source: ReturnSource::Target(ti),
@@ -569,8 +536,7 @@ impl Propagator {
                         continue;
                     }
                     let l = lh.hypot(dz);
-                    let gq = self.antenna.horizontal(bq)
-                        * self.antenna.vertical(dz.atan2(lh) - pose.tilt_rad);
+                    let gq = self.antenna.horizontal(bq) * self.antenna.vertical(dz.atan2(lh) - pose.tilt_rad);
                     if gq <= 0.0 {
                         continue;
                     }
@@ -630,12 +596,7 @@ impl Propagator {
                     let rr_img = vrel.dot(uh) * rh / l;
                     out.push(Return {
                         range_m: l,
-                        amplitude: self.point_amp(sigma, l, l)
-                            * gq.sqrt()
-                            * gm
-                            * gm
-                            * tr_direct
-                            * tr_direct,
+                        amplitude: self.point_amp(sigma, l, l) * gq.sqrt() * gm * gm * tr_direct * tr_direct,
                         range_rate_mps: rr_img,
                         kind: ReturnKind::Multipath,
                         source: ReturnSource::Target(ti),
@@ -714,15 +675,9 @@ mod tests {
         let half = 37.5f64.to_radians();
         let (mut inside, mut outside) = (0, 0);
         for _ in 0..20_000 {
-            let p = |rng: &mut rand_chacha::ChaCha8Rng| {
-                Vec2::new(rng.gen_range(-10.0..10.0), rng.gen_range(-10.0..10.0))
-            };
-            let seg = Segment {
-                a: p(&mut rng),
-                b: p(&mut rng),
-                material: 0,
-                wall: 0,
-            };
+            let p =
+                |rng: &mut rand_chacha::ChaCha8Rng| Vec2::new(rng.gen_range(-10.0..10.0), rng.gen_range(-10.0..10.0));
+            let seg = Segment { a: p(&mut rng), b: p(&mut rng), material: 0, wall: 0 };
             let s = p(&mut rng);
             let yaw = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
             let hit = (0..=400).any(|k| {

@@ -31,10 +31,7 @@ impl fmt::Display for SceneError {
 impl std::error::Error for SceneError {}
 
 fn serr(path: impl Into<String>, message: impl Into<String>) -> SceneError {
-    SceneError {
-        path: path.into(),
-        message: message.into(),
-    }
+    SceneError { path: path.into(), message: message.into() }
 }
 
 fn invalid(path: impl Into<String>, value: impl fmt::Display, expected: &str) -> SceneError {
@@ -148,13 +145,7 @@ struct RawMount {
 
 impl Default for RawMount {
     fn default() -> Self {
-        RawMount {
-            x: 0.0,
-            y: 0.0,
-            z: 0.5,
-            yaw_deg: 90.0,
-            tilt_deg: 0.0,
-        }
+        RawMount { x: 0.0, y: 0.0, z: 0.5, yaw_deg: 90.0, tilt_deg: 0.0 }
     }
 }
 
@@ -349,22 +340,13 @@ fn finite(path: &str, v: f64) -> Result<f64, SceneError> {
 impl Scene {
     /// Parses and validates a scene. `load_file` reads files the scene names
     /// (the trajectory CSV), relative to wherever the caller decides.
-    pub fn from_yaml_str(
-        text: &str,
-        load_file: &dyn Fn(&str) -> Result<String, String>,
-    ) -> Result<Scene, SceneError> {
+    pub fn from_yaml_str(text: &str, load_file: &dyn Fn(&str) -> Result<String, String>) -> Result<Scene, SceneError> {
         if text.trim().is_empty() {
-            return Err(serr(
-                "scene",
-                "empty document (expected a YAML mapping with walls, robot, sensor, ...)",
-            ));
+            return Err(serr("scene", "empty document (expected a YAML mapping with walls, robot, sensor, ...)"));
         }
         // Syntax first, so a malformed file is reported as such and not as a bad field.
         if let Err(e) = serde_yaml::from_str::<serde_yaml::Value>(text) {
-            return Err(serr(
-                "scene",
-                format!("malformed YAML: {}", yaml_message(&e)),
-            ));
+            return Err(serr("scene", format!("malformed YAML: {}", yaml_message(&e))));
         }
         let de = serde_yaml::Deserializer::from_str(text);
         let raw: RawScene = match serde_path_to_error::deserialize(de) {
@@ -400,10 +382,7 @@ impl Scene {
         Scene::resolve(raw, load_file)
     }
 
-    fn resolve(
-        raw: RawScene,
-        load_file: &dyn Fn(&str) -> Result<String, String>,
-    ) -> Result<Scene, SceneError> {
+    fn resolve(raw: RawScene, load_file: &dyn Fn(&str) -> Result<String, String>) -> Result<Scene, SceneError> {
         if let Some(v) = raw.version {
             if v != 1 {
                 return Err(invalid("version", v, "1"));
@@ -424,12 +403,7 @@ impl Scene {
             materials
                 .iter()
                 .position(|m| m.name == name)
-                .ok_or_else(|| {
-                    serr(
-                        path,
-                        format!("unknown '{name}' (known: {})", known_names(&materials)),
-                    )
-                })
+                .ok_or_else(|| serr(path, format!("unknown '{name}' (known: {})", known_names(&materials))))
         };
 
         let mut walls = Vec::new();
@@ -437,21 +411,14 @@ impl Scene {
         for (i, w) in raw.walls.iter().enumerate() {
             let material = lookup(format!("walls[{i}].material"), &w.material)?;
             if w.points.len() < 2 {
-                return Err(serr(
-                    format!("walls[{i}].points"),
-                    "needs at least 2 points",
-                ));
+                return Err(serr(format!("walls[{i}].points"), "needs at least 2 points"));
             }
             for (j, p) in w.points.iter().enumerate() {
                 finite(&format!("walls[{i}].points[{j}][0]"), p[0])?;
                 finite(&format!("walls[{i}].points[{j}][1]"), p[1])?;
             }
             let thickness_m = match w.thickness {
-                Some(t) => finite_pos(
-                    &format!("walls[{i}].thickness"),
-                    t,
-                    "a positive thickness in m",
-                )?,
+                Some(t) => finite_pos(&format!("walls[{i}].thickness"), t, "a positive thickness in m")?,
                 None => 0.1,
             };
             let points: Vec<Vec2> = w.points.iter().map(|p| Vec2::new(p[0], p[1])).collect();
@@ -460,20 +427,10 @@ impl Scene {
             for k in 0..pieces {
                 let (a, b) = (points[k], points[(k + 1) % n]);
                 if b.sub(a).norm() > 1e-9 {
-                    segments.push(Segment {
-                        a,
-                        b,
-                        material,
-                        wall: i,
-                    });
+                    segments.push(Segment { a, b, material, wall: i });
                 }
             }
-            walls.push(Wall {
-                material,
-                thickness_m,
-                points,
-                closed: w.closed,
-            });
+            walls.push(Wall { material, thickness_m, points, closed: w.closed });
         }
 
         let mut targets = Vec::new();
@@ -482,17 +439,12 @@ impl Scene {
             finite(&format!("{p}.position[0]"), t.position[0])?;
             finite(&format!("{p}.position[1]"), t.position[1])?;
             if !(t.rcs_dbsm.is_finite() && t.rcs_dbsm.abs() <= 100.0) {
-                return Err(invalid(
-                    format!("{p}.rcs_dbsm"),
-                    t.rcs_dbsm,
-                    "a number of dBsm in -100..=100",
-                ));
+                return Err(invalid(format!("{p}.rcs_dbsm"), t.rcs_dbsm, "a number of dBsm in -100..=100"));
             }
             let velocity = match t.velocity {
-                Some(v) => Vec2::new(
-                    finite(&format!("{p}.velocity[0]"), v[0])?,
-                    finite(&format!("{p}.velocity[1]"), v[1])?,
-                ),
+                Some(v) => {
+                    Vec2::new(finite(&format!("{p}.velocity[0]"), v[0])?, finite(&format!("{p}.velocity[1]"), v[1])?)
+                }
                 None => Vec2::default(),
             };
             let z_m = t.z.map(|z| finite(&format!("{p}.z"), z)).transpose()?;
@@ -510,62 +462,38 @@ impl Scene {
             });
         }
 
-        let plane = |name: &str,
-                     p: &Option<RawPlane>,
-                     default_h: Option<f64>|
-         -> Result<Option<Plane>, SceneError> {
+        let plane = |name: &str, p: &Option<RawPlane>, default_h: Option<f64>| -> Result<Option<Plane>, SceneError> {
             let Some(p) = p else { return Ok(None) };
             let material = lookup(format!("{name}.material"), &p.material)?;
             let height_m = match (p.height_m, default_h) {
                 (Some(h), _) => finite(&format!("{name}.height_m"), h)?,
                 (None, Some(h)) => h,
-                (None, None) => {
-                    return Err(serr(
-                        format!("{name}.height_m"),
-                        "missing (expected a height in m)",
-                    ))
-                }
+                (None, None) => return Err(serr(format!("{name}.height_m"), "missing (expected a height in m)")),
             };
             let clutter_sigma0 = match p.clutter_db {
                 None => 0.0,
                 Some(d) => 10f64.powf(finite(&format!("{name}.clutter_db"), d)? / 10.0),
             };
-            Ok(Some(Plane {
-                height_m,
-                material,
-                clutter_sigma0,
-            }))
+            Ok(Some(Plane { height_m, material, clutter_sigma0 }))
         };
         let ceiling = plane("ceiling", &raw.ceiling, None)?;
         let floor = plane("floor", &raw.floor, Some(0.0))?;
 
         // Robot trajectory.
         let (trajectory, odometry_noise) = match &raw.robot {
-            None => (
-                Trajectory::from_waypoints(&[[0.0, 0.0]], 1.0, 1.0, None),
-                OdometryNoise::default(),
-            ),
+            None => (Trajectory::from_waypoints(&[[0.0, 0.0]], 1.0, 1.0, None), OdometryNoise::default()),
             Some(r) => {
                 let tp = "robot.trajectory";
                 let t = &r.trajectory;
                 let turn_deg = match t.turn_rate_deg_s {
-                    Some(v) => finite_pos(
-                        &format!("{tp}.turn_rate_deg_s"),
-                        v,
-                        "a positive number of deg/s",
-                    )?,
+                    Some(v) => finite_pos(&format!("{tp}.turn_rate_deg_s"), v, "a positive number of deg/s")?,
                     None => DEFAULT_TURN_RATE_DEG_S,
                 };
                 let traj = match (&t.waypoints, &t.file) {
                     (Some(_), Some(_)) => {
-                        return Err(serr(
-                            tp,
-                            "has both waypoints and file (expected one of them)",
-                        ));
+                        return Err(serr(tp, "has both waypoints and file (expected one of them)"));
                     }
-                    (None, None) => {
-                        return Err(serr(tp, "missing waypoints or file (expected one of them)"))
-                    }
+                    (None, None) => return Err(serr(tp, "missing waypoints or file (expected one of them)")),
                     (Some(w), None) => {
                         if w.is_empty() {
                             return Err(serr(format!("{tp}.waypoints"), "needs at least 1 point"));
@@ -575,15 +503,10 @@ impl Scene {
                             finite(&format!("{tp}.waypoints[{j}][1]"), p[1])?;
                         }
                         let speed = match t.speed {
-                            Some(s) => {
-                                finite_pos(&format!("{tp}.speed"), s, "a positive number of m/s")?
-                            }
+                            Some(s) => finite_pos(&format!("{tp}.speed"), s, "a positive number of m/s")?,
                             None if w.len() == 1 => 1.0,
                             None => {
-                                return Err(serr(
-                                    format!("{tp}.speed"),
-                                    "missing (expected a positive number of m/s)",
-                                ))
+                                return Err(serr(format!("{tp}.speed"), "missing (expected a positive number of m/s)"))
                             }
                         };
                         let mut pts = w.clone();
@@ -594,11 +517,9 @@ impl Scene {
                         Trajectory::from_waypoints(&pts, speed, turn_deg.to_radians(), heading)
                     }
                     (None, Some(f)) => {
-                        let text = load_file(f).map_err(|e| {
-                            serr(format!("{tp}.file"), format!("cannot read '{f}': {e}"))
-                        })?;
-                        let rows = parse_csv(&text)
-                            .map_err(|e| serr(format!("{tp}.file"), format!("'{f}' {e}")))?;
+                        let text =
+                            load_file(f).map_err(|e| serr(format!("{tp}.file"), format!("cannot read '{f}': {e}")))?;
+                        let rows = parse_csv(&text).map_err(|e| serr(format!("{tp}.file"), format!("'{f}' {e}")))?;
                         Trajectory::from_samples(&rows)
                     }
                 };
@@ -609,11 +530,7 @@ impl Scene {
                     ("drift_std_deg_per_m", n.drift_std_deg_per_m),
                 ] {
                     if !(v.is_finite() && v >= 0.0) {
-                        return Err(invalid(
-                            format!("robot.odometry_noise.{f}"),
-                            v,
-                            "a non-negative number",
-                        ));
+                        return Err(invalid(format!("robot.odometry_noise.{f}"), v, "a non-negative number"));
                     }
                 }
                 (traj, n)
@@ -622,49 +539,24 @@ impl Scene {
 
         let sensor = raw.sensor.unwrap_or_default();
         let m = sensor.mount.unwrap_or_default();
-        for (f, v) in [
-            ("x", m.x),
-            ("y", m.y),
-            ("z", m.z),
-            ("yaw_deg", m.yaw_deg),
-            ("tilt_deg", m.tilt_deg),
-        ] {
+        for (f, v) in [("x", m.x), ("y", m.y), ("z", m.z), ("yaw_deg", m.yaw_deg), ("tilt_deg", m.tilt_deg)] {
             finite(&format!("sensor.mount.{f}"), v)?;
         }
-        let mount = Mount {
-            x_m: m.x,
-            y_m: m.y,
-            z_m: m.z,
-            yaw_rad: m.yaw_deg.to_radians(),
-            tilt_rad: m.tilt_deg.to_radians(),
-        };
+        let mount =
+            Mount { x_m: m.x, y_m: m.y, z_m: m.z, yaw_rad: m.yaw_deg.to_radians(), tilt_rad: m.tilt_deg.to_radians() };
         let sweep = match sensor.sweep {
             Some(s) => {
                 if !(s.amplitude_deg.is_finite() && (0.0..=180.0).contains(&s.amplitude_deg)) {
-                    return Err(invalid(
-                        "sensor.sweep.amplitude_deg",
-                        s.amplitude_deg,
-                        "an angle in 0..=180 degrees",
-                    ));
+                    return Err(invalid("sensor.sweep.amplitude_deg", s.amplitude_deg, "an angle in 0..=180 degrees"));
                 }
-                let period_s = finite_pos(
-                    "sensor.sweep.period_s",
-                    s.period_s,
-                    "a positive number of s",
-                )?;
-                Some(Sweep {
-                    amplitude_rad: s.amplitude_deg.to_radians(),
-                    period_s,
-                })
+                let period_s = finite_pos("sensor.sweep.period_s", s.period_s, "a positive number of s")?;
+                Some(Sweep { amplitude_rad: s.amplitude_deg.to_radians(), period_s })
             }
             None => None,
         };
         let config = sensor.config.unwrap_or_default();
         config.validate().map_err(|e| {
-            serr(
-                format!("sensor.config.{}", e.field),
-                format!("{} is invalid (expected {})", e.value, e.expected),
-            )
+            serr(format!("sensor.config.{}", e.field), format!("{} is invalid (expected {})", e.value, e.expected))
         })?;
         let rate_hz = match sensor.rate_hz {
             Some(r) => finite_pos("sensor.rate_hz", r, "a positive number of measurements/s")?,
@@ -678,31 +570,17 @@ impl Scene {
                     return Err(invalid("laser.beams", l.beams, "an integer in 1..=100000"));
                 }
                 if !(l.fov_deg > 0.0 && l.fov_deg <= 360.0) {
-                    return Err(invalid(
-                        "laser.fov_deg",
-                        l.fov_deg,
-                        "an angle in (0, 360] degrees",
-                    ));
+                    return Err(invalid("laser.fov_deg", l.fov_deg, "an angle in (0, 360] degrees"));
                 }
-                let max_range_m =
-                    finite_pos("laser.max_range_m", l.max_range_m, "a positive range in m")?;
-                let rate_hz =
-                    finite_pos("laser.rate_hz", l.rate_hz, "a positive number of scans/s")?;
+                let max_range_m = finite_pos("laser.max_range_m", l.max_range_m, "a positive range in m")?;
+                let rate_hz = finite_pos("laser.rate_hz", l.rate_hz, "a positive number of scans/s")?;
                 if !(l.noise_std_m.is_finite() && l.noise_std_m >= 0.0) {
-                    return Err(invalid(
-                        "laser.noise_std_m",
-                        l.noise_std_m,
-                        "a non-negative number of m",
-                    ));
+                    return Err(invalid("laser.noise_std_m", l.noise_std_m, "a non-negative number of m"));
                 }
                 finite("laser.x", l.x)?;
                 finite("laser.y", l.y)?;
                 finite("laser.yaw_deg", l.yaw_deg)?;
-                let target_radius_m = finite_pos(
-                    "laser.target_radius_m",
-                    l.target_radius_m,
-                    "a positive radius in m",
-                )?;
+                let target_radius_m = finite_pos("laser.target_radius_m", l.target_radius_m, "a positive radius in m")?;
                 Some(LaserSpec {
                     beams: l.beams,
                     fov_rad: l.fov_deg.to_radians(),
@@ -716,18 +594,11 @@ impl Scene {
                 })
             }
         };
-        let duration_s = raw
-            .duration_s
-            .map(|d| finite_pos("duration_s", d, "a positive number of s"))
-            .transpose()?;
+        let duration_s = raw.duration_s.map(|d| finite_pos("duration_s", d, "a positive number of s")).transpose()?;
         let propagation = raw.propagation.unwrap_or_default();
-        propagation
-            .check()
-            .map_err(|(f, e)| serr(format!("propagation.{f}"), e))?;
+        propagation.check().map_err(|(f, e)| serr(format!("propagation.{f}"), e))?;
         let if_chain = raw.if_chain.unwrap_or_default();
-        if_chain
-            .check()
-            .map_err(|(f, e)| serr(format!("if_chain.{f}"), e))?;
+        if_chain.check().map_err(|(f, e)| serr(format!("if_chain.{f}"), e))?;
 
         Ok(Scene {
             name: raw.name.unwrap_or_else(|| "unnamed".to_string()),
@@ -766,8 +637,7 @@ impl Scene {
 
     /// A scene with nothing but the given walls/targets, for experiments and tests.
     pub fn empty() -> Scene {
-        Scene::from_yaml_str("name: empty\n", &|_| Err("no files".into()))
-            .expect("empty scene is valid")
+        Scene::from_yaml_str("name: empty\n", &|_| Err("no files".into())).expect("empty scene is valid")
     }
 
     /// Index of a material by name.
@@ -780,28 +650,12 @@ impl Scene {
         let material = self.material_index(material).expect("known material");
         let wall = self.walls.len();
         let (a, b) = (Vec2::new(a[0], a[1]), Vec2::new(b[0], b[1]));
-        self.walls.push(Wall {
-            material,
-            thickness_m: 0.1,
-            points: vec![a, b],
-            closed: false,
-        });
-        self.segments.push(Segment {
-            a,
-            b,
-            material,
-            wall,
-        });
+        self.walls.push(Wall { material, thickness_m: 0.1, points: vec![a, b], closed: false });
+        self.segments.push(Segment { a, b, material, wall });
     }
 
     /// Adds a target (for programmatic scenes).
-    pub fn add_target(
-        &mut self,
-        kind: TargetKind,
-        position: [f64; 2],
-        rcs_dbsm: f64,
-        velocity: [f64; 2],
-    ) {
+    pub fn add_target(&mut self, kind: TargetKind, position: [f64; 2], rcs_dbsm: f64, velocity: [f64; 2]) {
         self.targets.push(Target {
             kind,
             position: Vec2::new(position[0], position[1]),

@@ -142,10 +142,7 @@ impl Simulator {
     fn sensor_velocity(&self, t_s: f64) -> Vec2 {
         let a = self.sensor_pose(self.scene.trajectory.pose(t_s), 0.0);
         let b = self.sensor_pose(self.scene.trajectory.pose(t_s + VELOCITY_DT_S), 0.0);
-        Vec2::new(
-            (b.x_m - a.x_m) / VELOCITY_DT_S,
-            (b.y_m - a.y_m) / VELOCITY_DT_S,
-        )
+        Vec2::new((b.x_m - a.x_m) / VELOCITY_DT_S, (b.y_m - a.y_m) / VELOCITY_DT_S)
     }
 
     /// Integrates one noisy odometry increment from the last truth pose to `truth`.
@@ -156,11 +153,7 @@ impl Simulator {
         let dist = dx.hypot(dy);
         let dth = wrap_angle(truth.theta_rad - prev.theta_rad);
         // Direction of travel relative to the previous heading (≈ 0 for a diff-drive robot).
-        let rel = if dist > 1e-12 {
-            wrap_angle(dy.atan2(dx) - prev.theta_rad)
-        } else {
-            0.0
-        };
+        let rel = if dist > 1e-12 { wrap_angle(dy.atan2(dx) - prev.theta_rad) } else { 0.0 };
         let g = |r: &mut ChaCha8Rng| -> f64 { r.sample(StandardNormal) };
         let dist_n = dist * (1.0 + n.translation_std_frac * g(&mut self.odo_rng));
         let rot_sd = n.rotation_std_frac * dth.abs() + n.drift_std_deg_per_m.to_radians() * dist;
@@ -182,18 +175,9 @@ impl Simulator {
         let pan_rad = self.pan_rad(t_s);
         let sensor = self.sensor_pose(robot, pan_rad);
         let vel = self.sensor_velocity(t_s);
-        self.prop
-            .compute(&self.scene, &sensor, vel, t_s, &mut self.returns);
+        self.prop.compute(&self.scene, &sensor, vel, t_s, &mut self.returns);
         let if_info = self.ifc.synthesize(&self.returns, &mut self.rng, raw);
-        let meta = MeasurementMeta {
-            seq: self.seq,
-            t_s,
-            robot,
-            odometry: self.odo,
-            pan_rad,
-            sensor,
-            if_info,
-        };
+        let meta = MeasurementMeta { seq: self.seq, t_s, robot, odometry: self.odo, pan_rad, sensor, if_info };
         self.seq += 1;
         meta
     }
@@ -223,22 +207,14 @@ impl Simulator {
     }
 
     /// Like `measure_at`, with a sensor velocity (m/s) and a caller buffer.
-    pub fn measure_at_into(
-        &mut self,
-        pose: SensorPose,
-        vel: Vec2,
-        t_s: f64,
-        raw: &mut [i16],
-    ) -> IfInfo {
-        self.prop
-            .compute(&self.scene, &pose, vel, t_s, &mut self.returns);
+    pub fn measure_at_into(&mut self, pose: SensorPose, vel: Vec2, t_s: f64, raw: &mut [i16]) -> IfInfo {
+        self.prop.compute(&self.scene, &pose, vel, t_s, &mut self.returns);
         self.ifc.synthesize(&self.returns, &mut self.rng, raw)
     }
 
     /// The propagation returns for a static sensor at `pose` (debugging, tests).
     pub fn returns_at(&mut self, pose: SensorPose, t_s: f64) -> Vec<Return> {
-        self.prop
-            .compute(&self.scene, &pose, Vec2::default(), t_s, &mut self.returns);
+        self.prop.compute(&self.scene, &pose, Vec2::default(), t_s, &mut self.returns);
         self.returns.clone()
     }
 
@@ -246,13 +222,7 @@ impl Simulator {
     pub fn laser_scan(&mut self, t_s: f64) -> Option<LaserScan> {
         let spec = self.scene.laser.clone()?;
         let robot = self.scene.trajectory.pose(t_s);
-        Some(cast_scan(
-            &self.scene,
-            &spec,
-            robot,
-            t_s,
-            &mut self.laser_rng,
-        ))
+        Some(cast_scan(&self.scene, &spec, robot, t_s, &mut self.laser_rng))
     }
 
     /// Restarts the run (same seed → same measurements again).

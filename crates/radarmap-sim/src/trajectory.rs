@@ -13,21 +13,8 @@ pub struct Pose2 {
 
 #[derive(Clone, Debug)]
 pub enum Phase {
-    Turn {
-        x: f64,
-        y: f64,
-        from: f64,
-        delta: f64,
-        duration_s: f64,
-    },
-    Drive {
-        x0: f64,
-        y0: f64,
-        x1: f64,
-        y1: f64,
-        theta: f64,
-        duration_s: f64,
-    },
+    Turn { x: f64, y: f64, from: f64, delta: f64, duration_s: f64 },
+    Drive { x0: f64, y0: f64, x1: f64, y1: f64, theta: f64, duration_s: f64 },
 }
 
 #[derive(Clone, Debug)]
@@ -35,12 +22,7 @@ pub enum Trajectory {
     /// Turn-then-drive phases; the pose holds after the last one.
     Phases { phases: Vec<Phase>, start: Pose2 },
     /// Samples sorted by time; `theta` unwrapped so interpolation never jumps.
-    Samples {
-        t_s: Vec<f64>,
-        x_m: Vec<f64>,
-        y_m: Vec<f64>,
-        theta_rad: Vec<f64>,
-    },
+    Samples { t_s: Vec<f64>, x_m: Vec<f64>, y_m: Vec<f64>, theta_rad: Vec<f64> },
 }
 
 impl Trajectory {
@@ -58,11 +40,7 @@ impl Trajectory {
             .map(|w| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]))
             .unwrap_or(0.0);
         let mut heading = start_heading_rad.unwrap_or(first_heading);
-        let start = Pose2 {
-            x_m: points[0][0],
-            y_m: points[0][1],
-            theta_rad: heading,
-        };
+        let start = Pose2 { x_m: points[0][0], y_m: points[0][1], theta_rad: heading };
         let mut phases = Vec::new();
         for w in points.windows(2) {
             let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
@@ -110,12 +88,7 @@ impl Trajectory {
             };
             th.push(v);
         }
-        Trajectory::Samples {
-            t_s: t,
-            x_m: x,
-            y_m: y,
-            theta_rad: th,
-        }
+        Trajectory::Samples { t_s: t, x_m: x, y_m: y, theta_rad: th }
     }
 
     /// Time of the last motion (s); the pose is constant afterwards.
@@ -139,36 +112,15 @@ impl Trajectory {
                 let mut last = *start;
                 for p in phases {
                     match *p {
-                        Phase::Turn {
-                            x,
-                            y,
-                            from,
-                            delta,
-                            duration_s,
-                        } => {
+                        Phase::Turn { x, y, from, delta, duration_s } => {
                             if t < duration_s {
                                 let th = from + delta * t / duration_s;
-                                return Pose2 {
-                                    x_m: x,
-                                    y_m: y,
-                                    theta_rad: wrap_angle(th),
-                                };
+                                return Pose2 { x_m: x, y_m: y, theta_rad: wrap_angle(th) };
                             }
                             t -= duration_s;
-                            last = Pose2 {
-                                x_m: x,
-                                y_m: y,
-                                theta_rad: wrap_angle(from + delta),
-                            };
+                            last = Pose2 { x_m: x, y_m: y, theta_rad: wrap_angle(from + delta) };
                         }
-                        Phase::Drive {
-                            x0,
-                            y0,
-                            x1,
-                            y1,
-                            theta,
-                            duration_s,
-                        } => {
+                        Phase::Drive { x0, y0, x1, y1, theta, duration_s } => {
                             if t < duration_s {
                                 let u = t / duration_s;
                                 return Pose2 {
@@ -178,45 +130,24 @@ impl Trajectory {
                                 };
                             }
                             t -= duration_s;
-                            last = Pose2 {
-                                x_m: x1,
-                                y_m: y1,
-                                theta_rad: wrap_angle(theta),
-                            };
+                            last = Pose2 { x_m: x1, y_m: y1, theta_rad: wrap_angle(theta) };
                         }
                     }
                 }
                 last
             }
-            Trajectory::Samples {
-                t_s: ts,
-                x_m,
-                y_m,
-                theta_rad,
-            } => {
+            Trajectory::Samples { t_s: ts, x_m, y_m, theta_rad } => {
                 let n = ts.len();
                 if t_s <= ts[0] {
-                    return Pose2 {
-                        x_m: x_m[0],
-                        y_m: y_m[0],
-                        theta_rad: wrap_angle(theta_rad[0]),
-                    };
+                    return Pose2 { x_m: x_m[0], y_m: y_m[0], theta_rad: wrap_angle(theta_rad[0]) };
                 }
                 if t_s >= ts[n - 1] {
-                    return Pose2 {
-                        x_m: x_m[n - 1],
-                        y_m: y_m[n - 1],
-                        theta_rad: wrap_angle(theta_rad[n - 1]),
-                    };
+                    return Pose2 { x_m: x_m[n - 1], y_m: y_m[n - 1], theta_rad: wrap_angle(theta_rad[n - 1]) };
                 }
                 let i = ts.partition_point(|&v| v <= t_s).max(1) - 1;
                 let u = (t_s - ts[i]) / (ts[i + 1] - ts[i]);
                 let lerp = |a: &[f64]| a[i] + (a[i + 1] - a[i]) * u;
-                Pose2 {
-                    x_m: lerp(x_m),
-                    y_m: lerp(y_m),
-                    theta_rad: wrap_angle(lerp(theta_rad)),
-                }
+                Pose2 { x_m: lerp(x_m), y_m: lerp(y_m), theta_rad: wrap_angle(lerp(theta_rad)) }
             }
         }
     }
@@ -231,34 +162,19 @@ pub fn parse_csv(text: &str) -> Result<Vec<[f64; 4]>, String> {
         if l.is_empty() || l.starts_with('#') {
             continue;
         }
-        let parts: Vec<&str> = l
-            .split(|c| c == ',' || c == ';' || c == '\t')
-            .map(str::trim)
-            .collect();
+        let parts: Vec<&str> = l.split(|c| c == ',' || c == ';' || c == '\t').map(str::trim).collect();
         let nums: Option<Vec<f64>> = parts.iter().map(|p| p.parse::<f64>().ok()).collect();
         match nums {
             Some(v) if v.len() >= 4 && v.iter().all(|x| x.is_finite()) => {
                 if let Some(prev) = rows.last() {
                     if v[0] <= prev[0] {
-                        return Err(format!(
-                            "line {}: time {} does not increase (expected increasing t)",
-                            i + 1,
-                            v[0]
-                        ));
+                        return Err(format!("line {}: time {} does not increase (expected increasing t)", i + 1, v[0]));
                     }
                 }
                 rows.push([v[0], v[1], v[2], v[3]]);
             }
-            _ if rows.is_empty() && parts.first().is_some_and(|p| p.parse::<f64>().is_err()) => {
-                continue
-            } // header
-            _ => {
-                return Err(format!(
-                    "line {}: '{}' is invalid (expected 4 numbers t,x,y,theta)",
-                    i + 1,
-                    l
-                ))
-            }
+            _ if rows.is_empty() && parts.first().is_some_and(|p| p.parse::<f64>().is_err()) => continue, // header
+            _ => return Err(format!("line {}: '{}' is invalid (expected 4 numbers t,x,y,theta)", i + 1, l)),
         }
     }
     if rows.is_empty() {
@@ -274,8 +190,7 @@ mod tests {
 
     #[test]
     fn waypoints_turn_on_the_spot_then_drive() {
-        let tr =
-            Trajectory::from_waypoints(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0]], 0.5, FRAC_PI_2, None);
+        let tr = Trajectory::from_waypoints(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0]], 0.5, FRAC_PI_2, None);
         // 4 s drive, 1 s turn (90° at 90°/s), 2 s drive.
         assert!((tr.duration_s() - 7.0).abs() < 1e-12);
         let p = tr.pose(2.0);
@@ -292,11 +207,7 @@ mod tests {
         let tr = Trajectory::from_samples(&rows);
         let p = tr.pose(0.5);
         assert!((p.x_m - 0.5).abs() < 1e-12);
-        assert!(
-            (p.theta_rad.abs() - std::f64::consts::PI).abs() < 1e-9,
-            "{}",
-            p.theta_rad
-        );
+        assert!((p.theta_rad.abs() - std::f64::consts::PI).abs() < 1e-9, "{}", p.theta_rad);
         assert!(parse_csv("0,0,0\n").unwrap_err().contains("line 1"));
     }
 }

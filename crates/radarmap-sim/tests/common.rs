@@ -4,18 +4,11 @@ use radarmap_core::SensorConfig;
 use radarmap_sim::{Scene, SensorPose, Simulator};
 
 pub fn scene(yaml: &str) -> Scene {
-    Scene::from_yaml_str(yaml, &|_| Err("no files in tests".into()))
-        .unwrap_or_else(|e| panic!("{e}"))
+    Scene::from_yaml_str(yaml, &|_| Err("no files in tests".into())).unwrap_or_else(|e| panic!("{e}"))
 }
 
 pub fn origin() -> SensorPose {
-    SensorPose {
-        x_m: 0.0,
-        y_m: 0.0,
-        z_m: 0.5,
-        yaw_rad: 0.0,
-        tilt_rad: 0.0,
-    }
+    SensorPose { x_m: 0.0, y_m: 0.0, z_m: 0.5, yaw_rad: 0.0, tilt_rad: 0.0 }
 }
 
 pub fn profile(sim: &Simulator, raw: &[i16]) -> Vec<f32> {
@@ -24,9 +17,7 @@ pub fn profile(sim: &Simulator, raw: &[i16]) -> Vec<f32> {
 
 /// Index of the largest bin, ignoring bins below `from`.
 pub fn argmax(p: &[f32], from: usize) -> usize {
-    (from..p.len())
-        .max_by(|&a, &b| p[a].total_cmp(&p[b]))
-        .unwrap()
+    (from..p.len()).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap()
 }
 
 /// Peak position in bins with parabolic interpolation of the log magnitude.
@@ -35,11 +26,7 @@ pub fn peak_bins(p: &[f32], from: usize) -> f64 {
     if k == 0 || k + 1 >= p.len() {
         return k as f64;
     }
-    let (a, b, c) = (
-        (p[k - 1] as f64).ln(),
-        (p[k] as f64).ln(),
-        (p[k + 1] as f64).ln(),
-    );
+    let (a, b, c) = ((p[k - 1] as f64).ln(), (p[k] as f64).ln(), (p[k + 1] as f64).ln());
     let d = a - 2.0 * b + c;
     if d.abs() < 1e-12 {
         k as f64

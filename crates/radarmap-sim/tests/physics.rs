@@ -31,15 +31,9 @@ fn point_target_range_is_found_by_max_response() {
                 let bin = sim.config().range_bin_m();
                 let err = argmax(&p, 2) as f64 * bin - r;
                 if samples == 96 {
-                    assert!(
-                        err.abs() <= bin,
-                        "1 ramp: r {r:.3} err {err:.3} bin {bin:.3}"
-                    );
+                    assert!(err.abs() <= bin, "1 ramp: r {r:.3} err {err:.3} bin {bin:.3}");
                 } else {
-                    assert!(
-                        err.abs() <= 1.5 * bin + 0.02,
-                        "3 ramps: r {r:.3} err {err:.3}"
-                    );
+                    assert!(err.abs() <= 1.5 * bin + 0.02, "3 ramps: r {r:.3} err {err:.3}");
                     errs.push(err);
                 }
             }
@@ -64,39 +58,23 @@ fn out_of_band_targets_are_suppressed() {
         ));
         let mut sim = Simulator::new(sc, None, Some(3)).unwrap();
         let rets = sim.returns_at(origin(), 0.0);
-        let direct: Vec<_> = rets
-            .iter()
-            .filter(|r| r.kind == ReturnKind::Direct)
-            .collect();
-        assert!(
-            (direct[0].amplitude / direct[1].amplitude - 1.0).abs() < 1e-9,
-            "equal received power"
-        );
+        let direct: Vec<_> = rets.iter().filter(|r| r.kind == ReturnKind::Direct).collect();
+        assert!((direct[0].amplitude / direct[1].amplitude - 1.0).abs() < 1e-9, "equal received power");
         let raw = sim.measure_at(origin(), 0.0);
         let p = profile(&sim, &raw);
         let bin = sim.config().range_bin_m();
         let k_in = (r_in / bin).round() as usize;
         let a_in = p[k_in - 2..=k_in + 2].iter().cloned().fold(0.0, f32::max) as f64;
         // Everything away from the in-band target (includes aliases of the far one).
-        let a_out = p
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| k.abs_diff(k_in) > 4 && *k >= 1)
-            .map(|(_, v)| *v)
-            .fold(0.0, f32::max) as f64;
-        assert!(
-            db(a_in / a_out) >= 10.0,
-            "r_out {r_out}: {:.1} dB",
-            db(a_in / a_out)
-        );
+        let a_out =
+            p.iter().enumerate().filter(|(k, _)| k.abs_diff(k_in) > 4 && *k >= 1).map(|(_, v)| *v).fold(0.0, f32::max)
+                as f64;
+        assert!(db(a_in / a_out) >= 10.0, "r_out {r_out}: {:.1} dB", db(a_in / a_out));
     }
 }
 
 fn peak_near(p: &[f32], k: usize, w: usize) -> f64 {
-    p[k.saturating_sub(w)..=(k + w).min(p.len() - 1)]
-        .iter()
-        .cloned()
-        .fold(0.0, f32::max) as f64
+    p[k.saturating_sub(w)..=(k + w).min(p.len() - 1)].iter().cloned().fold(0.0, f32::max) as f64
 }
 
 /// Glass passes the beam (a clear peak at the reflector behind it); brick occludes.
@@ -117,20 +95,13 @@ fn reflector_behind_glass_is_seen_behind_brick_not() {
             v.sort_by(|a, b| a.total_cmp(b));
             v[v.len() / 2] as f64
         };
-        peaks.push((
-            mat,
-            db(peak_near(&p, k5, 2) / floor),
-            db(peak_near(&p, (3.0 / bin).round() as usize, 2) / floor),
-        ));
+        peaks.push((mat, db(peak_near(&p, k5, 2) / floor), db(peak_near(&p, (3.0 / bin).round() as usize, 2) / floor)));
     }
     let (glass, brick) = (peaks[0], peaks[1]);
     assert!(glass.1 > 20.0, "reflector behind glass {peaks:?}");
     assert!(glass.2 > 15.0, "glass itself visible {peaks:?}");
     assert!(brick.2 > 20.0, "brick visible {peaks:?}");
-    assert!(
-        brick.1 < glass.1 - 15.0,
-        "reflector hidden behind brick {peaks:?}"
-    );
+    assert!(brick.1 < glass.1 - 15.0, "reflector hidden behind brick {peaks:?}");
     let sc = target_scene("walls: [{material: brick, points: [[3.0, -3.0], [3.0, 3.0]]}]\ntargets: [{kind: corner_reflector, position: [5.0, 0.0], rcs_dbsm: 20}]\n");
     let mut sim = Simulator::new(sc, None, Some(5)).unwrap();
     assert!(!sim
@@ -157,10 +128,7 @@ fn doppler_shifts_saw_range_by_012_m_per_mps() {
         }
         let (up, down) = (res[1] - res[0], res[0] - res[2]);
         assert!((up - 0.12).abs() <= 0.02, "r {r}: receding shift {up}");
-        assert!(
-            (down - 0.12).abs() <= 0.02,
-            "r {r}: approaching shift {down}"
-        );
+        assert!((down - 0.12).abs() <= 0.02, "r {r}: approaching shift {down}");
     }
 }
 
@@ -201,24 +169,12 @@ fn millimetre_moves_interfere_with_half_wavelength_period() {
         .collect();
     let dist = |lag: usize| -> f64 {
         (0..steps - lag)
-            .map(|i| {
-                profs[i]
-                    .iter()
-                    .zip(&profs[i + lag])
-                    .map(|(a, b)| ((a - b) as f64).powi(2))
-                    .sum::<f64>()
-            })
+            .map(|i| profs[i].iter().zip(&profs[i + lag]).map(|(a, b)| ((a - b) as f64).powi(2)).sum::<f64>())
             .sum::<f64>()
             / (steps - lag) as f64
     };
-    let best = (2..=10)
-        .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
-        .unwrap();
-    assert!(
-        best == 6 || best == 7,
-        "period {best} mm; {:?}",
-        (1..=10).map(dist).collect::<Vec<_>>()
-    );
+    let best = (2..=10).min_by(|&a, &b| dist(a).total_cmp(&dist(b))).unwrap();
+    assert!(best == 6 || best == 7, "period {best} mm; {:?}", (1..=10).map(dist).collect::<Vec<_>>());
     assert!(dist(best) < 0.5 * dist(3), "λ/2 dominates");
 }
 
@@ -229,19 +185,13 @@ fn same_seed_same_if_different_seed_different_noise() {
     let yaml = "materials: {brick: {diffuse: false}}\nwalls: [{material: brick, points: [[4, -3], [4, 3]]}]\ntargets: [{kind: point, position: [2.5, 0.4], rcs_dbsm: 0}]\nrobot: {trajectory: {waypoints: [[0, 0], [1, 0]], speed: 0.5}}\nsensor: {mount: {yaw_deg: 0}, rate_hz: 20}\n";
     let run = |seed: u64| {
         let mut sim = Simulator::new(scene(yaml), None, Some(seed)).unwrap();
-        (0..5)
-            .map(|_| sim.next_measurement().raw_if)
-            .collect::<Vec<_>>()
+        (0..5).map(|_| sim.next_measurement().raw_if).collect::<Vec<_>>()
     };
     assert_eq!(run(7), run(7));
     let (a, b) = (run(7), run(8));
     assert_ne!(a, b);
     // Different noise, same signal: the difference is small compared with the signal.
-    let diff: f64 = a[0]
-        .iter()
-        .zip(&b[0])
-        .map(|(x, y)| ((x - y) as f64).powi(2))
-        .sum();
+    let diff: f64 = a[0].iter().zip(&b[0]).map(|(x, y)| ((x - y) as f64).powi(2)).sum();
     let sig: f64 = a[0].iter().map(|&x| (x as f64).powi(2)).sum();
     assert!(diff < 0.1 * sig, "{diff} vs {sig}");
 }
@@ -249,19 +199,13 @@ fn same_seed_same_if_different_seed_different_noise() {
 #[test]
 fn agc_keeps_the_if_near_full_scale_within_40_db() {
     for r in [2.0, 8.0, 15.0] {
-        let sc = scene(&format!(
-            "targets: [{{kind: corner_reflector, position: [{r}, 0.0], rcs_dbsm: 20}}]\n"
-        ));
+        let sc = scene(&format!("targets: [{{kind: corner_reflector, position: [{r}, 0.0], rcs_dbsm: 20}}]\n"));
         let mut sim = Simulator::new(sc, None, Some(1)).unwrap();
         let mut raw = vec![0i16; 288];
         let info = sim.measure_at_into(origin(), Default::default(), 0.0, &mut raw);
         let peak = raw.iter().map(|v| v.unsigned_abs()).max().unwrap();
         assert!(info.agc_gain_db >= 0.0 && info.agc_gain_db <= 40.0);
-        assert!(
-            peak > 1000 && peak <= 2048,
-            "r {r}: peak {peak} gain {}",
-            info.agc_gain_db
-        );
+        assert!(peak > 1000 && peak <= 2048, "r {r}: peak {peak} gain {}", info.agc_gain_db);
     }
 }
 
@@ -276,10 +220,8 @@ fn table_6_1_transmittance_is_the_two_way_reading() {
         ));
         let mut sim = Simulator::new(sc, None, Some(1)).unwrap();
         let r = sim.returns_at(origin(), 0.0);
-        let t = r
-            .iter()
-            .find(|x| x.source == ReturnSource::Target(0) && x.kind == ReturnKind::Direct)
-            .map(|x| x.amplitude);
+        let t =
+            r.iter().find(|x| x.source == ReturnSource::Target(0) && x.kind == ReturnKind::Direct).map(|x| x.amplitude);
         let w = r
             .iter()
             .find(|x| x.source == ReturnSource::WallSpecular(0) && x.kind == ReturnKind::Direct)
@@ -313,10 +255,7 @@ fn visibility_angles_are_26_deg_brick_18_deg_glass() {
                 yaw_rad: a,
                 tilt_rad: 0.0,
             };
-            sim.returns_at(pose, 0.0)
-                .iter()
-                .map(|r| r.amplitude * r.amplitude)
-                .sum::<f64>()
+            sim.returns_at(pose, 0.0).iter().map(|r| r.amplitude * r.amplitude).sum::<f64>()
         };
         let p0 = power(0.0);
         let half = vis / 2.0;
@@ -349,9 +288,5 @@ fn mirror_multipath_shows_a_ghost_of_the_reflector() {
     let mut sim = Simulator::new(sc, None, Some(1)).unwrap();
     let r = sim.returns_at(origin(), 0.0);
     // The image path leaves at 26.6° elevation: the second vertical sidelobe.
-    assert!(
-        r.iter()
-            .any(|x| x.kind == ReturnKind::Multipath && (x.range_m - 8f64.hypot(4.0)).abs() < 1e-6),
-        "{r:?}"
-    );
+    assert!(r.iter().any(|x| x.kind == ReturnKind::Multipath && (x.range_m - 8f64.hypot(4.0)).abs() < 1e-6), "{r:?}");
 }

@@ -25,17 +25,12 @@ fn err(yaml: &str) -> String {
 #[test]
 fn broken_scenes_give_one_line_with_the_field_path() {
     let walls = "walls:\n  - {material: brick, points: [[0, 0], [1, 0]]}\n  - {material: brick, points: [[0, 0], [1, 0]]}\n  - {material: brick, points: [[0, 0], [1, 0]]}\n";
-    let e = err(&format!(
-        "{walls}  - {{material: bricks, points: [[0, 0], [1, 0]]}}\n"
-    ));
+    let e = err(&format!("{walls}  - {{material: bricks, points: [[0, 0], [1, 0]]}}\n"));
     assert_eq!(
         e,
         "walls[3].material: unknown 'bricks' (known: air, paper, polystyrene, cloth, cardboard, glass, spruce, aluminium, ytong, brick, concrete, metal)"
     );
-    assert_eq!(
-        err("walls: [{material: brick, points: [[0, 0]]}]\n"),
-        "walls[0].points: needs at least 2 points"
-    );
+    assert_eq!(err("walls: [{material: brick, points: [[0, 0]]}]\n"), "walls[0].points: needs at least 2 points");
     let e = err("walls: [{material: brick}]\n");
     assert!(e.starts_with("walls[0]: missing field 'points'"), "{e}");
     assert_eq!(
@@ -47,10 +42,7 @@ fn broken_scenes_give_one_line_with_the_field_path() {
         "sensor.config.divisor: 600 is invalid (expected an integer in 1..=512)"
     );
     let e = err("walls: [{material: brick, thickness: thick, points: [[0, 0], [1, 0]]}]\n");
-    assert!(
-        e.starts_with("walls[0].thickness: invalid type: string \"thick\", expected f64"),
-        "{e}"
-    );
+    assert!(e.starts_with("walls[0].thickness: invalid type: string \"thick\", expected f64"), "{e}");
     let e = err("wals: []\n");
     assert!(e.starts_with("wals: unknown field (expected one of"), "{e}");
     let e = err("walls: [{material: brick, points: [[0, 0], [1, 0]]\n");
@@ -60,15 +52,9 @@ fn broken_scenes_give_one_line_with_the_field_path() {
         "robot.trajectory.file: cannot read 'missing.csv': No such file or directory"
     );
     let e = err("sensor: {config: {pattern: sawtooth}}\n");
-    assert!(
-        e.starts_with("sensor.config.pattern: unknown variant 'sawtooth'"),
-        "{e}"
-    );
+    assert!(e.starts_with("sensor.config.pattern: unknown variant 'sawtooth'"), "{e}");
     let e = err("targets: [{kind: corner_reflector, position: [1, 2, 3], rcs_dbsm: 1}]\n");
-    assert!(
-        e.starts_with("targets[0].position: invalid length 3"),
-        "{e}"
-    );
+    assert!(e.starts_with("targets[0].position: invalid length 3"), "{e}");
     assert_eq!(
         err("materials: {plaster: {transmittance_db: -3}}\n"),
         "materials.plaster.reflectivity_db: missing (expected a number of dB)"
@@ -77,19 +63,11 @@ fn broken_scenes_give_one_line_with_the_field_path() {
         err("sensor: {rate_hz: 0}\n"),
         "sensor.rate_hz: 0 is invalid (expected a positive number of measurements/s)"
     );
-    assert_eq!(
-        err("ceiling: {material: concrete}\n"),
-        "ceiling.height_m: missing (expected a height in m)"
-    );
-    assert_eq!(
-        err(""),
-        "scene: empty document (expected a YAML mapping with walls, robot, sensor, ...)"
-    );
+    assert_eq!(err("ceiling: {material: concrete}\n"), "ceiling.height_m: missing (expected a height in m)");
+    assert_eq!(err(""), "scene: empty document (expected a YAML mapping with walls, robot, sensor, ...)");
     // The CSV trajectory loads through the callback.
-    Scene::from_yaml_str("robot: {trajectory: {file: ok.csv}}\n", &|_| {
-        Ok("t,x,y,theta\n0,0,0,0\n1,1,0,0\n".into())
-    })
-    .unwrap();
+    Scene::from_yaml_str("robot: {trajectory: {file: ok.csv}}\n", &|_| Ok("t,x,y,theta\n0,0,0,0\n1,1,0,0\n".into()))
+        .unwrap();
 }
 
 #[test]
@@ -141,8 +119,7 @@ fn laser_sees_a_wall_at_3_m_and_mostly_through_glass() {
     let sc = scene("walls: [{material: glass, points: [[3, -20], [3, 20]]}, {material: brick, points: [[6, -40], [6, 40]]}]\nlaser: {beams: 181, fov_deg: 120}\n");
     let mut sim = Simulator::new(sc, None, Some(1)).unwrap();
     let scan = sim.laser_scan(0.0).unwrap();
-    let through =
-        scan.ranges_m.iter().filter(|&&r| r > 4.0).count() as f64 / scan.ranges_m.len() as f64;
+    let through = scan.ranges_m.iter().filter(|&&r| r > 4.0).count() as f64 / scan.ranges_m.len() as f64;
     assert!(through > 0.8 && through < 0.98, "{through}");
 }
 
@@ -157,19 +134,10 @@ fn builtin_scenes_run_and_see_things() {
         include_str!("../../../python/radarmap/scenes/open.yaml"),
     ] {
         let mut sim = Simulator::new(scene(yaml), None, None).unwrap();
-        assert!(
-            sim.duration_s() > 40.0 && sim.duration_s() < 90.0,
-            "{}",
-            sim.duration_s()
-        );
+        assert!(sim.duration_s() > 40.0 && sim.duration_s() < 90.0, "{}", sim.duration_s());
         let m = sim.next_measurement();
         assert!(m.raw_if.iter().any(|&v| v.abs() > 500));
-        assert!(sim
-            .laser_scan(0.0)
-            .unwrap()
-            .ranges_m
-            .iter()
-            .any(|r| r.is_finite()));
+        assert!(sim.laser_scan(0.0).unwrap().ranges_m.iter().any(|r| r.is_finite()));
     }
 }
 
@@ -189,13 +157,7 @@ fn report_speed() {
     }
     let dt = t0.elapsed().as_secs_f64();
     for i in 0..20 {
-        let pose = SensorPose {
-            x_m: 2.0 + 0.3 * i as f64,
-            y_m: 1.8,
-            z_m: 0.5,
-            yaw_rad: 1.57,
-            tilt_rad: 0.0,
-        };
+        let pose = SensorPose { x_m: 2.0 + 0.3 * i as f64, y_m: 1.8, z_m: 0.5, yaw_rad: 1.57, tilt_rad: 0.0 };
         n_ret += sim.returns_at(pose, 0.0).len();
     }
     println!(

@@ -32,7 +32,7 @@ FRONT_END_DEFAULTS: dict[str, Any] = {
 # free space is claimed as far as the free views cover the orientations
 # (`full_free_bins` of the 8 orientation bins = 90° for a fully free cell).
 INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
-                                      "lam": 1.0, "echo_weight": "amplitude"}
+                                      "lam": 0.3, "echo_weight": "power", "thin": False}
 # Profiles that come without raw IF (a server's block profile, a ROS bag's, a
 # Navtech azimuth): their noise model, and the resolution if no config says it.
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0}
@@ -77,8 +77,31 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
 
+P_DOUBTFUL = 0.3
+
+
+def _ridge(h3: np.ndarray, best: np.ndarray) -> np.ndarray:
+    """True where a cell's reflector evidence (in its best orientation) is at
+    least that of both neighbours along that line of sight: the wall's centre
+    line across the band the echoes' range spread paints."""
+    rows, cols, bins = h3.shape
+    ridge = np.zeros((rows, cols), dtype=bool)
+    pad = np.pad(h3, ((1, 1), (1, 1), (0, 0)))
+    for k in range(bins):
+        sel = best == k
+        if not sel.any():
+            continue
+        theta = (k + 0.5) * math.pi / bins
+        dx, dy = int(round(math.cos(theta))), int(round(math.sin(theta)))
+        here = h3[..., k]
+        ahead = pad[1 + dy:1 + dy + rows, 1 + dx:1 + dx + cols, k]
+        behind = pad[1 - dy:1 - dy + rows, 1 - dx:1 - dx + cols, k]
+        ridge |= sel & (here >= ahead) & (here >= behind)
+    return ridge
+
+
 def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0, full_free_bins: float = 4,
-                       p_free_floor: float = 0.05, lam: float = 1.0) -> dict[str, np.ndarray]:
+                       p_free_floor: float = 0.05, lam: float = 1.0, thin: bool = True) -> dict[str, np.ndarray]:
     """Evidence (rows, cols, bins) → layers. Per cell the orientation with the
     most reflector evidence (a bin and its two neighbours: ±34°, the wall
     visibility angle plus a bin) is weighed against the free evidence of those
@@ -96,7 +119,13 @@ def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0,
     covered = (free >= 0.5).sum(axis=2)
     cover = np.minimum(1.0, covered / float(full_free_bins)) * free_tot / (free_tot + a)
     p_free = 0.5 - (0.5 - p_free_floor) * cover
-    p = np.where((hb > 0) & (p_hit >= 0.5), p_hit, np.minimum(p_free, np.where(hb > 0, p_hit, 1.0)))
+    # A cell that returned echoes is never called free: the views that saw
+    # through it can have missed a weak or badly oriented reflector there
+    # (glass, a wall at grazing incidence) — it is at most "doubtful".
+    p = np.where(hb > 0, np.maximum(p_hit, P_DOUBTFUL), p_free)
+    if thin:
+        ridge = _ridge(h3, best)
+        p = np.where((p > 0.5) & ~ridge, 0.5, p)
     known = (free_tot > 0) | (hb > 0)
     p = np.where(known, p, 0.5).astype(np.float32)
     theta = (best + 0.5) * (math.pi / bins)

@@ -1,5 +1,6 @@
 """Map files (SPEC §5): ROS map_server pair (map.yaml + map.pgm), a PNG in the
-thesis's style, and a lossless map.npz with every layer and its metadata.
+thesis's style, and a lossless map.npz with every layer and its metadata; for
+arc-carving maps also walls.geojson, the fitted wall segments (drawn on the PNG).
 
 Grid convention (docs/conventions.md): arrays [row, col], row 0 at the bottom,
 origin = lower-left corner of cell (0, 0). map_server stores the top row first.
@@ -24,6 +25,7 @@ OCCUPIED_THRESH = 0.65
 FREE_THRESH = 0.196
 PGM_UNKNOWN = 205
 NPZ_FORMAT = 1
+WALL_ALGORITHMS = ("arc-carving",)  # maps that also get walls.geojson
 
 
 # -- map_server ---------------------------------------------------------------
@@ -189,16 +191,23 @@ def read_npz(path: str | Path) -> MapData:
 
 # -- the lot ----------------------------------------------------------------------
 def write_map(outdir: str | Path, m: MapData, png: bool = True) -> dict[str, Path]:
-    """Write map.yaml, map.pgm, map.png and map.npz into `outdir`."""
+    """Write map.yaml, map.pgm, map.png and map.npz into `outdir`; an arc-carving
+    map also gets walls.geojson (key "walls"), its walls drawn on map.png."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     paths = {"yaml": write_map_server(outdir / "map", m.occupancy, m.origin_xy_m, m.resolution_m, m.known)}
     paths["pgm"] = outdir / "map.pgm"
     paths["npz"] = write_npz(outdir / "map.npz", m)
+    walls = None
+    if m.algorithm in WALL_ALGORITHMS:
+        from radarmap.mapping.walls import extract_walls, write_walls_geojson
+
+        walls = extract_walls(m)
+        paths["walls"] = write_walls_geojson(outdir / "walls.geojson", walls)
     if png:
         from radarmap.sinks.mappng import write_png
 
-        paths["png"] = write_png(outdir / "map.png", m)
+        paths["png"] = write_png(outdir / "map.png", m, walls=walls)
     return paths
 
 

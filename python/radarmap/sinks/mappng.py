@@ -1,25 +1,32 @@
 """A map picture for people, in the thesis's style: free space warm orange,
-occupied dark, unknown grey; optional trajectory, beam and laser overlays;
-axes in metres."""
+occupied dark, unknown grey; optional trajectory, beam and laser overlays and
+fitted wall segments; axes in metres."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from matplotlib.colors import LinearSegmentedColormap
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Wedge
 
 from radarmap.mapping.mapdata import MapData
 from radarmap.sinks.atomic import atomic_path
 
+if TYPE_CHECKING:
+    from radarmap.mapping.walls import WallSegment
+
 UNKNOWN_RGB = (0.62, 0.62, 0.62)
 # p(O) 0 → warm orange, 0.5 → muted brown, 1 → near black.
 OCCUPANCY_CMAP = LinearSegmentedColormap.from_list(
     "radarmap_thesis", [(0.0, (1.0, 0.62, 0.18)), (0.5, (0.72, 0.42, 0.22)), (1.0, (0.08, 0.04, 0.04))]
 )
+WALLS_RGB = (0.0, 0.62, 0.58)  # strong teal: apart from the orange/grey map, the cyan laser and the blue path
+WALL_TICK_MAX_M = 0.25  # the free-side tick at a wall's middle is at most this long
 
 
 def occupancy_rgb(m: MapData) -> np.ndarray:
@@ -30,7 +37,24 @@ def occupancy_rgb(m: MapData) -> np.ndarray:
     return rgb
 
 
-def write_png(path: str | Path, m: MapData, title: str | None = None, max_beams: int = 40) -> Path:
+def _draw_walls(ax, walls: Sequence[WallSegment]) -> None:
+    """Fitted wall segments as thin lines, each with a short tick towards its free side."""
+    seg = np.array([[w.start_xy_m, w.end_xy_m] for w in walls], dtype=np.float64)
+    ax.add_collection(LineCollection(seg, colors=[WALLS_RGB], linewidths=1.3, label="walls (fitted)", zorder=4))
+    mid = seg.mean(axis=1)
+    tick_m = np.minimum(0.15 * np.array([w.length_m for w in walls]), WALL_TICK_MAX_M)[:, None]
+    ticks = np.stack([mid, mid + tick_m * np.array([w.normal_xy for w in walls])], axis=1)
+    ax.add_collection(LineCollection(ticks, colors=[WALLS_RGB], linewidths=0.8, zorder=4))
+
+
+def write_png(
+    path: str | Path,
+    m: MapData,
+    title: str | None = None,
+    max_beams: int = 40,
+    walls: Sequence[WallSegment] | None = None,
+) -> Path:
+    """The map picture; `walls` (from radarmap.mapping.walls.extract_walls) are drawn on top."""
     h, w = m.shape
     x0, x1, y0, y1 = m.extent_m()
     aspect = (y1 - y0) / max(x1 - x0, 1e-9) if w and h else 1.0
@@ -58,6 +82,8 @@ def write_png(path: str | Path, m: MapData, title: str | None = None, max_beams:
     if traj is not None and len(traj):
         t = np.asarray(traj)
         ax.plot(t[:, 0], t[:, 1], "-", color=(0.1, 0.3, 0.9), linewidth=1.0, label="trajectory")
+    if walls:
+        _draw_walls(ax, walls)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")

@@ -101,11 +101,7 @@ pub struct CfarParams {
 
 impl Default for CfarParams {
     fn default() -> Self {
-        CfarParams {
-            guard_cells: 2,
-            training_cells: 8,
-            pfa: 1e-3,
-        }
+        CfarParams { guard_cells: 2, training_cells: 8, pfa: 1e-3 }
     }
 }
 
@@ -120,10 +116,7 @@ pub struct OsCfarParams {
 
 impl Default for OsCfarParams {
     fn default() -> Self {
-        OsCfarParams {
-            cfar: CfarParams::default(),
-            rank_fraction: 0.75,
-        }
+        OsCfarParams { cfar: CfarParams::default(), rank_fraction: 0.75 }
     }
 }
 
@@ -160,9 +153,7 @@ pub fn ca_cfar_alpha(n_training: usize, pfa: f64) -> f64 {
 /// exponential cells: Pfa = Π_{i=0}^{k−1} (N−i)/(N−i+α).
 pub fn os_cfar_pfa(n_training: usize, k: usize, alpha: f64) -> f64 {
     let n = n_training as f64;
-    (0..k)
-        .map(|i| (n - i as f64) / (n - i as f64 + alpha))
-        .product()
+    (0..k).map(|i| (n - i as f64) / (n - i as f64 + alpha)).product()
 }
 
 /// OS-CFAR scale factor solving [`os_cfar_pfa`] = pfa (bisection; Pfa falls
@@ -171,9 +162,7 @@ pub fn os_cfar_alpha(n_training: usize, k: usize, pfa: f64) -> f64 {
     let target = pfa.ln();
     let log_pfa = |a: f64| -> f64 {
         let n = n_training as f64;
-        (0..k)
-            .map(|i| ((n - i as f64) / (n - i as f64 + a)).ln())
-            .sum()
+        (0..k).map(|i| ((n - i as f64) / (n - i as f64 + a)).ln()).sum()
     };
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     while log_pfa(hi) > target && hi < 1e12 {
@@ -219,11 +208,7 @@ pub fn interpolate_peak(profile: &[f32], k: usize, method: Interpolation) -> (f6
     }
     let delta = (0.5 * (a - c) / den).clamp(-0.5, 0.5);
     let peak = b2 - 0.25 * (a - c) * delta;
-    let amp = if method == Interpolation::Gaussian {
-        peak.exp()
-    } else {
-        peak
-    };
+    let amp = if method == Interpolation::Gaussian { peak.exp() } else { peak };
     (delta, amp)
 }
 
@@ -237,21 +222,11 @@ fn is_peak(profile: &[f32], i: usize) -> bool {
 fn make_detection(profile: &[f32], i: usize, threshold: f64, opts: &DetectOptions) -> Detection {
     let (delta, amp) = interpolate_peak(profile, i, opts.interpolation);
     let bin_frac = i as f64 + delta;
-    Detection {
-        bin: i,
-        bin_frac,
-        range_m: bin_frac * opts.range_bin_m,
-        amplitude: amp,
-        threshold,
-    }
+    Detection { bin: i, bin_frac, range_m: bin_frac * opts.range_bin_m, amplitude: amp, threshold }
 }
 
 /// Detections of every searched cell above its threshold (NaN thresholds never pass).
-fn threshold_detections(
-    profile: &[f32],
-    threshold: Vec<f64>,
-    opts: &DetectOptions,
-) -> DetectionResult {
+fn threshold_detections(profile: &[f32], threshold: Vec<f64>, opts: &DetectOptions) -> DetectionResult {
     let mut detections = Vec::new();
     if let Some((lo, hi)) = opts.bin_window(profile.len()) {
         for i in lo..=hi {
@@ -261,10 +236,7 @@ fn threshold_detections(
             }
         }
     }
-    DetectionResult {
-        detections,
-        threshold,
-    }
+    DetectionResult { detections, threshold }
 }
 
 /// The strongest bin within the searched window (the thesis's detector); its
@@ -272,22 +244,12 @@ fn threshold_detections(
 pub fn max_response(profile: &[f32], opts: &DetectOptions) -> DetectionResult {
     let mut threshold = vec![f64::NAN; profile.len()];
     let Some((lo, hi)) = opts.bin_window(profile.len()) else {
-        return DetectionResult {
-            detections: vec![],
-            threshold,
-        };
+        return DetectionResult { detections: vec![], threshold };
     };
-    let (k, &v) = profile[lo..=hi]
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .expect("window is non-empty");
+    let (k, &v) = profile[lo..=hi].iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).expect("window is non-empty");
     let k = k + lo;
     threshold[lo..=hi].iter_mut().for_each(|t| *t = v as f64);
-    DetectionResult {
-        detections: vec![make_detection(profile, k, v as f64, opts)],
-        threshold,
-    }
+    DetectionResult { detections: vec![make_detection(profile, k, v as f64, opts)], threshold }
 }
 
 /// Every searched cell above a fixed amplitude threshold.
@@ -348,13 +310,7 @@ fn cfar(
 
 /// Cell-averaging CFAR.
 pub fn ca_cfar(profile: &[f32], p: &CfarParams, opts: &DetectOptions) -> DetectionResult {
-    cfar(
-        profile,
-        p,
-        opts,
-        |n| ca_cfar_alpha(n, p.pfa),
-        |v| v.iter().sum::<f64>() / v.len() as f64,
-    )
+    cfar(profile, p, opts, |n| ca_cfar_alpha(n, p.pfa), |v| v.iter().sum::<f64>() / v.len() as f64)
 }
 
 /// Ordered-statistic CFAR: the k-th smallest training power estimates the
@@ -412,10 +368,7 @@ mod tests {
         assert!((a - 16.0 * (1e-3f64.powf(-1.0 / 16.0) - 1.0)).abs() < 1e-12);
         for &(n, k, pfa) in &[(16usize, 12usize, 1e-3), (8, 6, 1e-4), (24, 18, 1e-2)] {
             let a = os_cfar_alpha(n, k, pfa);
-            assert!(
-                (os_cfar_pfa(n, k, a) / pfa - 1.0).abs() < 1e-6,
-                "n={n} k={k}"
-            );
+            assert!((os_cfar_pfa(n, k, a) / pfa - 1.0).abs() < 1e-6, "n={n} k={k}");
         }
     }
 
@@ -438,27 +391,11 @@ mod tests {
     #[test]
     fn cfar_false_alarm_rate_on_noise_is_near_design() {
         for &pfa in &[1e-2, 1e-3] {
-            let cfar = CfarParams {
-                guard_cells: 2,
-                training_cells: 8,
-                pfa,
-            };
+            let cfar = CfarParams { guard_cells: 2, training_cells: 8, pfa };
             let ca = false_alarm_rate(&Detector::CaCfar(cfar), pfa);
-            assert!(
-                ca > pfa / 2.0 && ca < pfa * 2.0,
-                "CA pfa {pfa}: measured {ca}"
-            );
-            let os = false_alarm_rate(
-                &Detector::OsCfar(OsCfarParams {
-                    cfar,
-                    rank_fraction: 0.75,
-                }),
-                pfa,
-            );
-            assert!(
-                os > pfa / 2.0 && os < pfa * 2.0,
-                "OS pfa {pfa}: measured {os}"
-            );
+            assert!(ca > pfa / 2.0 && ca < pfa * 2.0, "CA pfa {pfa}: measured {ca}");
+            let os = false_alarm_rate(&Detector::OsCfar(OsCfarParams { cfar, rank_fraction: 0.75 }), pfa);
+            assert!(os > pfa / 2.0 && os < pfa * 2.0, "OS pfa {pfa}: measured {os}");
         }
     }
 
@@ -469,15 +406,8 @@ mod tests {
         let mut proc = RangeProcessor::new(&cfg);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let pfa = 1e-2;
-        let det = Detector::CaCfar(CfarParams {
-            guard_cells: 1,
-            training_cells: 10,
-            pfa,
-        });
-        let opts = DetectOptions {
-            peaks_only: false,
-            ..DetectOptions::for_config(&cfg)
-        };
+        let det = Detector::CaCfar(CfarParams { guard_cells: 1, training_cells: 10, pfa });
+        let opts = DetectOptions { peaks_only: false, ..DetectOptions::for_config(&cfg) };
         let (mut hits, mut tested) = (0usize, 0usize);
         for _ in 0..400 {
             let block: Vec<f32> = (0..cfg.samples)
@@ -520,23 +450,11 @@ mod tests {
         for d in dets {
             let r = d.run(&prof, &opts);
             assert_eq!(r.threshold.len(), prof.len());
-            assert!(
-                r.detections.iter().any(|x| x.bin == 40),
-                "{d:?}: {:?}",
-                r.detections
-            );
-            let strongest = r
-                .detections
-                .iter()
-                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-                .unwrap();
+            assert!(r.detections.iter().any(|x| x.bin == 40), "{d:?}: {:?}", r.detections);
+            let strongest = r.detections.iter().max_by(|a, b| a.amplitude.total_cmp(&b.amplitude)).unwrap();
             assert_eq!(strongest.bin, 40);
             assert!((strongest.range_m - 40.0 * cfg.range_bin_m()).abs() < 0.05);
-            assert!(
-                r.detections.len() <= 3,
-                "{d:?}: {} detections",
-                r.detections.len()
-            );
+            assert!(r.detections.len() <= 3, "{d:?}: {} detections", r.detections.len());
         }
     }
 
@@ -557,20 +475,9 @@ mod tests {
         let mut prof = vec![1.0f32; 128];
         prof[60] = 1000.0;
         prof[65] = 12.0;
-        let p = CfarParams {
-            guard_cells: 1,
-            training_cells: 8,
-            pfa: 1e-3,
-        };
+        let p = CfarParams { guard_cells: 1, training_cells: 8, pfa: 1e-3 };
         let opts = opts_all(128);
-        let os = os_cfar(
-            &prof,
-            &OsCfarParams {
-                cfar: p,
-                rank_fraction: 0.75,
-            },
-            &opts,
-        );
+        let os = os_cfar(&prof, &OsCfarParams { cfar: p, rank_fraction: 0.75 }, &opts);
         assert!(os.detections.iter().any(|d| d.bin == 65));
         let ca = ca_cfar(&prof, &p, &opts);
         assert!(!ca.detections.iter().any(|d| d.bin == 65));
@@ -578,10 +485,7 @@ mod tests {
 
     #[test]
     fn interpolation_recovers_an_off_bin_tone() {
-        let cfg = SensorConfig {
-            window: crate::Window::Hann,
-            ..Default::default()
-        };
+        let cfg = SensorConfig { window: crate::Window::Hann, ..Default::default() };
         let prof = tone_profile(&cfg, 30.3, 800.0, 0.0, 0);
         let (d_g, _) = interpolate_peak(&prof, 30, Interpolation::Gaussian);
         assert!((d_g - 0.3).abs() < 0.05, "gaussian {d_g}");

@@ -8,14 +8,10 @@ pub mod targets;
 pub mod triangle;
 
 pub use detect::{
-    ca_cfar, fixed_threshold, max_response, os_cfar, CfarParams, DetectOptions, Detection,
-    DetectionResult, Detector, Interpolation, OsCfarParams,
+    ca_cfar, fixed_threshold, max_response, os_cfar, CfarParams, DetectOptions, Detection, DetectionResult, Detector,
+    Interpolation, OsCfarParams,
 };
 pub use ramp_mean::RampMeanProcessor;
 pub use range::RangeProcessor;
-pub use targets::{
-    detect_targets, NoiseModel, ProfileGeometry, Target, TargetDetector, TargetParams,
-};
-pub use triangle::{
-    Combine, TriangleEstimate, TriangleOptions, TriangleProcessor, TriangleProfiles,
-};
+pub use targets::{detect_targets, NoiseModel, ProfileGeometry, Target, TargetDetector, TargetParams};
+pub use triangle::{Combine, TriangleEstimate, TriangleOptions, TriangleProcessor, TriangleProfiles};

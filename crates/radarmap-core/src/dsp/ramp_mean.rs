@@ -46,11 +46,7 @@ impl RampMeanProcessor {
                 expected: format!("at least {} samples (one whole ramp)", per_ramp.ceil()),
             });
         }
-        let opts = TriangleOptions {
-            padding,
-            window,
-            ..Default::default()
-        };
+        let opts = TriangleOptions { padding, window, ..Default::default() };
         let ramp_cfg = half_config(config, ramp_len, &opts);
         Ok(RampMeanProcessor {
             proc: RangeProcessor::new(&ramp_cfg),
@@ -78,11 +74,7 @@ impl RampMeanProcessor {
 
     /// Averaged profile of one block of `config.samples` values.
     pub fn process<T: Copy + Into<f32>>(&mut self, block: &[T]) -> Vec<f32> {
-        assert_eq!(
-            block.len(),
-            self.samples,
-            "block length must equal configured samples"
-        );
+        assert_eq!(block.len(), self.samples, "block length must equal configured samples");
         mean_of_ramps(&mut self.proc, &self.ramps, block, &mut self.buf)
     }
 }
@@ -118,14 +110,7 @@ mod tests {
         for i in 0..60 {
             let r = 2.0 + 0.29 * i as f64;
             let x = ramp_periodic_tone(&cfg, r);
-            let argmax = |p: &[f32]| {
-                p.iter()
-                    .enumerate()
-                    .skip(3)
-                    .max_by(|a, b| a.1.total_cmp(b.1))
-                    .unwrap()
-                    .0
-            };
+            let argmax = |p: &[f32]| p.iter().enumerate().skip(3).max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
             let b = block_proc.process(&x);
             worst_block = worst_block.max((argmax(&b) as f64 * bin - r).abs());
             let m = mean_proc.process(&x);
@@ -138,10 +123,7 @@ mod tests {
 
     #[test]
     fn too_few_samples_for_a_ramp_is_named() {
-        let cfg = SensorConfig {
-            samples: 50,
-            ..Default::default()
-        };
+        let cfg = SensorConfig { samples: 50, ..Default::default() };
         let e = RampMeanProcessor::new(&cfg, 4, Window::Hann).err().unwrap();
         assert_eq!(e.field, "samples");
     }

@@ -40,15 +40,7 @@ impl RangeProcessor {
         let input = fft.make_input_vec();
         let spectrum = fft.make_output_vec();
         let scratch = fft.make_scratch_vec();
-        RangeProcessor {
-            samples,
-            fft,
-            window,
-            scale: 2.0 / gain,
-            input,
-            spectrum,
-            scratch,
-        }
+        RangeProcessor { samples, fft, window, scale: 2.0 / gain, input, spectrum, scratch }
     }
 
     /// Number of bins in each profile.
@@ -63,11 +55,7 @@ impl RangeProcessor {
 
     /// Processes one block of `samples` values into `out` (length `n_bins`).
     pub fn process_into<T: Copy + Into<f32>>(&mut self, block: &[T], out: &mut [f32]) {
-        assert_eq!(
-            block.len(),
-            self.samples,
-            "block length must equal configured samples"
-        );
+        assert_eq!(block.len(), self.samples, "block length must equal configured samples");
         assert_eq!(out.len(), self.n_bins(), "output length must equal n_bins");
         let mean = block.iter().map(|&v| v.into()).sum::<f32>() / self.samples as f32;
         for (dst, (&v, &w)) in self.input.iter_mut().zip(block.iter().zip(&self.window)) {
@@ -102,16 +90,10 @@ mod tests {
         let mut p = RangeProcessor::new(&cfg);
         let k = 37usize;
         let n = cfg.samples as usize;
-        let block: Vec<f32> = (0..n)
-            .map(|i| 1000.0 * (2.0 * std::f32::consts::PI * k as f32 * i as f32 / n as f32).cos())
-            .collect();
+        let block: Vec<f32> =
+            (0..n).map(|i| 1000.0 * (2.0 * std::f32::consts::PI * k as f32 * i as f32 / n as f32).cos()).collect();
         let prof = p.process(&block);
-        let argmax = prof
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .unwrap()
-            .0;
+        let argmax = prof.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
         assert_eq!(argmax, k);
         assert!((prof[k] - 1000.0).abs() < 1.0, "{}", prof[k]);
         assert!(prof[0] < 1e-2, "DC removed");
@@ -119,25 +101,14 @@ mod tests {
 
     #[test]
     fn padding_interpolates_bins() {
-        let cfg = SensorConfig {
-            padding: 4,
-            window: Window::Hann,
-            ..Default::default()
-        };
+        let cfg = SensorConfig { padding: 4, window: Window::Hann, ..Default::default() };
         let mut p = RangeProcessor::new(&cfg);
         assert_eq!(p.n_bins(), 288 * 4 / 2 + 1);
         let n = cfg.samples as usize;
         let f = 20.25; // between bins at padding 1, on a bin at padding 4
-        let block: Vec<f32> = (0..n)
-            .map(|i| (2.0 * std::f32::consts::PI * f * i as f32 / n as f32).sin())
-            .collect();
+        let block: Vec<f32> = (0..n).map(|i| (2.0 * std::f32::consts::PI * f * i as f32 / n as f32).sin()).collect();
         let prof = p.process(&block);
-        let argmax = prof
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .unwrap()
-            .0;
+        let argmax = prof.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
         assert_eq!(argmax, 81);
     }
 }

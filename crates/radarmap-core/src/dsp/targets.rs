@@ -47,13 +47,7 @@ impl Default for TargetParams {
     fn default() -> Self {
         // Guard 2 bins: Hann's main lobe is ±2 bins wide. Pfa 1e-4 per cell:
         // ≈ 0.01 false alarms in the ≈ 40 independent cells of a Table 4.1 ramp.
-        TargetParams {
-            pfa: 1e-4,
-            padding: 4,
-            guard_bins: 2,
-            training_bins: 8,
-            rank_fraction: 0.75,
-        }
+        TargetParams { pfa: 1e-4, padding: 4, guard_bins: 2, training_bins: 8, rank_fraction: 0.75 }
     }
 }
 
@@ -96,8 +90,7 @@ pub struct ProfileGeometry {
 /// bandwidth and reduced by the independent looks averaged.
 pub fn range_sigma_m(resolution_m: f64, snr: f64, looks: f64, enbw_bins: f64) -> f64 {
     let snr = snr.max(1e-6);
-    resolution_m * (6.0 * enbw_bins).sqrt()
-        / (2.0 * std::f64::consts::PI * (looks.max(1.0) * snr).sqrt())
+    resolution_m * (6.0 * enbw_bins).sqrt() / (2.0 * std::f64::consts::PI * (looks.max(1.0) * snr).sqrt())
 }
 
 /// Hann's highest sidelobe is −31.5 dB: a peak weaker than this (power ratio,
@@ -126,12 +119,7 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
 /// and raise any local estimate, while the median of the profile still sits
 /// on the receiver noise. Peaks within a stronger peak's sidelobe envelope
 /// are dropped.
-pub fn detect_targets(
-    profile: &[f32],
-    g: &ProfileGeometry,
-    p: &TargetParams,
-    noise: NoiseModel,
-) -> Vec<Target> {
+pub fn detect_targets(profile: &[f32], g: &ProfileGeometry, p: &TargetParams, noise: NoiseModel) -> Vec<Target> {
     let n = profile.len();
     if n < 3 || !(g.range_bin_m > 0.0) {
         return Vec::new();
@@ -150,8 +138,7 @@ pub fn detect_targets(
         return Vec::new();
     }
     let mut whole: Vec<f64> = (lo..=hi).step_by(step).map(power).collect();
-    let global =
-        os_statistic(&mut whole, 0.5, p.pfa).map(|(stat, alpha, h)| (alpha * stat, stat / h));
+    let global = os_statistic(&mut whole, 0.5, p.pfa).map(|(stat, alpha, h)| (alpha * stat, stat / h));
     let mut train: Vec<f64> = Vec::with_capacity(2 * p.training_bins);
     // (bin, power, noise power) of every peak above its threshold
     let mut peaks: Vec<(usize, f64, f64)> = Vec::new();
@@ -169,8 +156,7 @@ pub fn detect_targets(
                 }
             }
         }
-        let local = os_statistic(&mut train, p.rank_fraction, p.pfa)
-            .map(|(stat, alpha, h)| (alpha * stat, stat / h));
+        let local = os_statistic(&mut train, p.rank_fraction, p.pfa).map(|(stat, alpha, h)| (alpha * stat, stat / h));
         let best = match (local, global) {
             (Some(a), Some(b)) => {
                 if a.0 <= b.0 {
@@ -189,30 +175,45 @@ pub fn detect_targets(
     }
     let reach = SIDELOBE_REACH_BINS * step;
     let kept = peaks.iter().filter(|&&(i, pk, _)| {
-        !peaks
-            .iter()
-            .any(|&(j, pj, _)| pj > pk && i.abs_diff(j) <= reach && pk < pj * SIDELOBE_POWER_RATIO)
+        !peaks.iter().any(|&(j, pj, _)| pj > pk && i.abs_diff(j) <= reach && pk < pj * SIDELOBE_POWER_RATIO)
     });
-    kept.map(|&(i, pk, noise_power)| {
-        let (delta, amp) = match noise {
-            NoiseModel::Amplitude => interpolate_peak(profile, i, Interpolation::Gaussian),
-            // A log profile is already a log: a parabola through it is the Gaussian fit.
-            NoiseModel::LogPower { .. } => interpolate_peak(profile, i, Interpolation::Parabolic),
-        };
-        let snr = pk / noise_power;
-        let range_m = (i as f64 + delta) * g.range_bin_m;
-        let mut sigma_m = range_sigma_m(g.resolution_m, snr, g.looks, g.enbw_bins);
-        if range_m < g.reliable_min_range_m {
-            sigma_m = sigma_m.max(0.5 * g.resolution_m);
+    let mut targets: Vec<Target> = kept
+        .map(|&(i, pk, noise_power)| {
+            let (delta, amp) = match noise {
+                NoiseModel::Amplitude => interpolate_peak(profile, i, Interpolation::Gaussian),
+                // A log profile is already a log: a parabola through it is the Gaussian fit.
+                NoiseModel::LogPower { .. } => interpolate_peak(profile, i, Interpolation::Parabolic),
+            };
+            let snr = pk / noise_power;
+            let range_m = (i as f64 + delta) * g.range_bin_m;
+            let mut sigma_m = range_sigma_m(g.resolution_m, snr, g.looks, g.enbw_bins);
+            if range_m < g.reliable_min_range_m {
+                sigma_m = sigma_m.max(0.5 * g.resolution_m);
+            }
+            Target { range_m, sigma_m, amplitude: amp, snr }
+        })
+        .collect();
+    widen_for_neighbours(&mut targets, g.resolution_m * g.enbw_bins.max(1.0));
+    targets
+}
+
+/// Two echoes closer than the window's main lobe (±`lobe_m`) pull each
+/// other's peaks: up to half a resolution cell when they coincide, nothing
+/// once they are a lobe apart, in proportion to the neighbour's amplitude.
+/// σ is at least that bias.
+fn widen_for_neighbours(targets: &mut [Target], lobe_m: f64) {
+    let snapshot: Vec<(f64, f64)> = targets.iter().map(|t| (t.range_m, t.amplitude)).collect();
+    for (k, t) in targets.iter_mut().enumerate() {
+        let mut bias: f64 = 0.0;
+        for (j, &(r, a)) in snapshot.iter().enumerate() {
+            let gap = (r - t.range_m).abs();
+            if j != k && gap < 2.0 * lobe_m && t.amplitude > 0.0 {
+                let overlap = 1.0 - gap / (2.0 * lobe_m);
+                bias = bias.max(0.25 * lobe_m * overlap * (a / t.amplitude).min(1.0));
+            }
         }
-        Target {
-            range_m,
-            sigma_m,
-            amplitude: amp,
-            snr,
-        }
-    })
-    .collect()
+        t.sigma_m = t.sigma_m.max(bias);
+    }
 }
 
 /// Raw IF blocks → targets: comb-free profile, then [`detect_targets`].
@@ -228,31 +229,12 @@ impl TargetDetector {
             if ok {
                 Ok(())
             } else {
-                Err(ConfigError {
-                    field: field.into(),
-                    value,
-                    expected: expected.into(),
-                })
+                Err(ConfigError { field: field.into(), value, expected: expected.into() })
             }
         };
-        check(
-            "pfa",
-            params.pfa > 0.0 && params.pfa < 0.5,
-            params.pfa.to_string(),
-            "a probability in (0, 0.5)",
-        )?;
-        check(
-            "training_bins",
-            (1..=64).contains(&params.training_bins),
-            params.training_bins.to_string(),
-            "1 … 64",
-        )?;
-        check(
-            "guard_bins",
-            params.guard_bins <= 16,
-            params.guard_bins.to_string(),
-            "0 … 16",
-        )?;
+        check("pfa", params.pfa > 0.0 && params.pfa < 0.5, params.pfa.to_string(), "a probability in (0, 0.5)")?;
+        check("training_bins", (1..=64).contains(&params.training_bins), params.training_bins.to_string(), "1 … 64")?;
+        check("guard_bins", params.guard_bins <= 16, params.guard_bins.to_string(), "0 … 16")?;
         check(
             "rank_fraction",
             params.rank_fraction > 0.0 && params.rank_fraction <= 1.0,
@@ -272,11 +254,7 @@ impl TargetDetector {
             max_range_m: config.max_range_m(),
             reliable_min_range_m: config.min_range_m(),
         };
-        Ok(TargetDetector {
-            proc,
-            geometry,
-            params,
-        })
+        Ok(TargetDetector { proc, geometry, params })
     }
 
     pub fn geometry(&self) -> &ProfileGeometry {
@@ -304,15 +282,11 @@ mod tests {
     fn block(cfg: &SensorConfig, targets: &[(f64, f64)], noise_rms: f64, seed: u64) -> Vec<f32> {
         let fs = cfg.sample_rate_hz();
         let t_ramp = cfg.sweep_duration_s();
-        let mut state = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         let mut gauss = move || {
             // Box-Muller on a 64-bit LCG: reproducible without a dependency.
             let mut u = || {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
             };
             let (a, b) = (u(), u());
@@ -323,10 +297,7 @@ mod tests {
                 let tr = (i as f64 / fs) % t_ramp;
                 let s: f64 = targets
                     .iter()
-                    .map(|&(r, a)| {
-                        a * (std::f64::consts::TAU * r / cfg.range_per_beat_hz_m() * tr + 0.3 * r)
-                            .cos()
-                    })
+                    .map(|&(r, a)| a * (std::f64::consts::TAU * r / cfg.range_per_beat_hz_m() * tr + 0.3 * r).cos())
                     .sum();
                 (s + noise_rms * gauss()) as f32
             })
@@ -344,21 +315,10 @@ mod tests {
         for k in 0..40 {
             let r = 1.2 + 18.8 * (k as f64 * 0.618034).fract();
             let t = det.detect(&block(&cfg, &[(r, 100.0)], 10.0, k));
-            let best = t
-                .iter()
-                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-                .expect("a detection");
-            assert!(
-                (best.range_m - r).abs() < 0.03,
-                "target at {r}: found {}",
-                best.range_m
-            );
+            let best = t.iter().max_by(|a, b| a.amplitude.total_cmp(&b.amplitude)).expect("a detection");
+            assert!((best.range_m - r).abs() < 0.03, "target at {r}: found {}", best.range_m);
             assert!(best.snr > 100.0, "snr {}", best.snr);
-            assert!(
-                best.sigma_m > 0.0 && best.sigma_m < 0.03,
-                "sigma {}",
-                best.sigma_m
-            );
+            assert!(best.sigma_m > 0.0 && best.sigma_m < 0.03, "sigma {}", best.sigma_m);
         }
     }
 
@@ -368,10 +328,7 @@ mod tests {
         let s40 = range_sigma_m(0.6, 10_000.0, 1.0, 1.0);
         assert!((s20 / s40 - 10.0).abs() < 1e-9, "σ ∝ 1/√SNR");
         assert!((s20 - 0.6 * 6f64.sqrt() / (2.0 * std::f64::consts::PI * 10.0)).abs() < 1e-12);
-        assert!(
-            range_sigma_m(0.6, 100.0, 4.0, 1.0) < s20,
-            "more looks, less variance"
-        );
+        assert!(range_sigma_m(0.6, 100.0, 4.0, 1.0) < s20, "more looks, less variance");
     }
 
     #[test]
@@ -379,17 +336,9 @@ mod tests {
         let cfg = SensorConfig::default();
         let mut det = TargetDetector::new(&cfg, TargetParams::default()).unwrap();
         for (k, r0) in [3.1, 6.73, 11.4].into_iter().enumerate() {
-            let t = det.detect(&block(
-                &cfg,
-                &[(r0, 100.0), (r0 + 1.5, 100.0)],
-                3.0,
-                k as u64,
-            ));
+            let t = det.detect(&block(&cfg, &[(r0, 100.0), (r0 + 1.5, 100.0)], 3.0, k as u64));
             for r in [r0, r0 + 1.5] {
-                assert!(
-                    t.iter().any(|d| (d.range_m - r).abs() < 0.1),
-                    "{r} missing in {t:?}"
-                );
+                assert!(t.iter().any(|d| (d.range_m - r).abs() < 0.1), "{r} missing in {t:?}");
             }
         }
     }
@@ -410,9 +359,7 @@ mod tests {
     fn noise_alone_rarely_detects() {
         let cfg = SensorConfig::default();
         let mut det = TargetDetector::new(&cfg, TargetParams::default()).unwrap();
-        let n: usize = (0..200)
-            .map(|k| det.detect(&block(&cfg, &[], 20.0, 1000 + k)).len())
-            .sum();
+        let n: usize = (0..200).map(|k| det.detect(&block(&cfg, &[], 20.0, 1000 + k)).len()).sum();
         // ≈ 40 independent cells per block at Pfa 1e-4 → 0.8 expected in 200 blocks.
         assert!(n <= 6, "{n} false alarms in 200 noise blocks");
     }
@@ -420,15 +367,7 @@ mod tests {
     #[test]
     fn bad_params_name_the_field() {
         let cfg = SensorConfig::default();
-        let e = TargetDetector::new(
-            &cfg,
-            TargetParams {
-                pfa: 0.0,
-                ..Default::default()
-            },
-        )
-        .err()
-        .unwrap();
+        let e = TargetDetector::new(&cfg, TargetParams { pfa: 0.0, ..Default::default() }).err().unwrap();
         assert_eq!(e.field, "pfa");
     }
 }

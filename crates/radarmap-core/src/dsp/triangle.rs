@@ -41,11 +41,7 @@ pub enum Combine {
 
 impl Default for TriangleOptions {
     fn default() -> Self {
-        TriangleOptions {
-            padding: 16,
-            window: Window::Hann,
-            combine: Combine::Concatenate,
-        }
+        TriangleOptions { padding: 16, window: Window::Hann, combine: Combine::Concatenate }
     }
 }
 
@@ -64,12 +60,7 @@ impl RampSplit {
 
     /// Shortest whole ramp (samples); ramps differ by one sample when f_s·T is fractional.
     pub fn min_ramp_len(&self) -> usize {
-        self.up
-            .iter()
-            .chain(&self.down)
-            .map(|r| r.len())
-            .min()
-            .unwrap_or(0)
+        self.up.iter().chain(&self.down).map(|r| r.len()).min().unwrap_or(0)
     }
 }
 
@@ -78,10 +69,7 @@ pub fn split_ramps(config: &SensorConfig) -> RampSplit {
     let per_ramp = config.sweep_duration_s() * config.sample_rate_hz();
     let n = config.samples as usize;
     let eps = 1e-9;
-    let mut split = RampSplit {
-        up: vec![],
-        down: vec![],
-    };
+    let mut split = RampSplit { up: vec![], down: vec![] };
     let mut k = 0usize;
     // Ramp k spans [kT, (k+1)T): samples ceil(k·s) .. ceil((k+1)·s).
     while (k + 1) as f64 * per_ramp <= n as f64 + eps {
@@ -100,10 +88,7 @@ pub fn split_ramps(config: &SensorConfig) -> RampSplit {
 /// (range_m, range_rate_mps) from the apparent ranges of the two ramps.
 pub fn range_and_rate(config: &SensorConfig, up_range_m: f64, down_range_m: f64) -> (f64, f64) {
     let k = config.doppler_range_shift_m_per_mps();
-    (
-        0.5 * (up_range_m + down_range_m),
-        (up_range_m - down_range_m) / (2.0 * k),
-    )
+    (0.5 * (up_range_m + down_range_m), (up_range_m - down_range_m) / (2.0 * k))
 }
 
 /// The two half-profiles of one block.
@@ -159,12 +144,7 @@ pub(crate) fn mean_of_ramps<T: Copy + Into<f32>>(
 }
 
 pub(crate) fn half_config(config: &SensorConfig, n: usize, opts: &TriangleOptions) -> SensorConfig {
-    SensorConfig {
-        samples: n as u32,
-        padding: opts.padding,
-        window: opts.window,
-        ..config.clone()
-    }
+    SensorConfig { samples: n as u32, padding: opts.padding, window: opts.window, ..config.clone() }
 }
 
 impl TriangleProcessor {
@@ -199,10 +179,7 @@ impl TriangleProcessor {
             });
         }
         let (n_up, n_down) = match opts.combine {
-            Combine::Concatenate => (
-                split.up.iter().map(|r| r.len()).sum(),
-                split.down.iter().map(|r| r.len()).sum(),
-            ),
+            Combine::Concatenate => (split.up.iter().map(|r| r.len()).sum(), split.down.iter().map(|r| r.len()).sum()),
             Combine::MeanMagnitude => (split.min_ramp_len(), split.min_ramp_len()),
         };
         let up_cfg = half_config(config, n_up, opts);
@@ -225,76 +202,36 @@ impl TriangleProcessor {
 
     /// Half-profiles of one block of `config.samples` values.
     pub fn profiles<T: Copy + Into<f32>>(&mut self, block: &[T]) -> TriangleProfiles {
-        assert_eq!(
-            block.len(),
-            self.config.samples as usize,
-            "block length must equal configured samples"
-        );
+        assert_eq!(block.len(), self.config.samples as usize, "block length must equal configured samples");
         let (up, down) = match self.combine {
             Combine::Concatenate => {
                 self.buf.clear();
-                self.buf.extend(
-                    self.split
-                        .up
-                        .iter()
-                        .flat_map(|r| r.clone())
-                        .map(|i| block[i].into()),
-                );
+                self.buf.extend(self.split.up.iter().flat_map(|r| r.clone()).map(|i| block[i].into()));
                 let up = self.up.process(&self.buf);
                 self.buf.clear();
-                self.buf.extend(
-                    self.split
-                        .down
-                        .iter()
-                        .flat_map(|r| r.clone())
-                        .map(|i| block[i].into()),
-                );
+                self.buf.extend(self.split.down.iter().flat_map(|r| r.clone()).map(|i| block[i].into()));
                 (up, self.down.process(&self.buf))
             }
             Combine::MeanMagnitude => {
                 let up = mean_of_ramps(&mut self.up, &self.split.up, block, &mut self.buf);
-                (
-                    up,
-                    mean_of_ramps(&mut self.down, &self.split.down, block, &mut self.buf),
-                )
+                (up, mean_of_ramps(&mut self.down, &self.split.down, block, &mut self.buf))
             }
         };
-        TriangleProfiles {
-            up,
-            down,
-            up_range_bin_m: self.up_range_bin_m,
-            down_range_bin_m: self.down_range_bin_m,
-        }
+        TriangleProfiles { up, down, up_range_bin_m: self.up_range_bin_m, down_range_bin_m: self.down_range_bin_m }
     }
 
     fn half_opts(base: &DetectOptions, bin_m: f64) -> DetectOptions {
-        DetectOptions {
-            range_bin_m: bin_m,
-            ..*base
-        }
+        DetectOptions { range_bin_m: bin_m, ..*base }
     }
 
     /// The strongest target on each ramp (max response within the window of
     /// `opts`, whose `range_bin_m` is ignored), combined into range and rate.
-    pub fn estimate<T: Copy + Into<f32>>(
-        &mut self,
-        block: &[T],
-        opts: &DetectOptions,
-    ) -> Option<TriangleEstimate> {
+    pub fn estimate<T: Copy + Into<f32>>(&mut self, block: &[T], opts: &DetectOptions) -> Option<TriangleEstimate> {
         let p = self.profiles(block);
-        let up = *max_response(&p.up, &Self::half_opts(opts, p.up_range_bin_m))
-            .detections
-            .first()?;
-        let down = *max_response(&p.down, &Self::half_opts(opts, p.down_range_bin_m))
-            .detections
-            .first()?;
+        let up = *max_response(&p.up, &Self::half_opts(opts, p.up_range_bin_m)).detections.first()?;
+        let down = *max_response(&p.down, &Self::half_opts(opts, p.down_range_bin_m)).detections.first()?;
         let (range_m, range_rate_mps) = range_and_rate(&self.config, up.range_m, down.range_m);
-        Some(TriangleEstimate {
-            range_m,
-            range_rate_mps,
-            up,
-            down,
-        })
+        Some(TriangleEstimate { range_m, range_rate_mps, up, down })
     }
 
     /// Every target found by `detector` on both ramps, paired greedily from the
@@ -308,12 +245,8 @@ impl TriangleProcessor {
         max_speed_mps: f64,
     ) -> Vec<TriangleEstimate> {
         let p = self.profiles(block);
-        let mut up = detector
-            .run(&p.up, &Self::half_opts(opts, p.up_range_bin_m))
-            .detections;
-        let down = detector
-            .run(&p.down, &Self::half_opts(opts, p.down_range_bin_m))
-            .detections;
+        let mut up = detector.run(&p.up, &Self::half_opts(opts, p.up_range_bin_m)).detections;
+        let down = detector.run(&p.down, &Self::half_opts(opts, p.down_range_bin_m)).detections;
         up.sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude));
         // One (padded) bin of slack for interpolation error on top of the Doppler gate.
         let gate_m = 2.0 * self.config.doppler_range_shift_m_per_mps() * max_speed_mps.abs()
@@ -325,20 +258,11 @@ impl TriangleProcessor {
                 .iter()
                 .enumerate()
                 .filter(|(j, d)| !used[*j] && (d.range_m - u.range_m).abs() <= gate_m)
-                .min_by(|a, b| {
-                    (a.1.range_m - u.range_m)
-                        .abs()
-                        .total_cmp(&(b.1.range_m - u.range_m).abs())
-                });
+                .min_by(|a, b| (a.1.range_m - u.range_m).abs().total_cmp(&(b.1.range_m - u.range_m).abs()));
             if let Some((j, d)) = best {
                 used[j] = true;
                 let (range_m, range_rate_mps) = range_and_rate(&self.config, u.range_m, d.range_m);
-                out.push(TriangleEstimate {
-                    range_m,
-                    range_rate_mps,
-                    up: u,
-                    down: *d,
-                });
+                out.push(TriangleEstimate { range_m, range_rate_mps, up: u, down: *d });
             }
         }
         out.sort_by(|a, b| a.range_m.total_cmp(&b.range_m));
@@ -354,10 +278,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn triangle_cfg() -> SensorConfig {
-        SensorConfig {
-            pattern: Pattern::Triangle,
-            ..Default::default()
-        }
+        SensorConfig { pattern: Pattern::Triangle, ..Default::default() }
     }
 
     /// IF block of point targets (range_m, range_rate_mps, amplitude) on a
@@ -374,11 +295,7 @@ mod tests {
                 let t = i as f64 / fs;
                 let ramp = (t / t_ramp).floor() as usize;
                 let x = t / t_ramp - ramp as f64;
-                let f_tx = if ramp % 2 == 0 {
-                    f0 + bw * x
-                } else {
-                    f0 + bw * (1.0 - x)
-                };
+                let f_tx = if ramp % 2 == 0 { f0 + bw * x } else { f0 + bw * (1.0 - x) };
                 let mut v = noise * (rng.gen::<f64>() - 0.5) * 3.46;
                 for &(r, rate, a) in targets {
                     let tau = 2.0 * (r + rate * t) / c;
@@ -395,16 +312,10 @@ mod tests {
         // 96.67 samples per ramp; 288 samples end before ramp 2 does.
         assert_eq!(s.up, vec![0..97]);
         assert_eq!(s.down, vec![97..194]);
-        let longer = SensorConfig {
-            samples: 600,
-            ..triangle_cfg()
-        };
+        let longer = SensorConfig { samples: 600, ..triangle_cfg() };
         let s = split_ramps(&longer);
         assert_eq!((s.up.len(), s.down.len()), (3, 3));
-        assert_eq!(
-            RampSplit::indices(&s.up).len() + RampSplit::indices(&s.down).len(),
-            580
-        );
+        assert_eq!(RampSplit::indices(&s.up).len() + RampSplit::indices(&s.down).len(), 580);
         assert_eq!(s.min_ramp_len(), 96);
     }
 
@@ -413,30 +324,13 @@ mod tests {
         let cfg = triangle_cfg();
         let mut p = TriangleProcessor::new(&cfg, &TriangleOptions::default()).unwrap();
         let opts = DetectOptions::for_config(&cfg);
-        for &(r, v) in &[
-            (5.0, 1.0),
-            (5.0, -1.0),
-            (8.3, 0.0),
-            (12.7, -2.5),
-            (3.1, 0.4),
-        ] {
+        for &(r, v) in &[(5.0, 1.0), (5.0, -1.0), (8.3, 0.0), (12.7, -2.5), (3.1, 0.4)] {
             let block = synth(&cfg, &[(r, v, 800.0)], 4.0, 9);
             let e = p.estimate(&block, &opts).unwrap();
-            assert!(
-                (e.range_m - r).abs() < 0.05,
-                "R {r} v {v}: range {}",
-                e.range_m
-            );
-            assert!(
-                (e.range_rate_mps - v).abs() < 0.1,
-                "R {r} v {v}: rate {}",
-                e.range_rate_mps
-            );
+            assert!((e.range_m - r).abs() < 0.05, "R {r} v {v}: range {}", e.range_m);
+            assert!((e.range_rate_mps - v).abs() < 0.1, "R {r} v {v}: rate {}", e.range_rate_mps);
             if v < 0.0 {
-                assert!(
-                    e.up.range_m < e.down.range_m,
-                    "approaching looks closer on the rising ramp"
-                );
+                assert!(e.up.range_m < e.down.range_m, "approaching looks closer on the rising ramp");
             }
         }
     }
@@ -444,54 +338,28 @@ mod tests {
     #[test]
     fn longer_blocks_pair_several_targets() {
         // Concatenated ramps are stripey (peaks snap to 1/T); average magnitudes instead.
-        let cfg = SensorConfig {
-            samples: 600,
-            ..triangle_cfg()
-        };
-        let topts = TriangleOptions {
-            combine: Combine::MeanMagnitude,
-            ..Default::default()
-        };
+        let cfg = SensorConfig { samples: 600, ..triangle_cfg() };
+        let topts = TriangleOptions { combine: Combine::MeanMagnitude, ..Default::default() };
         let mut p = TriangleProcessor::new(&cfg, &topts).unwrap();
-        let opts = DetectOptions {
-            interpolation: Interpolation::Gaussian,
-            ..DetectOptions::for_config(&cfg)
-        };
+        let opts = DetectOptions { interpolation: Interpolation::Gaussian, ..DetectOptions::for_config(&cfg) };
         let block = synth(&cfg, &[(4.0, 1.0, 600.0), (10.0, -0.5, 400.0)], 2.0, 1);
         let det = Detector::OsCfar(crate::dsp::detect::OsCfarParams {
-            cfar: CfarParams {
-                guard_cells: 48,
-                training_cells: 64,
-                pfa: 1e-6,
-            },
+            cfar: CfarParams { guard_cells: 48, training_cells: 64, pfa: 1e-6 },
             rank_fraction: 0.75,
         });
         let est = p.estimate_all(&block, &det, &opts, 3.0);
-        let near = est
-            .iter()
-            .find(|e| (e.range_m - 4.0).abs() < 0.1)
-            .expect(&format!("4 m target in {est:?}"));
-        let far = est
-            .iter()
-            .find(|e| (e.range_m - 10.0).abs() < 0.1)
-            .expect("10 m target");
+        let near = est.iter().find(|e| (e.range_m - 4.0).abs() < 0.1).expect(&format!("4 m target in {est:?}"));
+        let far = est.iter().find(|e| (e.range_m - 10.0).abs() < 0.1).expect("10 m target");
         assert!((near.range_rate_mps - 1.0).abs() < 0.1, "{near:?}");
         assert!((far.range_rate_mps + 0.5).abs() < 0.1, "{far:?}");
     }
 
     #[test]
     fn rejects_saw_and_too_short_blocks() {
-        let e = TriangleProcessor::new(&SensorConfig::default(), &TriangleOptions::default())
-            .err()
-            .unwrap();
+        let e = TriangleProcessor::new(&SensorConfig::default(), &TriangleOptions::default()).err().unwrap();
         assert_eq!(e.field, "pattern");
-        let short = SensorConfig {
-            samples: 150,
-            ..triangle_cfg()
-        };
-        let e = TriangleProcessor::new(&short, &TriangleOptions::default())
-            .err()
-            .unwrap();
+        let short = SensorConfig { samples: 150, ..triangle_cfg() };
+        let e = TriangleProcessor::new(&short, &TriangleOptions::default()).err().unwrap();
         assert_eq!(e.field, "samples");
         assert!(e.expected.contains("194"), "{e}");
     }

@@ -11,9 +11,7 @@ use radarmap_server::engine::{Engine, EngineOptions};
 use radarmap_server::frontend::spi::SpiFrontEnd;
 use radarmap_server::frontend::tone::ToneFrontEnd;
 use radarmap_server::frontend::FrontEnd;
-use radarmap_server::pan::{
-    EmulatedStepper, PanSource, SerialLink, SerialPortLink, SerialSweeper, SimulatedSweeper,
-};
+use radarmap_server::pan::{EmulatedStepper, PanSource, SerialLink, SerialPortLink, SerialSweeper, SimulatedSweeper};
 use radarmap_server::server::{check_bind, serve, ServeOptions};
 use std::io::Write;
 use std::net::SocketAddr;
@@ -41,11 +39,7 @@ enum PanKind {
 }
 
 #[derive(Parser, Debug)]
-#[command(
-    name = "radarmap-server",
-    version,
-    about = "IGEP Radar Lambda sensor server (gRPC radarmap.v1.RadarSensor)"
-)]
+#[command(name = "radarmap-server", version, about = "IGEP Radar Lambda sensor server (gRPC radarmap.v1.RadarSensor)")]
 struct Cli {
     /// Scene file (YAML, SPEC §4) for the sim front end.
     #[arg(long)]
@@ -101,9 +95,7 @@ fn build_frontend(cli: &Cli) -> Box<dyn FrontEnd> {
     match cli.frontend {
         FrontEndKind::Tone => Box::new(ToneFrontEnd::default()),
         FrontEndKind::Sim => {
-            let Some(path) = &cli.scene else {
-                fail("--scene FILE is required for --frontend sim")
-            };
+            let Some(path) = &cli.scene else { fail("--scene FILE is required for --frontend sim") };
             match radarmap_server::frontend::sim::SimFrontEnd::from_file(path, cli.seed) {
                 Ok(f) => Box::new(f),
                 Err(e) => fail(format!("scene: {}: {e}", path.display())),
@@ -129,8 +121,8 @@ fn build_frontend(cli: &Cli) -> Box<dyn FrontEnd> {
 async fn wait_for_signal() {
     #[cfg(unix)]
     {
-        let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
-            .expect("SIGTERM handler");
+        let mut term =
+            tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("SIGTERM handler");
         tokio::select! { _ = tokio::signal::ctrl_c() => {}, _ = term.recv() => {} }
     }
     #[cfg(not(unix))]
@@ -154,8 +146,7 @@ fn main() {
             Box::new(SimulatedSweeper::new(a, p))
         }
         PanKind::Serial | PanKind::Emulated => {
-            let (link, name): (Box<dyn SerialLink>, &str) = if matches!(cli.pan, PanKind::Emulated)
-            {
+            let (link, name): (Box<dyn SerialLink>, &str) = if matches!(cli.pan, PanKind::Emulated) {
                 (Box::new(EmulatedStepper::host_clock()), "emulated")
             } else {
                 let link = SerialPortLink::open(&cli.serial_port)
@@ -179,9 +170,7 @@ fn main() {
     };
     if let Some(r) = cli.rate_hz {
         if !(r.is_finite() && r > 0.0 && r <= 100_000.0) {
-            fail(format!(
-                "rate-hz: {r} is invalid (expected a number in (0, 100000])"
-            ));
+            fail(format!("rate-hz: {r} is invalid (expected a number in (0, 100000])"));
         }
     }
     let mut engine = Engine::start(frontend, pan, options);
@@ -190,16 +179,11 @@ fn main() {
         tls: cli.tls_cert.clone().zip(cli.tls_key.clone()),
         default_queue: cli.queue,
     };
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .unwrap_or_else(|e| fail(e));
+    let rt =
+        tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap_or_else(|e| fail(e));
     let shared = engine.shared.clone();
     let result = rt.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(cli.bind)
-            .await
-            .map_err(|e| format!("bind: {}: {e}", cli.bind))?;
+        let listener = tokio::net::TcpListener::bind(cli.bind).await.map_err(|e| format!("bind: {}: {e}", cli.bind))?;
         let addr = listener.local_addr().map_err(|e| e.to_string())?;
         println!("radarmap-server listening on {addr}");
         let _ = std::io::stdout().flush();

@@ -28,12 +28,7 @@ pub struct Mount {
 
 impl Default for Mount {
     fn default() -> Self {
-        Mount {
-            x_m: 0.0,
-            y_m: 0.0,
-            z_m: 0.5,
-            yaw_rad: std::f64::consts::FRAC_PI_2,
-        }
+        Mount { x_m: 0.0, y_m: 0.0, z_m: 0.5, yaw_rad: std::f64::consts::FRAC_PI_2 }
     }
 }
 
@@ -88,11 +83,7 @@ pub trait FrontEnd: Send {
     fn configure(&mut self, config: &SensorConfig) -> Result<(), FrontEndError>;
     /// Take one measurement: restart the modulation and capture `config.samples`
     /// decimated int16 ADC codes (−2048…2047) into `buf` (resized by the callee).
-    fn acquire(
-        &mut self,
-        req: &AcquireRequest,
-        buf: &mut Vec<i16>,
-    ) -> Result<AcquireMeta, FrontEndError>;
+    fn acquire(&mut self, req: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError>;
     /// Real-time pacing rate (measurements/s), or None when the front end itself
     /// takes real time per measurement (hardware).
     fn nominal_rate_hz(&self, config: &SensorConfig) -> Option<f64>;

@@ -24,11 +24,7 @@ pub struct SimFrontEnd {
 }
 
 fn to_pose(p: radarmap_sim::Pose2) -> Pose2 {
-    Pose2 {
-        x_m: p.x_m,
-        y_m: p.y_m,
-        theta_rad: p.theta_rad,
-    }
+    Pose2 { x_m: p.x_m, y_m: p.y_m, theta_rad: p.theta_rad }
 }
 
 impl SimFrontEnd {
@@ -36,9 +32,7 @@ impl SimFrontEnd {
     pub fn from_file(path: &Path, seed: Option<u64>) -> Result<Self, String> {
         let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let load = move |rel: &str| {
-            std::fs::read_to_string(dir.join(rel)).map_err(|e| format!("{rel}: {e}"))
-        };
+        let load = move |rel: &str| std::fs::read_to_string(dir.join(rel)).map_err(|e| format!("{rel}: {e}"));
         let scene = Scene::from_yaml_str(&text, &load).map_err(|e| e.to_string())?;
         SimFrontEnd::new(scene, seed)
     }
@@ -47,14 +41,7 @@ impl SimFrontEnd {
         let sim = Simulator::new(scene.clone(), None, seed).map_err(|e| e.to_string())?;
         let start = to_pose(scene.trajectory.pose(0.0));
         let rng = 0x5DEE_CE66_D1CE_4E5Bu64 ^ sim.seed().wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        Ok(SimFrontEnd {
-            scene,
-            seed,
-            sim,
-            odo: start,
-            last_truth: None,
-            rng,
-        })
+        Ok(SimFrontEnd { scene, seed, sim, odo: start, last_truth: None, rng })
     }
 
     fn gauss(&mut self) -> f64 {
@@ -63,8 +50,7 @@ impl SimFrontEnd {
             self.rng ^= self.rng >> 12;
             self.rng ^= self.rng << 25;
             self.rng ^= self.rng >> 27;
-            ((self.rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5)
-                / (1u64 << 53) as f64
+            ((self.rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
         };
         let (a, b) = (u(), u());
         (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
@@ -80,11 +66,7 @@ impl SimFrontEnd {
         let (dx, dy) = (truth.x_m - prev.x_m, truth.y_m - prev.y_m);
         let dist = dx.hypot(dy);
         let dth = wrap_angle(truth.theta_rad - prev.theta_rad);
-        let rel = if dist > 1e-12 {
-            wrap_angle(dy.atan2(dx) - prev.theta_rad)
-        } else {
-            0.0
-        };
+        let rel = if dist > 1e-12 { wrap_angle(dy.atan2(dx) - prev.theta_rad) } else { 0.0 };
         let dist_n = dist * (1.0 + n.translation_std_frac * self.gauss());
         let rot_sd = n.rotation_std_frac * dth.abs() + n.drift_std_deg_per_m.to_radians() * dist;
         let dth_n = dth + rot_sd * self.gauss();
@@ -111,38 +93,19 @@ impl FrontEnd for SimFrontEnd {
         Ok(())
     }
 
-    fn acquire(
-        &mut self,
-        req: &AcquireRequest,
-        buf: &mut Vec<i16>,
-    ) -> Result<AcquireMeta, FrontEndError> {
+    fn acquire(&mut self, req: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
         let t_s = req.t_s;
         let truth = to_pose(self.scene.trajectory.pose(t_s));
         self.step_odometry(truth);
-        let pan = if req.pan_rad.is_finite() {
-            req.pan_rad
-        } else {
-            0.0
-        };
-        let robot = radarmap_sim::Pose2 {
-            x_m: truth.x_m,
-            y_m: truth.y_m,
-            theta_rad: truth.theta_rad,
-        };
+        let pan = if req.pan_rad.is_finite() { req.pan_rad } else { 0.0 };
+        let robot = radarmap_sim::Pose2 { x_m: truth.x_m, y_m: truth.y_m, theta_rad: truth.theta_rad };
         let pose = self.sim.sensor_pose(robot, pan);
         let dt = 1e-3;
-        let ahead = self
-            .sim
-            .sensor_pose(self.scene.trajectory.pose(t_s + dt), pan);
+        let ahead = self.sim.sensor_pose(self.scene.trajectory.pose(t_s + dt), pan);
         let vel = Vec2::new((ahead.x_m - pose.x_m) / dt, (ahead.y_m - pose.y_m) / dt);
         buf.resize(self.sim.config().samples as usize, 0);
         self.sim.measure_at_into(pose, vel, t_s, buf);
-        Ok(AcquireMeta {
-            t_s: None,
-            pan_rad: None,
-            pose: Some(truth),
-            odometry: Some(self.odo),
-        })
+        Ok(AcquireMeta { t_s: None, pan_rad: None, pose: Some(truth), odometry: Some(self.odo) })
     }
 
     fn nominal_rate_hz(&self, _config: &SensorConfig) -> Option<f64> {
@@ -155,12 +118,7 @@ impl FrontEnd for SimFrontEnd {
 
     fn mount(&self) -> Mount {
         let m = &self.scene.mount;
-        Mount {
-            x_m: m.x_m,
-            y_m: m.y_m,
-            z_m: m.z_m,
-            yaw_rad: m.yaw_rad,
-        }
+        Mount { x_m: m.x_m, y_m: m.y_m, z_m: m.z_m, yaw_rad: m.yaw_rad }
     }
 
     fn initial_config(&self) -> Option<SensorConfig> {

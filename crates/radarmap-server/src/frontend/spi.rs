@@ -8,9 +8,7 @@
 //! Tested against [`EmulatedSpi`], which records writes and serves samples.
 
 use super::{AcquireMeta, AcquireRequest, FrontEnd, FrontEndError};
-use radarmap_core::constants::{
-    ADC_BASE_RATE_SPS, DDS_CLOCK_HZ, DDS_REGISTER_SCALE, PLL_MULTIPLIER,
-};
+use radarmap_core::constants::{ADC_BASE_RATE_SPS, DDS_CLOCK_HZ, DDS_REGISTER_SCALE, PLL_MULTIPLIER};
 use radarmap_core::{Pattern, SensorConfig};
 use std::io;
 use std::sync::{Arc, Mutex};
@@ -57,41 +55,11 @@ pub struct DdsRegister {
 /// reference manual. Registers are written in this order on configure; the
 /// CONTROL register is written first with the stop value, last with the pattern.
 pub const ORION_DDS_REGISTERS: &[DdsRegister] = &[
-    DdsRegister {
-        name: "CONTROL",
-        address: 0x00,
-        width_bits: 8,
-        encode: Encode::Control,
-        verified: false,
-    },
-    DdsRegister {
-        name: "FSTART",
-        address: 0x01,
-        width_bits: 16,
-        encode: Encode::Fstart,
-        verified: false,
-    },
-    DdsRegister {
-        name: "STEP",
-        address: 0x02,
-        width_bits: 16,
-        encode: Encode::Step,
-        verified: false,
-    },
-    DdsRegister {
-        name: "NINCR",
-        address: 0x03,
-        width_bits: 16,
-        encode: Encode::Nincr,
-        verified: false,
-    },
-    DdsRegister {
-        name: "SLOPE",
-        address: 0x04,
-        width_bits: 16,
-        encode: Encode::Slope,
-        verified: false,
-    },
+    DdsRegister { name: "CONTROL", address: 0x00, width_bits: 8, encode: Encode::Control, verified: false },
+    DdsRegister { name: "FSTART", address: 0x01, width_bits: 16, encode: Encode::Fstart, verified: false },
+    DdsRegister { name: "STEP", address: 0x02, width_bits: 16, encode: Encode::Step, verified: false },
+    DdsRegister { name: "NINCR", address: 0x03, width_bits: 16, encode: Encode::Nincr, verified: false },
+    DdsRegister { name: "SLOPE", address: 0x04, width_bits: 16, encode: Encode::Slope, verified: false },
 ];
 
 /// CONTROL register bits (placeholders, unverified).
@@ -141,19 +109,13 @@ pub fn register_frame(reg: &DdsRegister, value: u32) -> Vec<u8> {
 }
 
 fn control() -> &'static DdsRegister {
-    ORION_DDS_REGISTERS
-        .iter()
-        .find(|r| r.name == "CONTROL")
-        .expect("CONTROL in the table")
+    ORION_DDS_REGISTERS.iter().find(|r| r.name == "CONTROL").expect("CONTROL in the table")
 }
 
 /// Every frame configure() writes for `config`, in order.
 pub fn configuration_frames(config: &SensorConfig) -> Vec<Vec<u8>> {
     let mut frames = vec![register_frame(control(), CONTROL_STOP)];
-    for reg in ORION_DDS_REGISTERS
-        .iter()
-        .filter(|r| !matches!(r.encode, Encode::Control))
-    {
+    for reg in ORION_DDS_REGISTERS.iter().filter(|r| !matches!(r.encode, Encode::Control)) {
         frames.push(register_frame(reg, register_value(reg, config)));
     }
     frames.push(register_frame(control(), register_value(control(), config)));
@@ -187,12 +149,7 @@ pub struct SpiFrontEnd {
 
 impl SpiFrontEnd {
     pub fn new(dds: Box<dyn SpiPort>, adc: Box<dyn SpiPort>) -> Self {
-        SpiFrontEnd {
-            dds,
-            adc,
-            config: SensorConfig::default(),
-            raw_bytes: Vec::new(),
-        }
+        SpiFrontEnd { dds, adc, config: SensorConfig::default(), raw_bytes: Vec::new() }
     }
 
     /// Opens the Linux spidev nodes (e.g. /dev/spidev1.0 for the DDS, /dev/spidev1.1 for the ADC).
@@ -218,11 +175,7 @@ impl FrontEnd for SpiFrontEnd {
         Ok(())
     }
 
-    fn acquire(
-        &mut self,
-        _req: &AcquireRequest,
-        buf: &mut Vec<i16>,
-    ) -> Result<AcquireMeta, FrontEndError> {
+    fn acquire(&mut self, _req: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
         let divisor = self.config.divisor as usize;
         let samples = self.config.samples as usize;
         let raw = samples * divisor;
@@ -234,10 +187,7 @@ impl FrontEnd for SpiFrontEnd {
         buf.clear();
         buf.reserve(samples);
         for group in self.raw_bytes.chunks_exact(ADC_FRAME_BYTES * divisor) {
-            let sum: i32 = group
-                .chunks_exact(2)
-                .map(|b| decode_adc_frame(b[0], b[1]) as i32)
-                .sum();
+            let sum: i32 = group.chunks_exact(2).map(|b| decode_adc_frame(b[0], b[1]) as i32).sum();
             buf.push((sum as f64 / divisor as f64).round() as i16);
         }
         Ok(AcquireMeta::default())
@@ -275,10 +225,7 @@ impl SpiPort for EmulatedSpi {
 
     fn read(&mut self, rx: &mut [u8]) -> io::Result<()> {
         if !rx.len().is_multiple_of(ADC_FRAME_BYTES) {
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                "ADC reads are whole 16-bit frames",
-            ));
+            return Err(io::Error::new(io::ErrorKind::InvalidInput, "ADC reads are whole 16-bit frames"));
         }
         self.reads.lock().unwrap().push(rx.len());
         let mut src = self.source.lock().unwrap();
@@ -302,11 +249,8 @@ mod linux {
     impl SpidevPort {
         pub fn open(path: &str, speed_hz: u32) -> io::Result<Self> {
             let mut dev = Spidev::open(path)?;
-            let options = SpidevOptions::new()
-                .bits_per_word(8)
-                .max_speed_hz(speed_hz)
-                .mode(SpiModeFlags::SPI_MODE_0)
-                .build();
+            let options =
+                SpidevOptions::new().bits_per_word(8).max_speed_hz(speed_hz).mode(SpiModeFlags::SPI_MODE_0).build();
             dev.configure(&options)?;
             Ok(SpidevPort { dev })
         }
@@ -321,8 +265,7 @@ mod linux {
             // spidev caps one transfer at the kernel's bufsiz (4096 by default):
             // chunks of whole frames, submitted in one ioctl so the sampling
             // clock runs on between them.
-            let mut transfers: Vec<SpidevTransfer> =
-                rx.chunks_mut(4096).map(SpidevTransfer::read).collect();
+            let mut transfers: Vec<SpidevTransfer> = rx.chunks_mut(4096).map(SpidevTransfer::read).collect();
             self.dev.transfer_multiple(&mut transfers)
         }
     }

@@ -57,17 +57,10 @@ impl FrontEnd for ToneFrontEnd {
         Ok(())
     }
 
-    fn acquire(
-        &mut self,
-        req: &AcquireRequest,
-        buf: &mut Vec<i16>,
-    ) -> Result<AcquireMeta, FrontEndError> {
+    fn acquire(&mut self, req: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
         if let Some(i) = self.fail_on.iter().position(|&s| s == req.seq) {
             self.fail_on.remove(i);
-            return Err(FrontEndError(format!(
-                "tone: injected failure at seq {}",
-                req.seq
-            )));
+            return Err(FrontEndError(format!("tone: injected failure at seq {}", req.seq)));
         }
         let n = self.config.samples as usize;
         let fs = self.config.sample_rate_hz();

@@ -28,26 +28,13 @@ impl FrontEnd for Recording {
         "recording-tone".into()
     }
     fn configure(&mut self, c: &SensorConfig) -> Result<(), FrontEndError> {
-        self.log
-            .lock()
-            .unwrap()
-            .push(Event::Configure { samples: c.samples });
+        self.log.lock().unwrap().push(Event::Configure { samples: c.samples });
         self.inner.configure(c)
     }
-    fn acquire(
-        &mut self,
-        r: &AcquireRequest,
-        buf: &mut Vec<i16>,
-    ) -> Result<AcquireMeta, FrontEndError> {
-        self.log
-            .lock()
-            .unwrap()
-            .push(Event::AcquireStart { seq: r.seq });
+    fn acquire(&mut self, r: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
+        self.log.lock().unwrap().push(Event::AcquireStart { seq: r.seq });
         let m = self.inner.acquire(r, buf);
-        self.log
-            .lock()
-            .unwrap()
-            .push(Event::AcquireEnd { seq: r.seq });
+        self.log.lock().unwrap().push(Event::AcquireEnd { seq: r.seq });
         m
     }
     fn nominal_rate_hz(&self, c: &SensorConfig) -> Option<f64> {
@@ -59,10 +46,7 @@ pub fn fast_engine(frontend: Box<dyn FrontEnd>) -> Engine {
     Engine::start(
         frontend,
         Box::new(SimulatedSweeper::new(0.5, 2.0)),
-        EngineOptions {
-            as_fast_as_possible: true,
-            ..Default::default()
-        },
+        EngineOptions { as_fast_as_possible: true, ..Default::default() },
     )
 }
 
@@ -70,12 +54,6 @@ pub fn subscribe(engine: &Engine, capacity: usize, kind: Kind) -> Subscription {
     engine
         .shared
         .hub
-        .subscribe(ClientInfo {
-            peer: "test".into(),
-            rpc: "Stream",
-            kind,
-            capacity,
-            connected: Instant::now(),
-        })
+        .subscribe(ClientInfo { peer: "test".into(), rpc: "Stream", kind, capacity, connected: Instant::now() })
         .unwrap()
 }
