@@ -27,6 +27,16 @@ impl RampMeanProcessor {
     /// `padding` zero-pads each ramp's FFT (a ramp is short: ≈ 97 samples at
     /// Table 4.1). Fails unless the block holds at least one whole ramp.
     pub fn new(config: &SensorConfig, padding: u32, window: Window) -> Result<Self, ConfigError> {
+        Self::build(config, padding, window, false)
+    }
+
+    /// As [`RampMeanProcessor::new`], padded to the next power of two at least
+    /// `padding` × the ramp length (a prime ramp length transforms slowly).
+    pub fn new_pow2(config: &SensorConfig, padding: u32, window: Window) -> Result<Self, ConfigError> {
+        Self::build(config, padding, window, true)
+    }
+
+    fn build(config: &SensorConfig, padding: u32, window: Window, pow2: bool) -> Result<Self, ConfigError> {
         if padding == 0 || padding > crate::constants::MAX_PADDING {
             return Err(ConfigError {
                 field: "padding".into(),
@@ -48,9 +58,10 @@ impl RampMeanProcessor {
         }
         let opts = TriangleOptions { padding, window, ..Default::default() };
         let ramp_cfg = half_config(config, ramp_len, &opts);
+        let n_fft = if pow2 { (ramp_len * padding as usize).next_power_of_two() } else { ramp_cfg.fft_len() };
         Ok(RampMeanProcessor {
-            proc: RangeProcessor::new(&ramp_cfg),
-            range_bin_m: ramp_cfg.range_bin_m(),
+            proc: RangeProcessor::with_fft_len(&ramp_cfg, n_fft),
+            range_bin_m: ramp_cfg.sample_rate_hz() / n_fft as f64 * ramp_cfg.range_per_beat_hz_m(),
             buf: Vec::with_capacity(ramp_len),
             samples: config.samples as usize,
             ramps,

@@ -23,8 +23,14 @@ pub struct RangeProcessor {
 
 impl RangeProcessor {
     pub fn new(config: &SensorConfig) -> Self {
+        Self::with_fft_len(config, config.fft_len())
+    }
+
+    /// As [`RangeProcessor::new`] but zero-padded to `n_fft` (≥ samples) points,
+    /// e.g. a power of two, which transforms fastest.
+    pub fn with_fft_len(config: &SensorConfig, n_fft: usize) -> Self {
         let samples = config.samples as usize;
-        let n_fft = config.fft_len();
+        let n_fft = n_fft.max(samples);
         let mut planner = RealFftPlanner::<f32>::new();
         let fft = planner.plan_fft_forward(n_fft);
         let window: Vec<f32> = match config.window {

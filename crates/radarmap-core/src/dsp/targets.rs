@@ -107,9 +107,24 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
     }
     let k = os_rank(m, rank_fraction);
     cells.select_nth_unstable_by(k - 1, |a, b| a.total_cmp(b));
-    // E[k-th smallest of m exponentials] = μ · Σ_{i=m−k+1}^{m} 1/i
-    let h: f64 = ((m - k + 1)..=m).map(|i| 1.0 / i as f64).sum();
-    Some((cells[k - 1], os_cfar_alpha(m, k, pfa), h))
+    let (alpha, h) = os_constants(m, k, pfa);
+    Some((cells[k - 1], alpha, h))
+}
+
+thread_local! {
+    /// (m, k, Pfa bits) → (α, E[stat]/μ): solving for α takes a bisection.
+    static OS_CONSTANTS: std::cell::RefCell<std::collections::HashMap<(usize, usize, u64), (f64, f64)>> =
+        Default::default();
+}
+
+fn os_constants(m: usize, k: usize, pfa: f64) -> (f64, f64) {
+    OS_CONSTANTS.with(|c| {
+        *c.borrow_mut().entry((m, k, pfa.to_bits())).or_insert_with(|| {
+            // E[k-th smallest of m exponentials] = μ · Σ_{i=m−k+1}^{m} 1/i
+            let h: f64 = ((m - k + 1)..=m).map(|i| 1.0 / i as f64).sum();
+            (os_cfar_alpha(m, k, pfa), h)
+        })
+    })
 }
 
 /// Two-window OS-CFAR at the local maxima of a profile. Training cells are one
@@ -241,10 +256,12 @@ impl TargetDetector {
             params.rank_fraction.to_string(),
             "a fraction in (0, 1]",
         )?;
-        let proc = RampMeanProcessor::new(config, params.padding, Window::Hann)?;
+        let proc = RampMeanProcessor::new_pow2(config, params.padding, Window::Hann)?;
         let geometry = ProfileGeometry {
             range_bin_m: proc.range_bin_m(),
-            padding: params.padding as usize,
+            // Independent bins are 1/T apart: n_fft / ramp length padded bins.
+            padding: ((SPEED_OF_LIGHT_MPS / (2.0 * config.bandwidth_hz())) / proc.range_bin_m()).round().max(1.0)
+                as usize,
             resolution_m: SPEED_OF_LIGHT_MPS / (2.0 * config.bandwidth_hz()),
             looks: proc.n_ramps() as f64,
             enbw_bins: HANN_ENBW_BINS,
