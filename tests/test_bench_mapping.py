@@ -18,6 +18,11 @@ MAPPING_KEYS = {
     "map_realtime_ratio_indoor",
     "map_realtime_ratio_open",
     "bayes_measurements_per_s",
+    # The default algorithm (arc-carving) end to end from the raw IF.
+    "map_measurements_per_s_default_indoor",
+    "map_measurements_per_s_default_open",
+    "map_realtime_ratio_default_indoor",
+    "map_realtime_ratio_default_open",
 }
 
 
@@ -30,6 +35,10 @@ def test_bench_mapping_prints_its_keys_with_positive_numbers():
     for k in MAPPING_KEYS:
         v = result[k]
         assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)
+    realtime = result["realtime_measurements_per_s"]
+    for scene in ("indoor", "open"):
+        ratio = result[f"map_realtime_ratio_default_{scene}"]
+        assert math.isclose(ratio, result[f"map_measurements_per_s_default_{scene}"] / realtime, rel_tol=1e-9)
     # octomap: a rate when pyoctomap is installed, else null with a note.
     oct_rate = result["octomap_measurements_per_s"]
     if oct_rate is None:

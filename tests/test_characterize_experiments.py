@@ -22,6 +22,11 @@ def test_range_accuracy_bins_error_and_stripes():
     assert abs(r["error_mean_m"]) <= 0.06
     assert 0.10 <= r["error_std_m"] <= 0.30
     assert r["unused_bins_384"] > r["unused_bins_288"]
+    # The arc-carving front end on the same raw IF: sub-bin, so far tighter than the max bin.
+    assert {"error_mean_m_detector", "error_std_m_detector"} <= set(r)
+    assert r["detector_blocks_without_target"] == 0
+    assert abs(r["error_mean_m_detector"]) <= 0.03
+    assert r["error_std_m_detector"] < r["error_std_m"]
 
 
 def test_materials_transmittance_of_transmissive_samples():

@@ -17,8 +17,9 @@
 //! arc of one view is carved by the views that look through its cells along
 //! nearly the same line, as a moving, sweeping sensor provides.
 
-// Index loops are deliberate in the cell loop (parallel arrays).
-#![allow(clippy::needless_range_loop)]
+// Index loops are deliberate in the cell loop (parallel arrays); negated
+// comparisons are deliberate so that NaN fails the check.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 use std::collections::HashMap;
 
@@ -49,6 +50,9 @@ pub struct CarvingParams {
     /// Weight of a later echo on cells behind a mapped reflector (a mirror
     /// ghost, or a return through it): 0 = explained away.
     pub occluded_weight: f64,
+    /// Share each echo's evidence along its arc in proportion to the cells'
+    /// current reflector belief (else by beam pattern and range only).
+    pub share_by_belief: bool,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
 }
@@ -60,14 +64,22 @@ impl Default for CarvingParams {
             behind_free_weight: 0.0,
             behind_hit_weight: 1.0,
             solid_hits: 2.0,
-            occluded_weight: 0.15,
+            occluded_weight: 0.0,
+            share_by_belief: true,
             no_target: NoTarget::Free,
         }
     }
 }
 
-pub const CARVING_KEYS: &[&str] =
-    &["band_sigma", "behind_free_weight", "behind_hit_weight", "solid_hits", "occluded_weight", "no_target"];
+pub const CARVING_KEYS: &[&str] = &[
+    "band_sigma",
+    "behind_free_weight",
+    "behind_hit_weight",
+    "solid_hits",
+    "occluded_weight",
+    "share_by_belief",
+    "no_target",
+];
 
 impl CarvingParams {
     pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
@@ -83,6 +95,13 @@ impl CarvingParams {
             "behind_hit_weight" => self.behind_hit_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
             "solid_hits" => self.solid_hits = num(0.1, 1000.0, "a number of views, 0.1 … 1000")?,
             "occluded_weight" => self.occluded_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "share_by_belief" => {
+                self.share_by_belief = match v {
+                    ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => *x == 1.0,
+                    ParamValue::Text(t) if t == "true" || t == "false" => t == "true",
+                    _ => return Err(format!("share_by_belief: {v} is invalid (expected true or false)")),
+                }
+            }
             "no_target" => {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
@@ -106,6 +125,7 @@ impl CarvingParams {
             ("behind_hit_weight", ParamValue::Num(self.behind_hit_weight)),
             ("solid_hits", ParamValue::Num(self.solid_hits)),
             ("occluded_weight", ParamValue::Num(self.occluded_weight)),
+            ("share_by_belief", ParamValue::Num(if self.share_by_belief { 1.0 } else { 0.0 })),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }
@@ -174,8 +194,20 @@ pub struct CarvingStats {
 /// What one cell loop adds: hit (reflector) or free evidence.
 #[derive(Clone, Copy)]
 enum Paint {
-    Free { weight: f32 },
-    Hit { range_m: f32, inv_two_var: f32, weight: f32, occlusion: Option<Occlusion> },
+    Free {
+        weight: f32,
+    },
+    /// `belief`: None = every cell of the arc gets the evidence the beam
+    /// pattern and the range density give it; Some(norm) = shared out in
+    /// proportion to each cell's current reflector belief (times `norm`, so
+    /// the echo's total evidence is unchanged).
+    Hit {
+        range_m: f32,
+        inv_two_var: f32,
+        weight: f32,
+        occlusion: Option<Occlusion>,
+        belief: Option<f32>,
+    },
 }
 
 /// Adds `weight · G²` to a run of cells of one row and one orientation. The
@@ -219,6 +251,9 @@ fn floor_i32(x: f64) -> i32 {
     }
 }
 
+/// A mirror image this close to the sensor is the robot's own double bounce.
+const ROBOT_RADIUS_M: f64 = 0.5;
+
 /// Rays across the beam for the occlusion test of later echoes.
 const OCCLUSION_RAYS: usize = 9;
 
@@ -227,9 +262,12 @@ const OCCLUSION_RAYS: usize = 9;
 #[derive(Clone, Copy)]
 struct Occlusion {
     range_m: [f32; OCCLUSION_RAYS],
-    /// Ray index per unit of sin(off-boresight angle), and its offset.
+    /// The occluder's normal axis (its best orientation bin's centre, rad mod π).
+    normal_rad: [f32; OCCLUSION_RAYS],
+    /// Weight of the current echo's cells behind the occluder, per ray.
+    weight: [f32; OCCLUSION_RAYS],
+    /// Ray index per unit of sin(off-boresight angle).
     rays_per_sin: f32,
-    weight: f32,
 }
 
 impl Occlusion {
@@ -238,7 +276,7 @@ impl Occlusion {
         let k = (floor_i32((-s * self.rays_per_sin + 0.5 * OCCLUSION_RAYS as f32) as f64))
             .clamp(0, OCCLUSION_RAYS as i32 - 1) as usize;
         if d > self.range_m[k] + margin_m {
-            self.weight
+            self.weight[k]
         } else {
             1.0
         }
@@ -324,6 +362,8 @@ pub struct CarvingMapper {
     index: TileMap,
     bbox: Option<(i32, i32, i32, i32)>,
     pub stats: CarvingStats,
+    /// (Σ evidence, Σ evidence × belief) of the last probe of an arc.
+    probe: (f64, f64),
 }
 
 impl CarvingMapper {
@@ -338,6 +378,7 @@ impl CarvingMapper {
             index: HashMap::with_hasher(std::hash::BuildHasherDefault::<KeyHasher>::default()),
             bbox: None,
             stats: CarvingStats::default(),
+            probe: (0.0, 0.0),
         })
     }
 
@@ -414,13 +455,32 @@ impl CarvingMapper {
             if i == 1 {
                 occluders = Some(self.occlusion(look, echoes[echoes.len() - 1].range_m));
             }
-            let occlusion = if i > 0 { occluders } else { None };
+            let occlusion = match (i, occluders) {
+                (0, _) | (_, None) => None,
+                (_, Some(mut o)) => {
+                    o.weight = self.behind_weights(look, &o, e.range_m);
+                    Some(o)
+                }
+            };
             // Evidence per cell ∝ the range density: an echo whose range is
             // uncertain over many cells puts less on each (1 at cell-size σ).
             let weight = weight * (cell_var.sqrt() / s).min(1.0) as f32;
-            let paint =
-                Paint::Hit { range_m: e.range_m as f32, inv_two_var: (0.5 / (s * s)) as f32, weight, occlusion };
-            cells += self.paint(look, (e.range_m - k * s).max(look.min_range_m), e.range_m + k * s, paint);
+            let (lo, hi) = ((e.range_m - k * s).max(look.min_range_m), e.range_m + k * s);
+            let inv_two_var = (0.5 / (s * s)) as f32;
+            // Share the echo's evidence out by the arc cells' current belief:
+            // where other views already saw a reflector, the echo most likely
+            // came from there (the views that agree sharpen the arc).
+            let mut norm = 0.0f32;
+            if self.params.share_by_belief {
+                self.probe = (0.0, 0.0);
+                let probe = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion, belief: None };
+                self.paint(look, lo, hi, probe);
+                if self.probe.1 > 0.0 {
+                    norm = (self.probe.0 / self.probe.1) as f32;
+                }
+            }
+            let paint = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion, belief: Some(norm) };
+            cells += self.paint(look, lo, hi, paint);
         }
         self.stats.integrated += 1;
         self.stats.cells_updated += cells;
@@ -438,6 +498,7 @@ impl CarvingMapper {
         let res = self.resolution_m;
         let (solid_hits, margin) = (self.params.solid_hits as f32, res as f32);
         let mut count = 0u64;
+        let mut probe = (0f64, 0f64);
         sector.for_each_span(res, |row, c0, c1, dy| {
             let dy = dy as f32;
             let mut col = c0;
@@ -462,19 +523,31 @@ impl CarvingMapper {
                             k0 = k1;
                         }
                     }
-                    Paint::Hit { range_m, inv_two_var, weight, occlusion } => {
+                    Paint::Hit { range_m, inv_two_var, weight, occlusion, belief } => {
                         for k in 0..n {
                             let (dx, i) = (dx0 + k as f32 * resf, i0 + k);
                             let d = (dx * dx + dy * dy).sqrt().max(1e-6);
                             let e = d - range_m;
                             let w = occlusion.map_or(weight, |o| weight * o.factor(beam.sin_off(dx, dy, d), d, margin));
                             let b = beam.bin(dx, dy);
-                            tile.hit[b][i] += w * beam.gain(dx, dy) * fastmath::exp(-e * e * inv_two_var);
                             let (l, r) = ((b + ORIENTATION_BINS - 1) % ORIENTATION_BINS, (b + 1) % ORIENTATION_BINS);
+                            let base = w * beam.gain(dx, dy) * fastmath::exp(-e * e * inv_two_var);
                             let (h, f) = (&tile.hit, &tile.free);
-                            let h3 = h[l][i] + h[b][i] + h[r][i];
-                            if h3 >= solid_hits && h3 > f[l][i] + f[b][i] + f[r][i] {
-                                tile.solid[i] = 1;
+                            let (h3, f3) = (h[l][i] + h[b][i] + h[r][i], f[l][i] + f[b][i] + f[r][i]);
+                            // Laplace estimate of "this cell reflects at this orientation".
+                            let q = (h3 + 1.0) / (h3 + f3 + 2.0);
+                            match belief {
+                                None => {
+                                    probe.0 += base as f64;
+                                    probe.1 += (base * q) as f64;
+                                }
+                                Some(norm) => {
+                                    let add = if norm > 0.0 { base * q * norm } else { base };
+                                    tile.hit[b][i] += add;
+                                    if h3 + add >= solid_hits && h3 + add > f3 {
+                                        tile.solid[i] = 1;
+                                    }
+                                }
                             }
                         }
                     }
@@ -483,6 +556,9 @@ impl CarvingMapper {
                 col = chunk_end + 1;
             }
         });
+        if probe.0 > 0.0 {
+            self.probe = probe;
+        }
         count
     }
 
@@ -494,7 +570,8 @@ impl CarvingMapper {
         let step = res;
         let (sx, sy) = look.sensor_xy_m;
         let mut range_m = [f32::INFINITY; OCCLUSION_RAYS];
-        for (k, out) in range_m.iter_mut().enumerate() {
+        let mut normal_rad = [0f32; OCCLUSION_RAYS];
+        for k in 0..OCCLUSION_RAYS {
             let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
             let (c, s) = (a.cos(), a.sin());
             let mut t = look.min_range_m;
@@ -509,8 +586,10 @@ impl CarvingMapper {
                 last = Some((tk.0, tk.1, idx));
                 if let Some(i) = idx {
                     let cell = ((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize;
-                    if self.tiles[i as usize].solid[cell] != 0 {
-                        *out = t as f32;
+                    let tile = &self.tiles[i as usize];
+                    if tile.solid[cell] != 0 {
+                        range_m[k] = t as f32;
+                        normal_rad[k] = Self::normal_axis(tile, cell);
                         break;
                     }
                 }
@@ -518,7 +597,55 @@ impl CarvingMapper {
             }
         }
         let rays_per_sin = ((OCCLUSION_RAYS - 1) as f64 / (2.0 * h.sin())) as f32;
-        Occlusion { range_m, rays_per_sin, weight: self.params.occluded_weight as f32 }
+        Occlusion { range_m, normal_rad, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }
+    }
+
+    /// Centre (rad, mod π) of the orientation bin with the most reflector evidence.
+    fn normal_axis(tile: &EvidenceTile, cell: usize) -> f32 {
+        let best = (0..ORIENTATION_BINS).max_by(|&a, &b| tile.hit[a][cell].total_cmp(&tile.hit[b][cell])).unwrap_or(0);
+        ((best as f64 + 0.5) * std::f64::consts::PI / ORIENTATION_BINS as f64) as f32
+    }
+
+    /// Is there a solid cell within one cell of (x, y)?
+    fn solid_near(&self, x: f64, y: f64) -> bool {
+        let res = self.resolution_m;
+        let (c0, r0) = (floor_i32(x / res), floor_i32(y / res));
+        (-1..=1).any(|dr| {
+            (-1..=1).any(|dc| {
+                let (col, row) = (c0 + dc, r0 + dr);
+                self.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).is_some_and(|&i| {
+                    self.tiles[i as usize].solid[((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize]
+                        != 0
+                })
+            })
+        })
+    }
+
+    /// Per-ray weight of an echo at `range_m` behind the mapped occluders: 0 where
+    /// a mirror path explains it — its mirror image in the occluder's surface
+    /// lies on a mapped reflector or at the sensor (the robot's own double
+    /// bounce) — else `occluded_weight` (a return through the occluder).
+    fn behind_weights(&self, look: &Look, occ: &Occlusion, range_m: f64) -> [f32; OCCLUSION_RAYS] {
+        let h = 0.5 * look.beamwidth_rad;
+        let (sx, sy) = look.sensor_xy_m;
+        let through = self.params.occluded_weight as f32;
+        let mut w = [1.0f32; OCCLUSION_RAYS];
+        for k in 0..OCCLUSION_RAYS {
+            let rho = occ.range_m[k] as f64;
+            if !(rho.is_finite() && range_m > rho) {
+                continue;
+            }
+            let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
+            let (ux, uy) = (a.cos(), a.sin());
+            let (nx, ny) = ((occ.normal_rad[k] as f64).cos(), (occ.normal_rad[k] as f64).sin());
+            // Mirror the echo's position in the occluder's surface line.
+            let (gx, gy) = (sx + range_m * ux, sy + range_m * uy);
+            let off = (gx - (sx + rho * ux)) * nx + (gy - (sy + rho * uy)) * ny;
+            let (mx, my) = (gx - 2.0 * off * nx, gy - 2.0 * off * ny);
+            let at_sensor = ((mx - sx).powi(2) + (my - sy).powi(2)).sqrt() < ROBOT_RADIUS_M;
+            w[k] = if at_sensor || self.solid_near(mx, my) { 0.0 } else { through };
+        }
+        w
     }
 
     fn tile_mut(&mut self, row: i32, col0: i32, col1: i32) -> &mut EvidenceTile {

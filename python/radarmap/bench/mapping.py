@@ -1,7 +1,8 @@
 """Mapper throughput (docs/mapper.md, "Performance"), one core.
 
-Conditions: thesis algorithm with its defaults, Table 4.1 profiles (145 bins of
-0.2 m), 5 cm cells, exact arcs.
+Conditions (all keys but the `_default_` ones): thesis algorithm with its
+defaults (`algorithm="thesis"` explicitly: it is no longer the Mapper's
+default), Table 4.1 profiles (145 bins of 0.2 m), 5 cm cells, exact arcs.
 
 - indoor: the built-in `indoor` scene simulated at Table 4.1
   (`Simulator.simulate_batch`, the whole ≈ 61 s run, 50 Hz, sweeping sensor)
@@ -32,6 +33,13 @@ Conditions: thesis algorithm with its defaults, Table 4.1 profiles (145 bins of
   per-bin tables and scratch (L1-resident) are not layer bytes.
 - map_bandwidth_fraction = map_cell_updates_per_s × bytes_per_cell_update ÷
   copy_bandwidth_bytes_per_s.
+- map_measurements_per_s_default_indoor / map_measurements_per_s_default_open:
+  the default algorithm (`Mapper(0.05)`, arc-carving, its defaults) fed the
+  raw IF of the same built-in `indoor` and `open` scene streams
+  (`integrate_batch(..., raw_if=..., config=SensorConfig())`), into a fresh map
+  per round, end to end: the front end (`detect_targets_raw`: FFT, CFAR,
+  peak refinement) plus the grid update. map_realtime_ratio_default_indoor /
+  map_realtime_ratio_default_open = those ÷ realtime_measurements_per_s.
 - bayes_measurements_per_s / octomap_measurements_per_s: the same indoor
   stream through the `bayes` and `octomap` backends (octomap on the first
   measurements of the stream only: it is slow).
@@ -52,7 +60,8 @@ OCTOMAP_MEASUREMENTS = 200
 
 
 def _stream(scene: str, n: int | None, cfg) -> dict:
-    """World-frame arrays of a simulated run of a built-in scene."""
+    """World-frame arrays of a simulated run of a built-in scene, with its raw
+    IF and config (used by arc-carving, ignored by the other algorithms)."""
     from radarmap import sim
 
     s = sim.Simulator(sim.builtin_scene(scene), config=cfg, seed=1)
@@ -70,22 +79,25 @@ def _stream(scene: str, n: int | None, cfg) -> dict:
         "beamwidth_rad": np.full(n, sim.BEAMWIDTH_RAD),
         "range_m": np.asarray(s.range_m, dtype=np.float64),
         "profiles": np.ascontiguousarray(b["profile"], dtype=np.float32),
+        "raw_if": np.ascontiguousarray(b["raw_if"], dtype=np.int16),
+        "config": cfg,
     }
 
 
 def _slice(stream: dict, n: int) -> dict:
-    return {k: (v if k == "range_m" else v[:n]) for k, v in stream.items()}
+    return {k: (v if k in ("range_m", "config") else v[:n]) for k, v in stream.items()}
 
 
-def _stream_rate(stream: dict, algorithm: str, quick: bool) -> tuple[float, float]:
-    """(measurements/s, cell updates/s) of mapping the stream into a fresh map."""
+def _stream_rate(stream: dict, algorithm: str | None, quick: bool) -> tuple[float, float]:
+    """(measurements/s, cell updates/s) of mapping the stream into a fresh map;
+    algorithm None = the Mapper's default."""
     from radarmap.mapping import Mapper
 
     n = len(stream["bearing_rad"])
     cells = [0]
 
     def run() -> int:
-        m = Mapper(RESOLUTION_M, algorithm)
+        m = Mapper(RESOLUTION_M) if algorithm is None else Mapper(RESOLUTION_M, algorithm)
         cells[0] = m.integrate_batch(**stream)["cells_updated"]
         return n
 
@@ -150,6 +162,9 @@ def bench(quick: bool = False) -> dict:
     open_scene = _stream("open", 300 if quick else None, cfg)
     rate_open_scene, _ = _stream_rate(open_scene, "thesis", quick)
 
+    rate_def_in, _ = _stream_rate(indoor, None, quick)
+    rate_def_open, _ = _stream_rate(open_scene, None, quick)
+
     bandwidth, buf = copy_bandwidth(quick)
     rate_bayes, _ = _stream_rate(indoor, "bayes", quick)
 
@@ -161,6 +176,10 @@ def bench(quick: bool = False) -> dict:
             "map_measurements_per_s_open_scene": rate_open_scene,
             "map_realtime_ratio_indoor": rate_in / realtime,
             "map_realtime_ratio_open": rate_open / realtime,
+            "map_measurements_per_s_default_indoor": rate_def_in,
+            "map_measurements_per_s_default_open": rate_def_open,
+            "map_realtime_ratio_default_indoor": rate_def_in / realtime,
+            "map_realtime_ratio_default_open": rate_def_open / realtime,
             "map_cell_updates_per_s": cells_open,
             "map_cell_updates_per_s_indoor": cells_in,
             "bytes_per_cell_update": bytes_per_update,

@@ -14,6 +14,8 @@ ROWS = [
     ("range-accuracy", "bin_m", "0.20 m", "0.20 ± 0.01", lambda v: abs(v - 0.2) <= 0.01),
     ("range-accuracy", "error_mean_m", "+0.035 m", "±0.06", lambda v: abs(v) <= 0.06),
     ("range-accuracy", "error_std_m", "0.194 m", "0.10…0.30", lambda v: 0.10 <= v <= 0.30),
+    ("range-accuracy", "error_mean_m_detector", "— (arc-carving front end)", "±0.03", lambda v: v is not None and abs(v) <= 0.03),
+    ("range-accuracy", "error_std_m_detector", "— (arc-carving front end)", "≤ 0.05", lambda v: v is not None and v <= 0.05),
     ("range-accuracy", "unused_bins_288", "fewer than 384", "< unused_bins_384", None),
     ("range-accuracy", "unused_bins_384", "\"stripey\"", "> unused_bins_288", None),
     ("interference", "period_mm", "6–7 mm", "6…7", lambda v: 6 <= v <= 7),

@@ -1,7 +1,7 @@
 """`radarmap demo`: the whole chain on a built-in scene, end to end.
 
 Simulates the built-in indoor scene into an MCAP log, maps the log with the
-thesis algorithm, and writes OUTDIR with the map files, a picture of the map
+default arc-carving algorithm, and writes OUTDIR with the map files, a picture of the map
 beside the scene's floor plan, and a short report (measurements, timings).
 """
 
@@ -47,7 +47,7 @@ def write_comparison_png(path: Path, map_npz: Path, scene_dict: dict, title: str
 
 
 def run_demo(outdir: Path, *, scene: str = DEFAULT_SCENE, duration_s: float | None = None,
-             algorithm: str = "thesis", progress: bool = True) -> dict:
+             algorithm: str = "arc-carving", progress: bool = True) -> dict:
     """Simulate, map, picture, report. Returns the report's figures."""
     import yaml
     from rich.console import Console
@@ -122,9 +122,9 @@ def register(app: typer.Typer) -> None:
         output: Path = typer.Option(DEFAULT_OUTDIR, "-o", "--output", help="Directory for the log, map files, picture and report."),
         scene: str = typer.Option(DEFAULT_SCENE, "--scene", help="Built-in scene name or scene file."),
         duration: Optional[float] = typer.Option(None, "--duration", help="Seconds to simulate (default: the whole trajectory)."),
-        algorithm: str = typer.Option("thesis", "--algorithm", help="thesis | bayes | octomap."),
+        algorithm: str = typer.Option("arc-carving", "--algorithm", help="arc-carving (default) | thesis | bayes | octomap."),
     ) -> None:
-        """Simulate a built-in indoor scene, map it with the thesis algorithm, write map files, a picture and a report."""
+        """Simulate a built-in indoor scene, map it (arc-carving by default), write map files, a picture and a report."""
         from rich.console import Console
 
         out = Console()

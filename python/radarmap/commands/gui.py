@@ -26,7 +26,7 @@ def register(app: typer.Typer) -> None:
         loop: bool = typer.Option(False, "--loop", help="Replay the log in a loop."),
         paused: bool = typer.Option(False, "--paused", help="Start a replay paused."),
         resolution: float = typer.Option(0.05, "--resolution", help="Map cell size in metres."),
-        algorithm: str = typer.Option("thesis", "--algorithm", help="Mapper: thesis | bayes | octomap."),
+        algorithm: str = typer.Option("arc-carving", "--algorithm", help="Mapper: arc-carving (default) | thesis | bayes | octomap."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
         foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a Foxglove WebSocket (port 8765)."),

@@ -18,7 +18,7 @@ import typer
 import yaml
 
 from radarmap.errors import InputError
-from radarmap.mapping import ALGORITHMS, Mapper
+from radarmap.mapping import ALGORITHMS, DEFAULT_ALGORITHM, Mapper
 from radarmap.measurement import LaserScan, Measurement
 from radarmap.sinks.atomic import write_text
 from radarmap.sinks.mapfiles import write_map
@@ -94,7 +94,7 @@ class _Overlays:
 def run_map(
     source: Any,
     outdir: Path,
-    algorithm: str = "thesis",
+    algorithm: str = DEFAULT_ALGORITHM,
     resolution_m: float = 0.05,
     params: dict[str, Any] | None = None,
     input_name: str = "",
@@ -175,10 +175,10 @@ def register(app: typer.Typer) -> None:
     def _cmd(
         log: Path = typer.Argument(..., help="Log to map (MCAP, CARMEN, bag, …; anything radarmap.sources opens)."),
         outdir: Path = typer.Option(..., "-o", "--output", help="Directory for map.yaml/pgm/png/npz and config.yaml."),
-        algorithm: Optional[str] = typer.Option(None, "--algorithm", help="thesis | bayes | octomap (default thesis)."),
+        algorithm: Optional[str] = typer.Option(None, "--algorithm", help="arc-carving (default) | thesis | bayes | octomap."),
         resolution: Optional[float] = typer.Option(None, "--resolution", help="Cell size in metres (default 0.05)."),
         config: Optional[Path] = typer.Option(None, "--config", help="Mapper config YAML (e.g. a previous config.yaml)."),
-        arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes)."),
+        arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes only)."),
         poses: str = typer.Option("truth", "--poses", help="truth | odometry: which robot poses of a radarmap MCAP log to map with."),
         quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
@@ -191,7 +191,7 @@ def register(app: typer.Typer) -> None:
         from radarmap.sources import open_source
 
         cfg = load_map_config(config) if config else {"algorithm": None, "resolution_m": None, "params": {}}
-        algo = algorithm or cfg["algorithm"] or "thesis"
+        algo = algorithm or cfg["algorithm"] or DEFAULT_ALGORITHM
         if algo not in ALGORITHMS:
             raise InputError(f"--algorithm: {algo!r} is invalid (expected one of {', '.join(ALGORITHMS)})")
         res = resolution if resolution is not None else cfg["resolution_m"]
@@ -202,8 +202,8 @@ def register(app: typer.Typer) -> None:
         if arc is not None:
             if arc not in ("exact", "line"):
                 raise InputError(f"--arc: {arc!r} is invalid (expected one of exact, line)")
-            if algo == "octomap":
-                raise InputError("--arc: is invalid with --algorithm octomap (expected thesis or bayes)")
+            if algo not in ("thesis", "bayes"):
+                raise InputError(f"--arc: is invalid with --algorithm {algo} (expected thesis or bayes)")
             params["arc"] = arc
         from radarmap.sinks.viewers import attach_viewers
 

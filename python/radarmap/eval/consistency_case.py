@@ -12,7 +12,7 @@ from radarmap.eval.metrics import consistency
 
 def oxford_rows(case, algos, out_dir: Path, bar, task) -> tuple[list[dict[str, Any]], str]:
     from radarmap.eval.panels import draw_panel
-    from radarmap.eval.report import TOL_M, build_map
+    from radarmap.eval.report import TOL_M, build_map, case_params
 
     ms = case.measurements
     t_mid = 0.5 * (ms[0].t_s + ms[-1].t_s)  # halves by time: two disjoint stretches of road
@@ -22,7 +22,7 @@ def oxford_rows(case, algos, out_dir: Path, bar, task) -> tuple[list[dict[str, A
     for label, algo, params in algos:
         bar.update(task, description=f"{case.name}: {label}")
         t0 = time.perf_counter()
-        p = {**params, **case.params}
+        p = {**params, **case_params(case, algo)}
         a = build_map(first, algo, p, case.resolution_m)
         b = build_map(second, algo, p, case.resolution_m)
         full = build_map(ms, algo, p, case.resolution_m)
@@ -31,7 +31,7 @@ def oxford_rows(case, algos, out_dir: Path, bar, task) -> tuple[list[dict[str, A
                      "cons_f1": c["f1"], "cons_agreement": c["agreement"], "cons_chamfer_m": c["chamfer_m"],
                      "cons_overlap": c["overlap"], "map_s": time.perf_counter() - t0})
         full_maps.append((f"{label}: halves F1 {c['f1']:.2f}, agree {c['agreement']:.2f}", full))
-        if label == "thesis":
+        if label == "arc-carving":
             halves = (a, b, full)
         bar.advance(task)
     png = draw_panel(out_dir / f"{case.name}.png", None, full_maps,
@@ -42,9 +42,9 @@ def oxford_rows(case, algos, out_dir: Path, bar, task) -> tuple[list[dict[str, A
              f"know the cells (radarmap.eval.consistency, tol {TOL_M} m).\n\n![{case.name}]({png.name})\n"]
     if halves is not None:
         png2 = draw_panel(out_dir / f"{case.name}-halves.png", None,
-                          [("thesis, first half", halves[0]), ("thesis, second half", halves[1]),
-                           ("thesis, full drive", halves[2])],
-                          title=f"{case.name} — the two halves mapped separately (thesis algorithm)",
+                          [("arc-carving, first half", halves[0]), ("arc-carving, second half", halves[1]),
+                           ("arc-carving, full drive", halves[2])],
+                          title=f"{case.name} — the two halves mapped separately (arc-carving, the default)",
                           window=halves[2])
         parts.append(f"![{case.name} halves]({png2.name})\n")
     return rows, "\n".join(parts)

@@ -42,7 +42,17 @@ OXFORD_MAX_RANGE_M = 60.0
 # IGEP defaults (4-bin sharpening, 3 × median threshold) find no target in it.
 # A 32-bin (1.4 m) sharpening window and a fixed 0.05 threshold find ≈ 9 per azimuth.
 OXFORD_PARAMS = {"sharpen_bins": 32, "threshold": 0.05, "r_max_m": OXFORD_MAX_RANGE_M}
-CARMEN_LOGS = ("intel", "aces")
+# arc-carving reads the same profile through its log-power noise model: the
+# 8-bit Navtech power is in 0.5 dB steps, so one unit of value/255 is 127.5 dB.
+OXFORD_CARVING_PARAMS = {"profile_noise": "log-power", "profile_db_per_unit": 127.5}
+CARMEN_LOGS = ("intel", "aces", "seattle", "freiburg-101")
+# The done-when of the default mapper (issue "Maps a person would trust"):
+# F1 ≥ min(thesis F1 + 0.15, 0.90) and holes ≤ 2 % of the truth walls on every
+# scored case, mean F1 ≥ 0.80.
+DEFAULT_F1_MARGIN = 0.15
+DEFAULT_F1_CAP = 0.90
+DEFAULT_MAX_HOLE_FRACTION = 0.02
+DEFAULT_MEAN_F1 = 0.80
 
 
 @dataclass(frozen=True)
@@ -55,8 +65,10 @@ class Budget:
 
 
 # The thesis scenes simulate in well under a second at their own 50 measurements/s;
-# the CARMEN scenes (≈1000 wall pieces) cost ≈2.4 ms per measurement, hence 2/s.
-FULL = Budget(scene_rate_hz=50.0, carmen_rate_hz=2.0, carmen_max_s=None, oxford_scans=None)
+# the CARMEN scenes (≈1000 wall pieces) cost ≈2 ms per measurement, hence 10/s
+# (the sensor runs at up to 256/s; at 2/s a wall is seen by two or three views,
+# too few for any mapper that combines views).
+FULL = Budget(scene_rate_hz=50.0, carmen_rate_hz=10.0, carmen_max_s=None, oxford_scans=None)
 QUICK = Budget(scene_rate_hz=5.0, carmen_rate_hz=0.5, carmen_max_s=300.0, oxford_scans=4)
 
 
@@ -85,7 +97,8 @@ class Case:
     masks: dict = field(default_factory=dict)   # behind_see_through, material masks, walls
     note: str = ""
     resolution_m: float = RESOLUTION_M
-    params: dict = field(default_factory=dict)  # extra mapper params for every algorithm
+    params: dict = field(default_factory=dict)  # extra mapper params for the thesis/bayes algorithms
+    carving_params: dict = field(default_factory=dict)  # extra params for arc-carving
     sim_s: float = 0.0
 
 
@@ -159,7 +172,7 @@ def oxford_case(path: Path, budget: Budget) -> Case:
     if budget.oxford_scans is not None:
         ms = ms[: budget.oxford_scans * 400]
     return Case("oxford-radar", "oxford", ms, None, None, {}, resolution_m=OXFORD_RESOLUTION_M,
-                params=dict(OXFORD_PARAMS),
+                params=dict(OXFORD_PARAMS), carving_params=dict(OXFORD_CARVING_PARAMS),
                 note=f"real Navtech radar, {len(ms)} azimuths, profiles cut at {OXFORD_MAX_RANGE_M:.0f} m")
 
 
@@ -186,6 +199,11 @@ def build_map(ms: list[Measurement], algorithm: str, params: dict, resolution_m:
                 mp.integrate(m)
     layers = mp.layers()
     return Grid(layers["occupancy"], layers["known"], mp.origin_xy_m, resolution_m)
+
+
+def case_params(case: Case, algorithm: str) -> dict:
+    """The case's extra mapper parameters for one algorithm."""
+    return dict(case.carving_params if algorithm == "arc-carving" else case.params)
 
 
 def _fmt(v: Any, nd: int = 3) -> str:
@@ -242,9 +260,35 @@ def _get(rows, case, algo, key):
     return None
 
 
+def default_claims(rows: list[dict]) -> list[str]:
+    """The default mapper's claims against the thesis algorithm, from the table."""
+    cases = sorted({r["case"] for r in rows if r.get("kind") in ("scene", "carmen")})
+    pairs = [(c, _get(rows, c, "arc-carving", "f1"), _get(rows, c, "thesis", "f1"),
+              _get(rows, c, "arc-carving", "hole_fraction")) for c in cases]
+    pairs = [(c, a, t, h) for c, a, t, h in pairs if a is not None and t is not None]
+    if not pairs:
+        return []
+    need = {c: min(t + DEFAULT_F1_MARGIN, DEFAULT_F1_CAP) for c, _, t, _ in pairs}
+    met = [c for c, a, _, _ in pairs if a >= need[c] - 1e-9]
+    detail = "; ".join(f"{c}: {a:.3f} vs thesis {t:.3f} (needs {need[c]:.3f})" for c, a, t, _ in pairs)
+    holes_ok = [c for c, _, _, h in pairs if h is not None and math.isfinite(h) and h <= DEFAULT_MAX_HOLE_FRACTION]
+    mean_f1 = float(np.mean([a for _, a, _, _ in pairs]))
+    hole_detail = "; ".join(f"{c}: {100 * h:.1f} %" for c, _, _, h in pairs if h is not None and math.isfinite(h))
+    return [
+        f"- **The default mapper (arc-carving) beats the thesis by ≥ {DEFAULT_F1_MARGIN} wall F1 (or reaches "
+        f"{DEFAULT_F1_CAP})** — {'holds' if len(met) == len(pairs) else 'does not hold'} on {len(met)} of "
+        f"{len(pairs)} cases ({detail}).",
+        f"- **Its wall holes are at most {100 * DEFAULT_MAX_HOLE_FRACTION:.0f} % of the truth wall cells** — "
+        f"{'holds' if len(holes_ok) == len(pairs) else 'does not hold'} on {len(holes_ok)} of {len(pairs)} cases "
+        f"({hole_detail}).",
+        f"- **Its mean wall F1 over the cases is ≥ {DEFAULT_MEAN_F1}** — "
+        f"{'holds' if mean_f1 >= DEFAULT_MEAN_F1 else 'does not hold'}: {mean_f1:.3f}.",
+    ]
+
+
 def claims_markdown(rows: list[dict]) -> str:
     """The thesis's claims, checked against the table's numbers."""
-    out = []
+    out = default_claims(rows)
     scenes = sorted({r["case"] for r in rows if r.get("kind") in ("scene", "carmen")})
     # 1. normals + confidence limiting vs plain Bayes: fewer holes
     pairs = [(c, _get(rows, c, "thesis", "holes"), _get(rows, c, "bayes", "holes")) for c in scenes]
@@ -373,7 +417,7 @@ def run_report(out_dir: Path, *, quick: bool = False, budget: Budget | None = No
             for algo_label, algo, params in algos:
                 bar.update(task, description=f"{label}: {algo_label}")
                 t0 = time.perf_counter()
-                g = build_map(case.measurements, algo, {**params, **case.params}, case.resolution_m)
+                g = build_map(case.measurements, algo, {**params, **case_params(case, algo)}, case.resolution_m)
                 s = score_case(case, g)
                 s.update(case=case.name, algorithm=algo_label, kind=case.kind, n_meas=len(case.measurements),
                          map_s=time.perf_counter() - t0)

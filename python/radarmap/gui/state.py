@@ -72,12 +72,12 @@ class GuiState:
     # -- lifecycle -----------------------------------------------------------
     def reset(self) -> None:
         """Forget everything drawn (a replay seek, a new source)."""
-        from radarmap.mapping import Mapper
+        from radarmap.mapping import DEFAULT_ALGORITHM, Mapper
 
         with self.lock:
             o = self.mapper_options
             self.mapper = Mapper(
-                resolution_m=o.get("resolution_m") or 0.05, algorithm=o.get("algorithm") or "thesis",
+                resolution_m=o.get("resolution_m") or 0.05, algorithm=o.get("algorithm") or DEFAULT_ALGORITHM,
                 **(o.get("params") or {}),
             )
             self.ring: deque[tuple[int, np.ndarray]] = deque(maxlen=RING_ROWS)

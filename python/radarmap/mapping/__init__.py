@@ -7,4 +7,4 @@ log-odds filter and OctoMap as baselines. See docs/mapper.md.
 """
 
 from radarmap.mapping.mapdata import MapData  # noqa: F401
-from radarmap.mapping.mapper import ALGORITHMS, Mapper, default_params  # noqa: F401
+from radarmap.mapping.mapper import ALGORITHMS, DEFAULT_ALGORITHM, Mapper, default_params  # noqa: F401

@@ -32,9 +32,11 @@ FRONT_END_DEFAULTS: dict[str, Any] = {
 # free space is claimed as far as the free views cover the orientations
 # (`full_free_bins` of the 8 orientation bins = 90° for a fully free cell).
 INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
-                                      "lam": 0.3, "echo_weight": "power", "thin": False}
+                                      "lam": 0.3, "lam_other": 0.05, "echo_weight": "power",
+                                      "thin": True}
 # Profiles that come without raw IF (a server's block profile, a ROS bag's, a
 # Navtech azimuth): their noise model, and the resolution if no config says it.
+ECHO_WEIGHTS = ("power", "amplitude", "flat")
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0}
 
 
@@ -45,7 +47,8 @@ def default_params() -> dict[str, Any]:
 def _split(params: dict[str, Any]) -> tuple[dict, dict, dict, dict]:
     grid_keys = set(CarvingMapper.param_names())
     fe = {k: params.get(k, v) for k, v in FRONT_END_DEFAULTS.items()}
-    grid = {k: v for k, v in params.items() if k in grid_keys}
+    # The grid takes numbers and names; a flag travels as 0 / 1.
+    grid = {k: (float(v) if isinstance(v, bool) else v) for k, v in params.items() if k in grid_keys}
     interp = {k: params.get(k, v) for k, v in INTERPRET_DEFAULTS.items()}
     prof = {k: params.get(k, v) for k, v in PROFILE_DEFAULTS.items()}
     return fe, grid, interp, prof
@@ -73,17 +76,23 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
     num("prior", 0.01, 100)
     num("full_free_bins", 1, 8)
     num("p_free_floor", 0.0, 0.5)
+    if p["echo_weight"] not in ECHO_WEIGHTS:
+        raise InputError(f"echo_weight: {p['echo_weight']!r} is invalid (expected one of {', '.join(ECHO_WEIGHTS)})")
+    if not isinstance(p["thin"], bool):
+        raise InputError(f"thin: {p['thin']!r} is invalid (expected true or false)")
     if prof["profile_noise"] not in ("amplitude", "log-power"):
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
 
 P_DOUBTFUL = 0.3
+KNOWN_MIN_EVIDENCE = 0.5
 
 
 def _ridge(h3: np.ndarray, best: np.ndarray) -> np.ndarray:
     """True where a cell's reflector evidence (in its best orientation) is at
-    least that of both neighbours along that line of sight: the wall's centre
-    line across the band the echoes' range spread paints."""
+    least half that of its stronger neighbour along the line of sight: the
+    full width at half maximum of the band the echoes' range spread paints
+    across a wall, not its tails."""
     rows, cols, bins = h3.shape
     ridge = np.zeros((rows, cols), dtype=bool)
     pad = np.pad(h3, ((1, 1), (1, 1), (0, 0)))
@@ -96,12 +105,13 @@ def _ridge(h3: np.ndarray, best: np.ndarray) -> np.ndarray:
         here = h3[..., k]
         ahead = pad[1 + dy:1 + dy + rows, 1 + dx:1 + dx + cols, k]
         behind = pad[1 - dy:1 - dy + rows, 1 - dx:1 - dx + cols, k]
-        ridge |= sel & (here >= ahead) & (here >= behind)
+        ridge |= sel & (here >= 0.5 * np.maximum(ahead, behind))
     return ridge
 
 
 def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0, full_free_bins: float = 4,
-                       p_free_floor: float = 0.05, lam: float = 1.0, thin: bool = True) -> dict[str, np.ndarray]:
+                       p_free_floor: float = 0.05, lam: float = 1.0, lam_other: float = 0.0,
+                       thin: bool = True) -> dict[str, np.ndarray]:
     """Evidence (rows, cols, bins) → layers. Per cell the orientation with the
     most reflector evidence (a bin and its two neighbours: ±34°, the wall
     visibility angle plus a bin) is weighed against the free evidence of those
@@ -114,19 +124,24 @@ def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0,
     hb = np.take_along_axis(h3, best[..., None], axis=2)[..., 0]
     fb = np.take_along_axis(f3, best[..., None], axis=2)[..., 0]
     a = float(prior)
-    p_hit = (hb + a) / (hb + lam * fb + 2 * a)
     free_tot = free.sum(axis=2)
+    p_hit = (hb + a) / (hb + lam * fb + lam_other * (free_tot - fb) + 2 * a)
     covered = (free >= 0.5).sum(axis=2)
     cover = np.minimum(1.0, covered / float(full_free_bins)) * free_tot / (free_tot + a)
     p_free = 0.5 - (0.5 - p_free_floor) * cover
-    # A cell that returned echoes is never called free: the views that saw
-    # through it can have missed a weak or badly oriented reflector there
-    # (glass, a wall at grazing incidence) — it is at most "doubtful".
-    p = np.where(hb > 0, np.maximum(p_hit, P_DOUBTFUL), p_free)
+    # A cell that returned echoes (half a view's worth or more) is never called
+    # free: the views that saw through it can have missed a weak or badly
+    # oriented reflector there (glass, a wall at grazing incidence) — it is at
+    # most "doubtful". Stray evidence below that protects a cell only while its
+    # free views leave orientations untested.
+    protected = (hb >= KNOWN_MIN_EVIDENCE) | ((hb > 0) & (covered < full_free_bins))
+    p = np.where(protected, np.maximum(p_hit, P_DOUBTFUL), np.where(hb > 0, np.minimum(p_hit, p_free), p_free))
     if thin:
         ridge = _ridge(h3, best)
         p = np.where((p > 0.5) & ~ridge, 0.5, p)
-    known = (free_tot > 0) | (hb > 0)
+    # Known once a cell holds half a full view's evidence: the faint tails of
+    # the beam pattern and of explained-away echoes do not make a map.
+    known = (free_tot + hit.sum(axis=2)) >= KNOWN_MIN_EVIDENCE
     p = np.where(known, p, 0.5).astype(np.float32)
     theta = (best + 0.5) * (math.pi / bins)
     has_n = hb > 0

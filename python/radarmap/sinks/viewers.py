@@ -40,12 +40,12 @@ class ViewerSink:
         self._last_t = 0.0
         self._mapper = None
         if build_map and sinks:
-            from radarmap.mapping import Mapper
+            from radarmap.mapping import DEFAULT_ALGORITHM, Mapper
 
             opts = dict(mapper_options or {})
             self._mapper = Mapper(
                 resolution_m=opts.get("resolution_m") or 0.05,
-                algorithm=opts.get("algorithm") or "thesis",
+                algorithm=opts.get("algorithm") or DEFAULT_ALGORITHM,
                 **(opts.get("params") or {}),
             )
 

@@ -10,6 +10,9 @@
 //! profile, a Navtech azimuth) with a [`NoiseModel`] that says how its values
 //! relate to power.
 
+// Negated comparisons are deliberate: NaN must fail the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::config::{ConfigError, SensorConfig, Window};
 use crate::constants::{NEAR_FIELD_M, SPEED_OF_LIGHT_MPS};
 use crate::dsp::detect::{interpolate_peak, os_cfar_alpha, os_rank, Interpolation};
@@ -111,10 +114,11 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
     Some((cells[k - 1], alpha, h))
 }
 
+/// (m, k, Pfa bits) → (α, E[stat]/μ): solving for α takes a bisection.
+type OsConstants = std::collections::HashMap<(usize, usize, u64), (f64, f64)>;
+
 thread_local! {
-    /// (m, k, Pfa bits) → (α, E[stat]/μ): solving for α takes a bisection.
-    static OS_CONSTANTS: std::cell::RefCell<std::collections::HashMap<(usize, usize, u64), (f64, f64)>> =
-        Default::default();
+    static OS_CONSTANTS: std::cell::RefCell<OsConstants> = Default::default();
 }
 
 fn os_constants(m: usize, k: usize, pfa: f64) -> (f64, f64) {

@@ -1,0 +1,218 @@
+"""arc-carving, the default mapper: its front end (targets, not bins) and the
+geometric truths of its maps (docs/mapper.md)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from radarmap import SensorConfig
+from radarmap._core import detect_targets_raw
+from radarmap.errors import InputError
+from radarmap.mapping import DEFAULT_ALGORITHM, Mapper, default_params
+from radarmap.measurement import Measurement
+from radarmap.sim import Simulator, load_scene
+
+CFG = SensorConfig()  # thesis Table 4.1: 288 samples, saw, 250 MHz
+RES_M = 0.05
+SENSOR = {"mount": {"x": 0, "y": 0, "z": 0.5, "yaw_deg": 90},
+          "config": {"pattern": "saw", "slope": 128, "nincr": 512, "bw_mhz": 250, "divisor": 8, "samples": 288,
+                     "padding": 1}}
+
+
+def ramp_tones(targets: list[tuple[float, float]], noise_rms: float, rng: np.random.Generator) -> np.ndarray:
+    """IF block of static targets (range m, amplitude counts): beat tones that
+    restart with every ramp (the DDS restarts the sweep), plus white noise."""
+    t = np.arange(CFG.samples) / CFG.sample_rate_hz
+    tr = np.mod(t, CFG.sweep_duration_s)
+    x = np.zeros_like(t)
+    for r, a in targets:
+        x += a * np.cos(2 * np.pi * r / CFG.range_per_beat_hz_m * tr + rng.uniform(0, 2 * np.pi))
+    x += noise_rms * rng.standard_normal(t.size)
+    return np.clip(np.rint(x), -2048, 2047).astype(np.int16)
+
+
+def detections(block: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    d = detect_targets_raw(CFG, block[None, :])
+    return np.asarray(d["range_m"]), np.asarray(d["snr"])
+
+
+# -- front end -------------------------------------------------------------------
+def test_the_default_algorithm_is_arc_carving() -> None:
+    assert DEFAULT_ALGORITHM == "arc-carving"
+    assert Mapper().algorithm == "arc-carving"
+    assert {"pfa", "band_sigma", "occluded_weight"} <= set(default_params("arc-carving"))
+
+
+def test_single_target_at_random_ranges_is_found_within_3_cm() -> None:
+    rng = np.random.default_rng(7)
+    for r in rng.uniform(1.2, 20.0, 40):
+        rng_m, snr = detections(ramp_tones([(r, 400.0)], 8.0, rng))
+        assert rng_m.size >= 1, f"target at {r:.2f} m not detected"
+        k = int(np.argmax(snr))
+        assert 10 * math.log10(snr[k]) >= 20.0
+        assert abs(rng_m[k] - r) <= 0.03, f"target at {r:.3f} m found at {rng_m[k]:.3f} m"
+
+
+def test_two_equal_targets_1_5_m_apart_are_both_found() -> None:
+    rng = np.random.default_rng(3)
+    for r0 in (2.3, 5.1, 9.7, 14.2):
+        rng_m, _ = detections(ramp_tones([(r0, 300.0), (r0 + 1.5, 300.0)], 4.0, rng))
+        for r in (r0, r0 + 1.5):
+            assert np.min(np.abs(rng_m - r)) < 0.1, f"{r} m missing in {rng_m}"
+
+
+def test_a_target_between_two_comb_lines_gives_one_detection() -> None:
+    # The block spectrum of 3 ramps is a comb 3 bins apart; 1.5 bins off a line
+    # is the worst case for the thesis's max-bin detector (two arcs).
+    comb_m = 3 * CFG.range_bin_m
+    rng = np.random.default_rng(11)
+    for k in (5, 9, 14):
+        r = (k + 0.5) * comb_m
+        rng_m, _ = detections(ramp_tones([(r, 500.0)], 3.0, rng))
+        assert rng_m.size == 1, f"{r:.2f} m gave {rng_m}"
+        assert abs(rng_m[0] - r) < 0.03
+
+
+def test_sigma_shrinks_with_snr() -> None:
+    rng = np.random.default_rng(5)
+    weak = detect_targets_raw(CFG, ramp_tones([(6.0, 60.0)], 8.0, rng)[None, :])
+    strong = detect_targets_raw(CFG, ramp_tones([(6.0, 600.0)], 8.0, rng)[None, :])
+    assert weak["sigma_m"][np.argmax(weak["snr"])] > strong["sigma_m"][np.argmax(strong["snr"])] > 0
+
+
+def test_bad_parameters_name_the_field() -> None:
+    with pytest.raises(InputError, match="pfa"):
+        Mapper(pfa=0.0)
+    with pytest.raises(InputError, match="band_sigma"):
+        Mapper(band_sigma=-1)
+    with pytest.raises(InputError, match="echo_weight"):
+        Mapper(echo_weight="loud")
+    with pytest.raises(InputError, match="unknown"):
+        Mapper(sharpen_bins=4)  # a thesis parameter
+
+
+# -- maps --------------------------------------------------------------------------
+def _map(scene: dict, algorithm: str = DEFAULT_ALGORITHM, **params) -> Mapper:
+    sim = Simulator(load_scene({"version": 1, "name": "t", "seed": 1, **scene}), seed=1)
+    mapper = Mapper(RES_M, algorithm, **params)
+    for rec in sim.run():
+        mapper.integrate(rec)
+    return mapper
+
+
+def _column(mapper: Mapper, x_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(cell-centre y, p, known) of the map column at x."""
+    layers = mapper.layers()
+    x0, y0 = mapper.origin_xy_m
+    col = int((x_m - x0) / RES_M)
+    ys = y0 + (np.arange(layers["occupancy"].shape[0]) + 0.5) * RES_M
+    return ys, layers["occupancy"][:, col], layers["known"][:, col]
+
+
+WALL_SCENE = {
+    "walls": [{"material": "brick", "thickness": 0.3, "points": [[-5, 3], [15, 3]]}],
+    "robot": {"trajectory": {"waypoints": [[0, 0], [10, 0]], "speed": 0.5, "turn_rate_deg_s": 45}},
+    "sensor": {**SENSOR, "rate_hz": 20},
+}
+
+
+def test_a_wall_seen_from_several_positions_is_one_thin_wall_at_its_place() -> None:
+    mapper = _map(WALL_SCENE)
+    for x in (3.0, 5.0, 7.0):
+        ys, p, known = _column(mapper, x)
+        occ = ys[known & (p >= 0.65)]
+        assert occ.size >= 1, f"no wall at x = {x}"
+        assert occ.size <= 2, f"band of {occ.size} cells at x = {x}: {occ}"
+        assert abs(occ.min() - 3.0) <= 0.05 + RES_M / 2, f"wall face at {occ.min()} m, expected 3.0"
+        # free before: the cells the beam crossed; unknown behind the wall
+        before = (ys > 0.8) & (ys < 2.7)
+        assert np.all(p[before & known] < 0.5) and known[before].mean() > 0.9
+        behind = ys > 3.5
+        assert not np.any(known[behind] & (p[behind] >= 0.65))
+
+
+def _occupied_distances(mapper: Mapper, x: float, y: float) -> np.ndarray:
+    layers = mapper.layers()
+    rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
+    x0, y0 = mapper.origin_xy_m
+    return np.hypot(x0 + (cols + 0.5) * RES_M - x, y0 + (rows + 0.5) * RES_M - y)
+
+
+def test_a_point_reflector_seen_across_a_sweep_is_concentrated_not_a_fan_of_arcs() -> None:
+    # A corner reflector 4 m ahead of a sensor that sweeps ±40° while it drives
+    # past. The thesis paints each view's whole arc; carving removes the arcs'
+    # cells that other views saw through. What carving cannot remove are the
+    # far flanks of the first and last views' arcs, which no view sees from
+    # closer (docs/mapper.md, "Limits"): the map is a blob with two thin wings.
+    scene = {"walls": [], "targets": [{"kind": "corner_reflector", "position": [5.0, 4.0], "rcs_dbsm": 15}],
+             "robot": {"trajectory": {"waypoints": [[2, 0], [8, 0]], "speed": 0.4, "turn_rate_deg_s": 45}},
+             "sensor": {**SENSOR, "rate_hz": 40, "sweep": {"amplitude_deg": 40, "period_s": 3}}}
+    carving = _occupied_distances(_map(scene), 5.0, 4.0)
+    thesis = _occupied_distances(_map(scene, algorithm="thesis"), 5.0, 4.0)
+    assert carving.size > 0 and np.min(carving) <= 0.1, "the reflector itself is mapped"
+    assert carving.size * 5 < thesis.size, f"{carving.size} occupied cells vs the thesis's {thesis.size}"
+    assert np.mean(carving <= 0.4) > 2.5 * np.mean(thesis <= 0.4)
+    assert np.median(carving) < 1.5, "half the occupied cells lie within 1.5 m (a 26° arc at 4 m spans 1.8 m)"
+
+
+def test_a_mirror_ghost_behind_a_metal_wall_is_not_marked_occupied() -> None:
+    # Sensor between a corner reflector (behind it, at y = -2) and a metal wall
+    # 3 m ahead: the reflector's mirror image appears 5 m behind the metal.
+    scene = {"walls": [{"material": "metal", "thickness": 0.1, "points": [[-6, 3], [16, 3]]}],
+             "targets": [{"kind": "corner_reflector", "position": [5.0, -2.0], "rcs_dbsm": 20}],
+             "robot": {"trajectory": {"waypoints": [[1, 0], [9, 0]], "speed": 0.5, "turn_rate_deg_s": 45}},
+             "sensor": {**SENSOR, "rate_hz": 40}}
+    mapper = _map(scene)
+    layers = mapper.layers()
+    x0, y0 = mapper.origin_xy_m
+    rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
+    ys = y0 + (rows + 0.5) * RES_M
+    assert np.any(np.abs(ys - 3.0) <= 0.1), "the metal wall itself is mapped"
+    assert not np.any(ys > 3.6), f"{np.sum(ys > 3.6)} occupied cells behind the metal wall (ghosts)"
+
+
+def test_a_wall_seen_perpendicularly_then_at_grazing_incidence_keeps_no_holes() -> None:
+    # First a side-facing pass along the wall, then the sensor looks along it
+    # (grazing) for a long drive: the grazing views see nothing of it.
+    scene = {"walls": [{"material": "brick", "thickness": 0.3, "points": [[0, 2], [12, 2]]},
+                       {"material": "brick", "thickness": 0.3, "points": [[14, -3], [14, 6]]}],
+             "robot": {"trajectory": {"waypoints": [[1, 0], [6, 0], [6, 1.2], [1, 1.2], [1, 1.4], [6, 1.4]],
+                                      "speed": 0.5, "turn_rate_deg_s": 30}},
+             "sensor": {**SENSOR, "rate_hz": 20, "mount": {"x": 0, "y": 0, "z": 0.5, "yaw_deg": 90}}}
+    # After the first leg (x 1 → 6, wall on the left) the robot turns back and
+    # forth: on the return legs the sensor faces away or along the wall.
+    mapper = _map(scene)
+    for x in np.arange(2.0, 5.5, 0.5):
+        ys, p, known = _column(mapper, x)
+        wall = np.abs(ys - 2.0) <= 0.15
+        assert np.any(known[wall] & (p[wall] >= 0.65)), f"wall lost at x = {x}"
+        assert not np.any(known[wall] & (p[wall] <= 0.196)), f"wall called free at x = {x}"
+
+
+def _static_measurement(raw: np.ndarray) -> Measurement:
+    from radarmap.measurement import Pose2D, SensorMount
+
+    return Measurement(seq=0, t_s=0.0, robot=Pose2D(0, 0, 0), mount=SensorMount(), pan_rad=0.0,
+                       beamwidth_rad=math.radians(26), range_m=np.asarray(CFG.range_axis_m(), dtype=np.float32),
+                       profile=np.zeros(CFG.n_bins, np.float32), raw_if=raw, config=CFG)
+
+
+def test_profiles_without_raw_if_go_through_the_same_detector() -> None:
+    # The same measurement with and without its raw IF: both map the target's arc.
+    rng = np.random.default_rng(2)
+    raw = ramp_tones([(4.0, 400.0)], 5.0, rng)
+    from radarmap.processing import range_profile
+
+    prof = range_profile(raw, CFG)
+    with_raw = Mapper(RES_M)
+    with_raw.integrate(_static_measurement(raw))
+    m = _static_measurement(raw)
+    without = Mapper(RES_M)
+    without.integrate(Measurement(**{**m.__dict__, "raw_if": None, "profile": prof, "config": None}))
+    for mp in (with_raw, without):
+        layers = mp.layers()
+        assert layers["hit_weight"].max() > 0.1
+        assert mp.stats["integrated"] == 1
