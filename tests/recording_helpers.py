@@ -30,6 +30,7 @@ def synthetic_records(n=40, rate_hz=50.0, laser_every=5, seed=0, config=None, ra
                 profile=P.range_profile(block, cfg),
                 raw_if=block if raw else None,
                 config_revision=0,
+                config=cfg,
             )
         )
         if i % laser_every == 0:
@@ -58,5 +59,7 @@ def assert_same_records(a, b):
                 assert u is not None and v is not None, name
                 assert np.asarray(u).dtype == np.asarray(v).dtype or name == "ranges_m", name
                 np.testing.assert_array_equal(u, v, err_msg=name)
+            elif name == "config":  # the reader hands back the logged configuration
+                assert (u is None) == (v is None) and (u is None or u.to_dict() == v.to_dict()), (name, u, v)
             else:
                 assert u == v, (name, u, v)

@@ -50,12 +50,22 @@ def test_cli_map_uses_open_source(tmp_path, monkeypatch):
     import radarmap.sources as sources
 
     monkeypatch.setattr(sources, "open_source", lambda p, **kw: MemorySource(_records()))
-    res = CliRunner().invoke(cli.app, ["map", str(log), "-o", str(tmp_path / "out"), "--arc", "exact", "--quiet",
+    res = CliRunner().invoke(cli.app, ["map", str(log), "-o", str(tmp_path / "out"), "--quiet",
                                        "--resolution", "0.1"])
     assert res.exit_code == 0, res.output
     assert "60 measurements integrated" in " ".join(res.output.split())
     cfg = yaml.safe_load((tmp_path / "out" / "config.yaml").read_text())
     assert cfg["mapper"]["resolution_m"] == 0.1 and cfg["input"] == str(log)
+    # the default algorithm, named with every parameter it used
+    from radarmap.mapping import default_params
+
+    assert cfg["mapper"]["algorithm"] == "arc-carving"
+    assert set(cfg["mapper"]["params"]) == set(default_params("arc-carving"))
+    assert (tmp_path / "out" / "walls.geojson").is_file()
+    # --arc belongs to the thesis/bayes mappers
+    res = CliRunner().invoke(cli.app, ["map", str(log), "-o", str(tmp_path / "o2"), "--arc", "exact", "--quiet"])
+    assert res.exit_code != 0 and "--arc" in str(res.exception)
+    assert not (tmp_path / "o2").exists()
 
 
 def test_cli_rejects_unknown_algorithm(tmp_path):

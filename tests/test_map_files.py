@@ -70,7 +70,7 @@ def test_write_map_server_into_directory(tmp_path):
 
 
 def _real_map() -> MapData:
-    m = Mapper()
+    m = Mapper(algorithm="thesis")
     for s in range(40):
         m.integrate(measurement(0.1 * s, 0.0, 0.15 * s, targets_m=[3.0], seed=s))
     traj = np.array([[0.1 * s, 0.0] for s in range(40)])

@@ -100,7 +100,7 @@ def test_exact_and_line_agree_within_21cm_at_25m():
 
 
 def test_map_grows_in_every_direction_and_keeps_world_positions():
-    m = Mapper()
+    m = Mapper(algorithm="thesis")
     m.integrate(measurement(0.0, 0.0, 0.0, targets_m=[3.0], seed=1, t_s=0))
     probes = [(3.025, 0.025), (1.025, 0.125), (2.025, -0.175)]
     before = [p_at(m, *xy) for xy in probes]
@@ -115,7 +115,7 @@ def test_map_grows_in_every_direction_and_keeps_world_positions():
 
 
 def test_bad_inputs_are_skipped_with_counts():
-    m = Mapper()
+    m = Mapper(algorithm="thesis")
     m.integrate(measurement(0.0, 0.0, 0.0, targets_m=[3.0], seed=1, t_s=10.0))
     ref = m.occupancy().copy()
     good = measurement(0.0, 0.0, 0.0, targets_m=[3.0], seed=2, t_s=11.0)
@@ -133,7 +133,7 @@ def test_bad_inputs_are_skipped_with_counts():
 
 
 def test_unsorted_batch_timestamps_are_an_error():
-    m = Mapper()
+    m = Mapper(algorithm="thesis")
     xyz = np.zeros((3, 3))
     prof = np.stack([profile([3.0], s) for s in range(3)])
     with pytest.raises(InputError, match="t_s: .* index 2"):
@@ -144,30 +144,30 @@ def test_unknown_algorithm_and_parameter_are_named():
     with pytest.raises(InputError, match="algorithm: 'slam' is invalid.*thesis, bayes, octomap"):
         Mapper(algorithm="slam")
     with pytest.raises(InputError, match="parameter: 'r_fallof' is unknown.*r_falloff"):
-        Mapper(r_fallof=3)
+        Mapper(algorithm="thesis", r_fallof=3)
     with pytest.raises(InputError, match="l_occ"):
         Mapper(algorithm="bayes", l_occ=-1.0)
     with pytest.raises(InputError, match="arc"):
-        Mapper(arc="curvy")
+        Mapper(algorithm="thesis", arc="curvy")
 
 
 @pytest.mark.parametrize("name", ["hit_occ", "hit_free", "miss_occ", "miss_free"])
 def test_sensor_model_offsets_keep_probabilities_inside_0_1(name):
     # p = ½ ± offset: 0.5 would make p(M|O) or p(M|F) 0 or 1 and the update undefined.
     with pytest.raises(InputError, match=rf"{name}: 0.5 is invalid \(expected 0 < value < 0.5"):
-        Mapper(**{name: 0.5})
-    assert Mapper(**{name: 0.49}).params[name] == pytest.approx(0.49)
+        Mapper(algorithm="thesis", **{name: 0.5})
+    assert Mapper(algorithm="thesis", **{name: 0.49}).params[name] == pytest.approx(0.49)
 
 
 def test_direction_bins_fit_the_16_bit_mask():
     with pytest.raises(InputError, match=r"direction_bins: 17 is invalid \(expected an integer 1…16\)"):
-        Mapper(direction_bins=17)
-    assert Mapper(direction_bins=16).params["direction_bins"] == 16
+        Mapper(algorithm="thesis", direction_bins=17)
+    assert Mapper(algorithm="thesis", direction_bins=16).params["direction_bins"] == 16
 
 
 def test_batch_equals_one_by_one():
     recs = [measurement(0.1 * i, 0.0, 0.2 * i, targets_m=[2.0 + 0.1 * i], seed=i) for i in range(30)]
-    a, b = Mapper(), Mapper()
+    a, b = Mapper(algorithm="thesis"), Mapper(algorithm="thesis")
     for r in recs:
         a.integrate(r)
     xyz = np.array([[*r.sensor_xy_m, r.mount.z_m] for r in recs])
@@ -180,7 +180,7 @@ def test_batch_equals_one_by_one():
 
 
 def test_params_are_effective_and_complete():
-    m = Mapper(r_falloff=3.0, arc="line")
+    m = Mapper(algorithm="thesis", r_falloff=3.0, arc="line")
     p = m.params
     assert p["r_falloff"] == 3.0 and p["arc"] == "line"
     assert set(p) == set(default_params("thesis"))
