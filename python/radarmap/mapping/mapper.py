@@ -11,13 +11,15 @@ import numpy as np
 from radarmap._core import GridMapper
 from radarmap.errors import InputError
 from radarmap.mapping.mapdata import MapData
-from radarmap.measurement import LaserScan, Measurement
+from radarmap.measurement import LaserScan, Measurement, OdometryPose
 
 ALGORITHMS = ("arc-carving", "thesis", "bayes", "octomap")
 DEFAULT_ALGORITHM = "arc-carving"
 
 # Python-level skip reasons on top of the Rust ones.
 UNSORTED_TIME = "unsorted_time"
+# Records that are not radar measurements (laser scans, odometry poses): skipped.
+NOT_RADAR = "not_radar"
 
 
 def _check_algorithm(algorithm: str) -> None:
@@ -102,13 +104,17 @@ class Mapper:
             self._backend = _RustBackend(self._resolution_m, algorithm, params)
         self._last_t_s = -math.inf
         self._py_skipped: dict[str, int] = {UNSORTED_TIME: 0}
+        self._not_radar = 0
         self._cache: dict[str, Any] | None = None
 
     # -- input -------------------------------------------------------------
     def integrate(self, m: Measurement | LaserScan) -> int:
-        """Integrate one Measurement (LaserScans are ignored, return 0). Returns
-        cells updated; a bad measurement is skipped and counted in `stats`."""
-        if isinstance(m, LaserScan):
+        """Integrate one Measurement. Laser scans and odometry poses (what
+        `Simulator.run()` and the log readers yield beside measurements) are
+        skipped and counted as `not_radar`. Returns cells updated; a bad
+        measurement is skipped and counted in `stats`."""
+        if isinstance(m, (LaserScan, OdometryPose)):
+            self._not_radar += 1
             return 0
         if not isinstance(m, Measurement):
             raise InputError(f"measurement: {type(m).__name__} is invalid (expected radarmap.measurement.Measurement)")
@@ -205,6 +211,7 @@ class Mapper:
         skipped.update(self._py_skipped)
         s["skipped"] = skipped
         s["skipped_total"] = sum(skipped.values())
+        s[NOT_RADAR] = self._not_radar
         return s
 
     @property
