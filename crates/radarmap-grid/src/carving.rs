@@ -271,6 +271,12 @@ struct Occlusion {
 }
 
 impl Occlusion {
+    /// True when every ray meets an occluder before `range_m` and gives the
+    /// cells behind it no weight.
+    fn hides_all(&self, range_m: f32) -> bool {
+        (0..OCCLUSION_RAYS).all(|k| self.weight[k] == 0.0 && self.range_m[k] < range_m)
+    }
+
     #[inline(always)]
     fn factor(&self, s: f32, d: f32, margin_m: f32) -> f32 {
         let k = (floor_i32((-s * self.rays_per_sin + 0.5 * OCCLUSION_RAYS as f32) as f64))
@@ -344,7 +350,13 @@ impl BeamShape {
     /// Orientation bin (mod 180°) of the line of sight to the cell.
     #[inline(always)]
     fn bin(&self, dx: f32, dy: f32) -> usize {
-        let s = self.sin_off(dx, dy, (dx * dx + dy * dy).sqrt().max(1e-6));
+        self.bin_at(dx, dy, (dx * dx + dy * dy).sqrt().max(1e-6))
+    }
+
+    /// As [`BeamShape::bin`] with the cell's distance `d` already known.
+    #[inline(always)]
+    fn bin_at(&self, dx: f32, dy: f32, d: f32) -> usize {
+        let s = self.sin_off(dx, dy, d);
         let theta = self.bearing - s * (1.0 + s * s * (1.0 / 6.0));
         let t = theta * self.bins_per_rad;
         let mut b = t as i32; // floor without a libm call (t may be slightly negative)
@@ -466,6 +478,9 @@ impl CarvingMapper {
             // uncertain over many cells puts less on each (1 at cell-size σ).
             let weight = weight * (cell_var.sqrt() / s).min(1.0) as f32;
             let (lo, hi) = ((e.range_m - k * s).max(look.min_range_m), e.range_m + k * s);
+            if occlusion.is_some_and(|o| o.hides_all(lo as f32 - self.resolution_m as f32)) {
+                continue; // every ray is behind a mapped reflector with weight 0: nothing to add
+            }
             let inv_two_var = (0.5 / (s * s)) as f32;
             // Share the echo's evidence out by the arc cells' current belief:
             // where other views already saw a reflector, the echo most likely
@@ -529,7 +544,10 @@ impl CarvingMapper {
                             let d = (dx * dx + dy * dy).sqrt().max(1e-6);
                             let e = d - range_m;
                             let w = occlusion.map_or(weight, |o| weight * o.factor(beam.sin_off(dx, dy, d), d, margin));
-                            let b = beam.bin(dx, dy);
+                            if w == 0.0 {
+                                continue; // behind a mapped reflector: explained away
+                            }
+                            let b = beam.bin_at(dx, dy, d);
                             let (l, r) = ((b + ORIENTATION_BINS - 1) % ORIENTATION_BINS, (b + 1) % ORIENTATION_BINS);
                             let base = w * beam.gain(dx, dy) * fastmath::exp(-e * e * inv_two_var);
                             let (h, f) = (&tile.hit, &tile.free);

@@ -3,7 +3,7 @@
 Cases
 - the built-in thesis scenes (scenes/thesis/*.yaml), simulated; truth = the
   scene's walls (radarmap.eval.scene_truth);
-- the CARMEN buildings (intel, aces): simulated radar riding the corrected
+- the CARMEN buildings (intel, aces, seattle, freiburg-101): simulated radar riding the corrected
   trajectory through the walls vectorised from the log's lidar map
   (radarmap.eval.carmen_sim), side-facing; truth = the lidar occupancy map;
 - the Oxford Radar RobotCar scans (real radar, no truth): the two halves of
@@ -276,11 +276,11 @@ def default_claims(rows: list[dict]) -> list[str]:
     hole_detail = "; ".join(f"{c}: {100 * h:.1f} %" for c, _, _, h in pairs if h is not None and math.isfinite(h))
     return [
         f"- **The default mapper (arc-carving) beats the thesis by ≥ {DEFAULT_F1_MARGIN} wall F1 (or reaches "
-        f"{DEFAULT_F1_CAP})** — {'holds' if len(met) == len(pairs) else 'does not hold'} on {len(met)} of "
-        f"{len(pairs)} cases ({detail}).",
+        f"{DEFAULT_F1_CAP})** — {'holds' if len(met) == len(pairs) else 'does not hold'}: met on {len(met)} of "
+        f"{len(pairs)} cases, above the thesis on {sum(a > t for _, a, t, _ in pairs)} ({detail}).",
         f"- **Its wall holes are at most {100 * DEFAULT_MAX_HOLE_FRACTION:.0f} % of the truth wall cells** — "
-        f"{'holds' if len(holes_ok) == len(pairs) else 'does not hold'} on {len(holes_ok)} of {len(pairs)} cases "
-        f"({hole_detail}).",
+        f"{'holds' if len(holes_ok) == len(pairs) else 'does not hold'}: met on {len(holes_ok)} of {len(pairs)} "
+        f"cases ({hole_detail}).",
         f"- **Its mean wall F1 over the cases is ≥ {DEFAULT_MEAN_F1}** — "
         f"{'holds' if mean_f1 >= DEFAULT_MEAN_F1 else 'does not hold'}: {mean_f1:.3f}.",
     ]
