@@ -197,16 +197,14 @@ enum Paint {
     Free {
         weight: f32,
     },
-    /// `belief`: None = every cell of the arc gets the evidence the beam
-    /// pattern and the range density give it; Some(norm) = shared out in
-    /// proportion to each cell's current reflector belief (times `norm`, so
-    /// the echo's total evidence is unchanged).
+    /// Collects the arc's cells (into `CarvingMapper::arc`) with the evidence
+    /// the beam pattern and the range density give them and their current
+    /// belief; `add_arc` then adds it.
     Hit {
         range_m: f32,
         inv_two_var: f32,
         weight: f32,
         occlusion: Option<Occlusion>,
-        belief: Option<f32>,
     },
 }
 
@@ -287,6 +285,21 @@ impl Occlusion {
             1.0
         }
     }
+}
+
+/// One cell of an echo's reflector band, with what it is to receive.
+#[derive(Clone, Copy)]
+struct ArcCell {
+    tile: u32,
+    cell: u16,
+    bin: u8,
+    /// Evidence from the beam pattern and the range density.
+    base: f32,
+    /// The cell's belief at this orientation before the echo.
+    q: f32,
+    /// Reflector and free evidence of the ±1 orientations before the echo.
+    h3: f32,
+    f3: f32,
 }
 
 /// The beam's pattern and orientation bins as seen from a cell offset (dx, dy).
@@ -376,6 +389,8 @@ pub struct CarvingMapper {
     pub stats: CarvingStats,
     /// (Σ evidence, Σ evidence × belief) of the last probe of an arc.
     probe: (f64, f64),
+    /// The cells of the arc being painted (reused allocation).
+    arc: Vec<ArcCell>,
 }
 
 impl CarvingMapper {
@@ -391,6 +406,7 @@ impl CarvingMapper {
             bbox: None,
             stats: CarvingStats::default(),
             probe: (0.0, 0.0),
+            arc: Vec::new(),
         })
     }
 
@@ -485,17 +501,17 @@ impl CarvingMapper {
             // Share the echo's evidence out by the arc cells' current belief:
             // where other views already saw a reflector, the echo most likely
             // came from there (the views that agree sharpen the arc).
-            let mut norm = 0.0f32;
-            if self.params.share_by_belief {
-                self.probe = (0.0, 0.0);
-                let probe = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion, belief: None };
-                self.paint(look, lo, hi, probe);
-                if self.probe.1 > 0.0 {
-                    norm = (self.probe.0 / self.probe.1) as f32;
-                }
-            }
-            let paint = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion, belief: Some(norm) };
-            cells += self.paint(look, lo, hi, paint);
+            // One pass collects the arc's cells with their evidence and belief;
+            // the evidence is then added, shared by belief if asked.
+            self.probe = (0.0, 0.0);
+            let probe = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion };
+            cells += self.paint(look, lo, hi, probe);
+            let norm = if self.params.share_by_belief && self.probe.1 > 0.0 {
+                Some((self.probe.0 / self.probe.1) as f32)
+            } else {
+                None
+            };
+            self.add_arc(norm);
         }
         self.stats.integrated += 1;
         self.stats.cells_updated += cells;
@@ -511,16 +527,19 @@ impl CarvingMapper {
         let sector = Sector::new(sx, sy, look.bearing_rad, look.beamwidth_rad, r_lo, r_hi, ArcMode::Exact);
         let beam = BeamShape::new(&sector, look.bearing_rad, look.beamwidth_rad);
         let res = self.resolution_m;
-        let (solid_hits, margin) = (self.params.solid_hits as f32, res as f32);
+        let margin = res as f32;
         let mut count = 0u64;
         let mut probe = (0f64, 0f64);
+        let mut arc = std::mem::take(&mut self.arc);
+        arc.clear();
         sector.for_each_span(res, |row, c0, c1, dy| {
             let dy = dy as f32;
             let mut col = c0;
             while col <= c1 {
                 // Cut the span at tile borders: one tile lookup per chunk.
                 let chunk_end = c1.min(col | TILE_MASK);
-                let tile = self.tile_mut(row, col, chunk_end);
+                let tile_idx = self.tile_index(row, col, chunk_end);
+                let tile = &mut self.tiles[tile_idx as usize];
                 let i0 = ((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize;
                 let dx0 = ((col as f64 + 0.5) * res - sx) as f32;
                 let n = (chunk_end - col + 1) as usize;
@@ -538,7 +557,7 @@ impl CarvingMapper {
                             k0 = k1;
                         }
                     }
-                    Paint::Hit { range_m, inv_two_var, weight, occlusion, belief } => {
+                    Paint::Hit { range_m, inv_two_var, weight, occlusion } => {
                         for k in 0..n {
                             let (dx, i) = (dx0 + k as f32 * resf, i0 + k);
                             let d = (dx * dx + dy * dy).sqrt().max(1e-6);
@@ -554,19 +573,9 @@ impl CarvingMapper {
                             let (h3, f3) = (h[l][i] + h[b][i] + h[r][i], f[l][i] + f[b][i] + f[r][i]);
                             // Laplace estimate of "this cell reflects at this orientation".
                             let q = (h3 + 1.0) / (h3 + f3 + 2.0);
-                            match belief {
-                                None => {
-                                    probe.0 += base as f64;
-                                    probe.1 += (base * q) as f64;
-                                }
-                                Some(norm) => {
-                                    let add = if norm > 0.0 { base * q * norm } else { base };
-                                    tile.hit[b][i] += add;
-                                    if h3 + add >= solid_hits && h3 + add > f3 {
-                                        tile.solid[i] = 1;
-                                    }
-                                }
-                            }
+                            probe.0 += base as f64;
+                            probe.1 += (base * q) as f64;
+                            arc.push(ArcCell { tile: tile_idx, cell: i as u16, bin: b as u8, base, q, h3, f3 });
                         }
                     }
                 }
@@ -577,7 +586,22 @@ impl CarvingMapper {
         if probe.0 > 0.0 {
             self.probe = probe;
         }
+        self.arc = arc;
         count
+    }
+
+    /// Adds the collected arc's evidence: as painted, or shared by belief
+    /// (`norm` keeps the echo's total unchanged).
+    fn add_arc(&mut self, norm: Option<f32>) {
+        let solid_hits = self.params.solid_hits as f32;
+        for c in &self.arc {
+            let add = norm.map_or(c.base, |n| c.base * c.q * n);
+            let tile = &mut self.tiles[c.tile as usize];
+            tile.hit[c.bin as usize][c.cell as usize] += add;
+            if c.h3 + add >= solid_hits && c.h3 + add > c.f3 {
+                tile.solid[c.cell as usize] = 1;
+            }
+        }
     }
 
     /// Marches OCCLUSION_RAYS rays across the beam out to `r_to_m` and notes
@@ -666,7 +690,7 @@ impl CarvingMapper {
         w
     }
 
-    fn tile_mut(&mut self, row: i32, col0: i32, col1: i32) -> &mut EvidenceTile {
+    fn tile_index(&mut self, row: i32, col0: i32, col1: i32) -> u32 {
         let b = self.bbox.get_or_insert((col0, row, col1, row));
         *b = (b.0.min(col0), b.1.min(row), b.2.max(col1), b.3.max(row));
         let k = key(col0 >> TILE_SHIFT, row >> TILE_SHIFT);
@@ -675,7 +699,7 @@ impl CarvingMapper {
         if idx == next {
             self.tiles.push(EvidenceTile::new());
         }
-        &mut self.tiles[idx as usize]
+        idx
     }
 
     /// Dense copy of the evidence over the bounding box of touched cells.
