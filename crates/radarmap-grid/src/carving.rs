@@ -269,10 +269,25 @@ struct Occlusion {
 }
 
 impl Occlusion {
-    /// True when every ray meets an occluder before `range_m` and gives the
-    /// cells behind it no weight.
-    fn hides_all(&self, range_m: f32) -> bool {
-        (0..OCCLUSION_RAYS).all(|k| self.weight[k] == 0.0 && self.range_m[k] < range_m)
+    /// The angles (rad from the boresight, counter-clockwise) of the rays
+    /// whose cells from `lo_m` on can get weight — None when none can. A
+    /// ray's cells are those whose nearest ray it is (see `factor`); the
+    /// wedge is widened by one cell at `lo_m` so that no such cell is missed.
+    fn visible_wedge(&self, lo_m: f64, margin_m: f64, half_width_rad: f64) -> Option<(f64, f64)> {
+        let visible = |k: usize| self.weight[k] > 0.0 || self.range_m[k] as f64 + margin_m >= lo_m;
+        let k_min = (0..OCCLUSION_RAYS).find(|&k| visible(k))?;
+        let k_max = (0..OCCLUSION_RAYS).rev().find(|&k| visible(k))?;
+        let half = 0.5 * OCCLUSION_RAYS as f64;
+        let rps = self.rays_per_sin as f64;
+        let pad = margin_m / lo_m.max(margin_m);
+        let angle = |k: f64| ((k - half) / rps).clamp(-1.0, 1.0).asin();
+        let a0 = if k_min == 0 { -half_width_rad } else { (angle(k_min as f64) - pad).max(-half_width_rad) };
+        let a1 = if k_max == OCCLUSION_RAYS - 1 {
+            half_width_rad
+        } else {
+            (angle(k_max as f64 + 1.0) + pad).min(half_width_rad)
+        };
+        Some((a0, a1))
     }
 
     #[inline(always)]
@@ -315,11 +330,11 @@ struct BeamShape {
 }
 
 impl BeamShape {
-    fn new(sector: &Sector, bearing_rad: f64, beamwidth_rad: f64) -> Self {
+    fn new(bearing_rad: f64, beamwidth_rad: f64) -> Self {
         let h = 0.5 * beamwidth_rad;
         BeamShape {
-            ux: sector.ux as f32,
-            uy: sector.uy as f32,
+            ux: bearing_rad.cos() as f32,
+            uy: bearing_rad.sin() as f32,
             gain_k: (2.0 / (h * h)) as f32,
             bins_per_rad: (ORIENTATION_BINS as f64 / std::f64::consts::PI) as f32,
             bearing: bearing_rad.rem_euclid(std::f64::consts::PI) as f32,
@@ -465,7 +480,7 @@ impl CarvingMapper {
         let mut cells = 0;
         // Free space up to the first echo's band (or r_max without echoes).
         let free_end = echoes.first().map_or(look.max_range_m, |e| e.range_m - k * sigma(e));
-        cells += self.paint(look, look.min_range_m, free_end, Paint::Free { weight: 1.0 });
+        cells += self.paint(look, look.min_range_m, free_end, Paint::Free { weight: 1.0 }, None);
         let bfw = self.params.behind_free_weight as f32;
         // First mapped reflector along rays across the beam (for echoes behind the first).
         let mut occluders: Option<Occlusion> = None;
@@ -474,7 +489,7 @@ impl CarvingMapper {
             if i > 0 && bfw > 0.0 {
                 let prev = &echoes[i - 1];
                 let from = prev.range_m + k * sigma(prev);
-                cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw });
+                cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw }, None);
             }
             let weight = (e.weight * if i == 0 { 1.0 } else { self.params.behind_hit_weight }) as f32;
             if weight <= 0.0 {
@@ -494,9 +509,13 @@ impl CarvingMapper {
             // uncertain over many cells puts less on each (1 at cell-size σ).
             let weight = weight * (cell_var.sqrt() / s).min(1.0) as f32;
             let (lo, hi) = ((e.range_m - k * s).max(look.min_range_m), e.range_m + k * s);
-            if occlusion.is_some_and(|o| o.hides_all(lo as f32 - self.resolution_m as f32)) {
-                continue; // every ray is behind a mapped reflector with weight 0: nothing to add
-            }
+            // Only the rays not hidden behind a mapped reflector need painting.
+            let margin = self.resolution_m;
+            let wedge = match occlusion.map(|o| o.visible_wedge(lo, margin, 0.5 * look.beamwidth_rad)) {
+                Some(None) => continue, // every ray is behind a mapped reflector with weight 0: nothing to add
+                Some(Some(w)) => Some(w),
+                None => None,
+            };
             let inv_two_var = (0.5 / (s * s)) as f32;
             // Share the echo's evidence out by the arc cells' current belief:
             // where other views already saw a reflector, the echo most likely
@@ -505,7 +524,7 @@ impl CarvingMapper {
             // the evidence is then added, shared by belief if asked.
             self.probe = (0.0, 0.0);
             let probe = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion };
-            cells += self.paint(look, lo, hi, probe);
+            cells += self.paint(look, lo, hi, probe, wedge);
             let norm = if self.params.share_by_belief && self.probe.1 > 0.0 {
                 Some((self.probe.0 / self.probe.1) as f32)
             } else {
@@ -519,13 +538,16 @@ impl CarvingMapper {
     }
 
     /// Adds evidence to every cell centre of the beam between two ranges.
-    fn paint(&mut self, look: &Look, r_lo: f64, r_hi: f64, paint: Paint) -> u64 {
+    /// `wedge`: only the cells within these angles (rad, counter-clockwise
+    /// from the boresight) need visiting; the beam pattern stays the look's.
+    fn paint(&mut self, look: &Look, r_lo: f64, r_hi: f64, paint: Paint, wedge: Option<(f64, f64)>) -> u64 {
         if !(r_hi > r_lo) {
             return 0;
         }
         let (sx, sy) = look.sensor_xy_m;
-        let sector = Sector::new(sx, sy, look.bearing_rad, look.beamwidth_rad, r_lo, r_hi, ArcMode::Exact);
-        let beam = BeamShape::new(&sector, look.bearing_rad, look.beamwidth_rad);
+        let (a0, a1) = wedge.unwrap_or((-0.5 * look.beamwidth_rad, 0.5 * look.beamwidth_rad));
+        let sector = Sector::new(sx, sy, look.bearing_rad + 0.5 * (a0 + a1), a1 - a0, r_lo, r_hi, ArcMode::Exact);
+        let beam = BeamShape::new(look.bearing_rad, look.beamwidth_rad);
         let res = self.resolution_m;
         let margin = res as f32;
         let mut count = 0u64;
