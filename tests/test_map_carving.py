@@ -119,8 +119,10 @@ WALL_SCENE = {
 }
 
 
-def test_a_wall_seen_from_several_positions_is_one_thin_wall_at_its_place() -> None:
-    mapper = _map(WALL_SCENE)
+@pytest.mark.parametrize("passes", [1, 2])
+def test_a_wall_seen_from_several_positions_is_one_thin_wall_at_its_place(passes: int) -> None:
+    # passes 2 replays every look against the finished map (docs/mapper.md)
+    mapper = _map(WALL_SCENE, passes=passes)
     for x in (3.0, 5.0, 7.0):
         ys, p, known = _column(mapper, x)
         occ = ys[known & (p >= 0.65)]

@@ -53,6 +53,10 @@ pub struct CarvingParams {
     /// Share each echo's evidence along its arc in proportion to the cells'
     /// current reflector belief (else by beam pattern and range only).
     pub share_by_belief: bool,
+    /// 2: the looks are kept and `refine` replays them against the finished
+    /// map, so every echo is shared by the final belief and tested against
+    /// the final occluders (one EM iteration); 1: online only.
+    pub passes: u32,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
 }
@@ -66,6 +70,7 @@ impl Default for CarvingParams {
             solid_hits: 2.0,
             occluded_weight: 0.0,
             share_by_belief: true,
+            passes: 1,
             no_target: NoTarget::Free,
         }
     }
@@ -78,6 +83,7 @@ pub const CARVING_KEYS: &[&str] = &[
     "solid_hits",
     "occluded_weight",
     "share_by_belief",
+    "passes",
     "no_target",
 ];
 
@@ -95,6 +101,12 @@ impl CarvingParams {
             "behind_hit_weight" => self.behind_hit_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
             "solid_hits" => self.solid_hits = num(0.1, 1000.0, "a number of views, 0.1 … 1000")?,
             "occluded_weight" => self.occluded_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "passes" => {
+                self.passes = match v {
+                    ParamValue::Num(x) if *x == 1.0 || *x == 2.0 => *x as u32,
+                    _ => return Err(format!("passes: {v} is invalid (expected 1 or 2)")),
+                }
+            }
             "share_by_belief" => {
                 self.share_by_belief = match v {
                     ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => *x == 1.0,
@@ -126,6 +138,7 @@ impl CarvingParams {
             ("solid_hits", ParamValue::Num(self.solid_hits)),
             ("occluded_weight", ParamValue::Num(self.occluded_weight)),
             ("share_by_belief", ParamValue::Num(if self.share_by_belief { 1.0 } else { 0.0 })),
+            ("passes", ParamValue::Num(self.passes as f64)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }
@@ -302,6 +315,23 @@ impl Occlusion {
     }
 }
 
+/// A look as kept for `refine` (its echoes are a range of `kept_echoes`).
+#[derive(Clone, Copy)]
+struct KeptLook {
+    sensor_xy_m: (f64, f64),
+    bearing_rad: f64,
+    beamwidth_rad: f64,
+    min_range_m: f64,
+    max_range_m: f64,
+    echoes: (usize, usize),
+}
+
+/// A finished map's evidence, read while the looks are replayed.
+struct Belief {
+    tiles: Vec<EvidenceTile>,
+    index: TileMap,
+}
+
 /// One cell of an echo's reflector band, with what it is to receive.
 #[derive(Clone, Copy)]
 struct ArcCell {
@@ -406,6 +436,11 @@ pub struct CarvingMapper {
     probe: (f64, f64),
     /// The cells of the arc being painted (reused allocation).
     arc: Vec<ArcCell>,
+    /// Every integrated look (with `passes` 2), its echoes in `kept_echoes`.
+    kept: Vec<KeptLook>,
+    kept_echoes: Vec<Echo>,
+    /// While refining: the finished map the looks are replayed against.
+    belief: Option<Belief>,
 }
 
 impl CarvingMapper {
@@ -422,6 +457,9 @@ impl CarvingMapper {
             stats: CarvingStats::default(),
             probe: (0.0, 0.0),
             arc: Vec::new(),
+            kept: Vec::new(),
+            kept_echoes: Vec::new(),
+            belief: None,
         })
     }
 
@@ -456,6 +494,18 @@ impl CarvingMapper {
         if let Some(why) = Self::check(look) {
             self.stats.skipped += 1;
             return Err(why);
+        }
+        if self.params.passes >= 2 && self.belief.is_none() {
+            let start = self.kept_echoes.len();
+            self.kept_echoes.extend_from_slice(look.echoes);
+            self.kept.push(KeptLook {
+                sensor_xy_m: look.sensor_xy_m,
+                bearing_rad: look.bearing_rad,
+                beamwidth_rad: look.beamwidth_rad,
+                min_range_m: look.min_range_m,
+                max_range_m: look.max_range_m,
+                echoes: (start, self.kept_echoes.len()),
+            });
         }
         let echoes: Vec<Echo> = look
             .echoes
@@ -552,8 +602,11 @@ impl CarvingMapper {
         let margin = res as f32;
         let mut count = 0u64;
         let mut probe = (0f64, 0f64);
+        let paint_belief = self.belief.is_some();
         let mut arc = std::mem::take(&mut self.arc);
         arc.clear();
+        // While refining, an echo is shared by the finished map's belief.
+        let belief = self.belief.take();
         sector.for_each_span(res, |row, c0, c1, dy| {
             let dy = dy as f32;
             let mut col = c0;
@@ -561,6 +614,9 @@ impl CarvingMapper {
                 // Cut the span at tile borders: one tile lookup per chunk.
                 let chunk_end = c1.min(col | TILE_MASK);
                 let tile_idx = self.tile_index(row, col, chunk_end);
+                let prior = belief.as_ref().and_then(|b| {
+                    b.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).map(|&j| &b.tiles[j as usize])
+                });
                 let tile = &mut self.tiles[tile_idx as usize];
                 let i0 = ((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize;
                 let dx0 = ((col as f64 + 0.5) * res - sx) as f32;
@@ -594,7 +650,15 @@ impl CarvingMapper {
                             let (h, f) = (&tile.hit, &tile.free);
                             let (h3, f3) = (h[l][i] + h[b][i] + h[r][i], f[l][i] + f[b][i] + f[r][i]);
                             // Laplace estimate of "this cell reflects at this orientation".
-                            let q = (h3 + 1.0) / (h3 + f3 + 2.0);
+                            let q = match (&paint_belief, prior) {
+                                (true, Some(t)) => {
+                                    let (h, f) = (&t.hit, &t.free);
+                                    (h[l][i] + h[b][i] + h[r][i] + 1.0)
+                                        / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0)
+                                }
+                                (true, None) => 0.5, // the finished map never saw this cell
+                                _ => (h3 + 1.0) / (h3 + f3 + 2.0),
+                            };
                             probe.0 += base as f64;
                             probe.1 += (base * q) as f64;
                             arc.push(ArcCell { tile: tile_idx, cell: i as u16, bin: b as u8, base, q, h3, f3 });
@@ -609,6 +673,7 @@ impl CarvingMapper {
             self.probe = probe;
         }
         self.arc = arc;
+        self.belief = belief;
         count
     }
 
@@ -677,9 +742,9 @@ impl CarvingMapper {
         (-1..=1).any(|dr| {
             (-1..=1).any(|dc| {
                 let (col, row) = (c0 + dc, r0 + dr);
-                self.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).is_some_and(|&i| {
-                    self.tiles[i as usize].solid[((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize]
-                        != 0
+                let (tiles, index) = self.reader();
+                index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).is_some_and(|&i| {
+                    tiles[i as usize].solid[((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize] != 0
                 })
             })
         })
@@ -710,6 +775,47 @@ impl CarvingMapper {
             w[k] = if at_sensor || self.solid_near(mx, my) { 0.0 } else { through };
         }
         w
+    }
+
+    /// Second pass (`passes` 2): replays every kept look into a fresh map,
+    /// sharing each echo by the finished map's belief and testing later
+    /// echoes against its occluders — an early view's arc is then explained
+    /// by the reflector the later views found. Counters stay those of the
+    /// first pass. No-op with `passes` 1 or nothing kept.
+    pub fn refine(&mut self) {
+        if self.params.passes < 2 || self.kept.is_empty() {
+            return;
+        }
+        let stats = self.stats;
+        let belief = Belief { tiles: std::mem::take(&mut self.tiles), index: std::mem::take(&mut self.index) };
+        self.belief = Some(belief);
+        self.bbox = None;
+        let kept = std::mem::take(&mut self.kept);
+        let echoes = std::mem::take(&mut self.kept_echoes);
+        for k in &kept {
+            let look = Look {
+                sensor_xy_m: k.sensor_xy_m,
+                bearing_rad: k.bearing_rad,
+                beamwidth_rad: k.beamwidth_rad,
+                min_range_m: k.min_range_m,
+                max_range_m: k.max_range_m,
+                echoes: &echoes[k.echoes.0..k.echoes.1],
+            };
+            let _ = self.integrate(&look); // checked when first integrated
+        }
+        self.belief = None;
+        self.kept = kept;
+        self.kept_echoes = echoes;
+        self.stats = stats;
+    }
+
+    /// The map that beliefs and occluders are read from: the finished one
+    /// while refining, else the one being built.
+    fn reader(&self) -> (&[EvidenceTile], &TileMap) {
+        match &self.belief {
+            Some(b) => (&b.tiles, &b.index),
+            None => (&self.tiles, &self.index),
+        }
     }
 
     fn tile_index(&mut self, row: i32, col0: i32, col1: i32) -> u32 {

@@ -268,6 +268,12 @@ impl PyCarvingMapper {
         Ok(d)
     }
 
+    /// Second pass (`passes` 2): replay every look against the finished map.
+    fn refine(&mut self, py: Python<'_>) {
+        let inner = &mut self.inner;
+        py.detach(|| inner.refine());
+    }
+
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let CarvingStats { integrated, no_information, cells_updated, .. } = self.inner.stats;
         let d = PyDict::new(py);

@@ -186,6 +186,7 @@ class CarvingBackend:
             self.grid = CarvingMapper(resolution_m, grid)
         except ValueError as exc:
             raise InputError(str(exc)) from None
+        self._dirty = False
         self._fe_kwargs = {k: (int(v) if k in ("padding", "guard_bins", "training_bins") else float(v))
                            for k, v in self.fe.items()}
 
@@ -226,6 +227,7 @@ class CarvingBackend:
         xy = np.ascontiguousarray(sensor_xy_m, dtype=np.float64).reshape(-1, 2)
         n = xy.shape[0]
         vec = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))  # noqa: E731
+        self._dirty = True
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.interp["echo_weight"])
         try:
@@ -256,6 +258,9 @@ class CarvingBackend:
 
     # -- output --------------------------------------------------------------------
     def export(self) -> dict[str, Any]:
+        if self._dirty:
+            self.grid.refine()  # no-op with passes 1
+            self._dirty = False
         e = self.grid.export()
         res = self.resolution_m
         layers = interpret_evidence(e["hit"], e["free"], **{k: v for k, v in self.interp.items() if k != "echo_weight"})
