@@ -222,6 +222,7 @@ impl PySimulator {
 
     /// Raw IF (int16) of a static sensor at a world pose.
     #[pyo3(signature = (x_m, y_m, z_m, yaw_rad, tilt_rad=0.0, t_s=0.0))]
+    #[allow(clippy::too_many_arguments)] // the Python signature: a pose and a time
     fn measure_at<'py>(
         &mut self,
         py: Python<'py>,
@@ -238,6 +239,7 @@ impl PySimulator {
     /// Propagation returns at a world pose: list of dicts {range_m, amplitude,
     /// range_rate_mps, kind ('direct'/'multipath'), source}.
     #[pyo3(signature = (x_m, y_m, z_m, yaw_rad, tilt_rad=0.0, t_s=0.0))]
+    #[allow(clippy::too_many_arguments)] // the Python signature: a pose and a time
     fn returns_at<'py>(
         &mut self,
         py: Python<'py>,

@@ -15,9 +15,11 @@ impl Vec2 {
     pub fn from_angle(a_rad: f64) -> Self {
         Vec2::new(a_rad.cos(), a_rad.sin())
     }
+    #[allow(clippy::should_implement_trait)] // a plain method: no operator-trait import at every call
     pub fn add(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x + o.x, self.y + o.y)
     }
+    #[allow(clippy::should_implement_trait)]
     pub fn sub(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x - o.x, self.y - o.y)
     }

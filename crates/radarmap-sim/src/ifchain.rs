@@ -101,7 +101,7 @@ impl IfChain {
             }
             let n1 = ((((k + 1) as f64 * ramp_s) / dt_s - 1e-9).ceil() as usize).min(n);
             if n1 > n0 {
-                let rising = config.pattern == Pattern::Saw || k % 2 == 0;
+                let rising = config.pattern == Pattern::Saw || k.is_multiple_of(2);
                 spans.push(RampSpan { n0, n1, t_start_s: t0, t_first_s: n0 as f64 * dt_s - t0, rising });
             }
             k += 1;
@@ -207,7 +207,7 @@ impl IfChain {
             let im: f64 = rng.sample(StandardNormal);
             *b = if k == 0 {
                 Complex64::new(0.0, 0.0)
-            } else if k == last && self.n % 2 == 0 {
+            } else if k == last && self.n.is_multiple_of(2) {
                 Complex64::new(re * sd, 0.0)
             } else {
                 Complex64::new(re * sd * std::f64::consts::FRAC_1_SQRT_2, im * sd * std::f64::consts::FRAC_1_SQRT_2)

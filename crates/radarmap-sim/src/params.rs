@@ -2,6 +2,9 @@
 //! Both structs can be overridden per scene (`propagation:` / `if_chain:`).
 //! Calibration of each value is explained in docs/simulator.md.
 
+// Negated comparisons are deliberate: NaN must fail the checks.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use serde::{Deserialize, Serialize};
 
 /// Antenna, radar-equation and multipath constants.

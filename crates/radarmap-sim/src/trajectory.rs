@@ -162,7 +162,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<[f64; 4]>, String> {
         if l.is_empty() || l.starts_with('#') {
             continue;
         }
-        let parts: Vec<&str> = l.split(|c| c == ',' || c == ';' || c == '\t').map(str::trim).collect();
+        let parts: Vec<&str> = l.split([',', ';', '\t']).map(str::trim).collect();
         let nums: Option<Vec<f64>> = parts.iter().map(|p| p.parse::<f64>().ok()).collect();
         match nums {
             Some(v) if v.len() >= 4 && v.iter().all(|x| x.is_finite()) => {
