@@ -18,7 +18,8 @@ DEFAULT_OUTDIR = Path("out/demo")
 
 
 def write_comparison_png(path: Path, map_npz: Path, scene_dict: dict, title: str) -> Path:
-    """Map (thesis colours) beside the scene's floor plan, same world axes."""
+    """Map (thesis colours, fitted walls in teal when the map has them) beside
+    the scene's floor plan, same world axes."""
     import matplotlib.pyplot as plt
 
     from radarmap.plots.floorplan import draw_floor_plan
@@ -33,6 +34,13 @@ def write_comparison_png(path: Path, map_npz: Path, scene_dict: dict, title: str
     ax_map.imshow(occupancy_rgb(m), origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
     if traj is not None and len(traj):
         ax_map.plot(traj[:, 0], traj[:, 1], color="#1f77b4", linewidth=0.8, linestyle="--")
+    walls_path = Path(map_npz).with_name("walls.geojson")
+    if walls_path.is_file():  # the fitted floor plan of arc-carving maps
+        from radarmap.mapping.walls import read_walls_geojson
+        from radarmap.sinks.mappng import WALLS_RGB
+
+        for w in read_walls_geojson(walls_path):
+            ax_map.plot([w.start_xy_m[0], w.end_xy_m[0]], [w.start_xy_m[1], w.end_xy_m[1]], color=WALLS_RGB, lw=1.2)
     ax_map.set_title(f"radar map ({m.algorithm}): free = orange, occupied = dark, unknown = grey")
     ax_map.set_xlabel("x [m]")
     ax_map.set_ylabel("y [m]")
