@@ -12,12 +12,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
+import yaml  # noqa: E402
 from radarmap.mapping import Mapper  # noqa: E402
 from radarmap.mapping.walls import extract_walls  # noqa: E402
 from radarmap.plots.floorplan import draw_floor_plan  # noqa: E402
-import yaml  # noqa: E402
-
 from radarmap.sim import Simulator, builtin_scene, builtin_scene_yaml  # noqa: E402
 from radarmap.sinks.mappng import occupancy_rgb  # noqa: E402
 

@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-
 from radarmap import SensorConfig
 from radarmap import processing as P
 from radarmap.measurement import LaserScan, Measurement, Pose2D, SensorMount

@@ -2,9 +2,8 @@
 
 import json
 
-from typer.testing import CliRunner
-
 from radarmap.cli import app
+from typer.testing import CliRunner
 
 
 def test_single_experiment_json_and_plot(tmp_path):

@@ -1,6 +1,5 @@
 """`radarmap characterize` experiments at reduced size (--quick): each thesis figure."""
 
-import pytest
 
 from radarmap.characterize import EXPERIMENTS
 from radarmap.characterize.common import Settings

@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-
 from radarmap.commands.simulate import simulate
 from radarmap.measurement import LaserScan, Measurement
 from radarmap.sources import open_source

@@ -7,11 +7,10 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from typer.testing import CliRunner
-
 from radarmap.cli import app
 from radarmap.eval.scene_truth import scene_truth
 from radarmap.sinks.mapfiles import read_map_server, write_map_server
+from typer.testing import CliRunner
 
 runner = CliRunner()
 

@@ -1,6 +1,5 @@
 import numpy as np
 import pytest
-
 from radarmap.eval import Grid, consistency, evaluate_map, roc_auc
 
 RES = 0.1

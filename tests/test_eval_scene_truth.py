@@ -1,7 +1,6 @@
 """Scene ground truth: walls where the YAML says, free where the robot sees."""
 
 import numpy as np
-
 from radarmap.eval.scene_truth import scene_truth
 
 BOX = """

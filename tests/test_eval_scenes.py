@@ -3,7 +3,6 @@ and (once radarmap.sim lands) the simulator accepts them."""
 
 import numpy as np
 import pytest
-
 from radarmap.eval.scene_io import scene_as_dict, scene_trajectory, thesis_scene_names, wall_segments_of
 from radarmap.eval.scene_truth import scene_truth
 
@@ -58,7 +57,6 @@ def test_floor_plans_draw(tmp_path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
     from radarmap.plots.floorplan import draw_floor_plan
 
     fig, axes = plt.subplots(2, 3, figsize=(15, 9))

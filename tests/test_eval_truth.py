@@ -2,7 +2,6 @@ import math
 
 import numpy as np
 import pytest
-
 from radarmap.eval import Grid, evaluate_map, lidar_truth_map, rasterize_segments, truth_scene, wall_segments
 from radarmap.measurement import LaserScan, Pose2D
 

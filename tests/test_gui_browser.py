@@ -143,7 +143,6 @@ def test_map_grows_as_the_robot_moves(live):
 
 def test_recording_produces_a_valid_mcap(live):
     from mcap.reader import make_reader
-
     from radarmap.recording.reader import McapSource
 
     page = live["page"]
@@ -193,7 +192,7 @@ def _request(url: str, headers: dict, data: bytes | None = None) -> int:
 
 
 def test_cross_origin_requests_are_refused(live):
-    from websockets.exceptions import InvalidStatus, ConnectionClosed
+    from websockets.exceptions import ConnectionClosed, InvalidStatus
     from websockets.sync.client import connect
 
     gui = live["gui"]

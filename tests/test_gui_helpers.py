@@ -58,7 +58,7 @@ class GuiProcess:
         cmd = [str(exe), "gui", *args, "--port", "0", "--no-browser"]
         self.proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.stderr: list[str] = []
-        threading.Thread(target=lambda: [self.stderr.append(l) for l in self.proc.stderr], daemon=True).start()
+        threading.Thread(target=lambda: [self.stderr.append(line) for line in self.proc.stderr], daemon=True).start()
         found: list[str] = []
 
         def read() -> None:

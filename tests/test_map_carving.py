@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-
 from radarmap import SensorConfig
 from radarmap._core import detect_targets_raw
 from radarmap.errors import InputError

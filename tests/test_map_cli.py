@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pytest
 import yaml
-from typer.testing import CliRunner
-
-from test_map_helpers import MemorySource, measurement
 from radarmap.commands.map import load_map_config, run_map
 from radarmap.measurement import LaserScan, Pose2D
+from test_map_helpers import MemorySource, measurement
+from typer.testing import CliRunner
 
 
 def _records():

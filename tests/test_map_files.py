@@ -8,10 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from test_map_helpers import measurement
-from radarmap.mapping import Mapper, MapData
+from radarmap.mapping import MapData, Mapper
 from radarmap.sinks import read_map, write_map, write_map_server
+from test_map_helpers import measurement
 
 
 def independent_map_server_reader(yaml_path: Path):

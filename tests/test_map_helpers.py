@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from radarmap.measurement import Measurement, Pose2D, SensorMount
 
 RANGE_M = (np.arange(145) * 0.2).astype(np.float32)

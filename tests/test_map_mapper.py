@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 import pytest
-
-from test_map_helpers import RANGE_M, measurement, profile
 from radarmap.errors import InputError
 from radarmap.mapping import Mapper, default_params
+from test_map_helpers import RANGE_M, measurement, profile
 
 
 def p_at(m: Mapper, x: float, y: float) -> float | None:

@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 import pytest
-
-from test_map_helpers import RANGE_M, measurement, profile
 from radarmap.mapping import Mapper
-from radarmap.mapping.octomap_baseline import detections, OCTOMAP_DEFAULTS
+from radarmap.mapping.octomap_baseline import OCTOMAP_DEFAULTS, detections
+from test_map_helpers import RANGE_M, measurement, profile
 
 
 def test_detections_find_the_peaks_without_pyoctomap():

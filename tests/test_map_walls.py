@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 import pytest
-
 from radarmap.errors import InputError
 from radarmap.mapping import MapData
 from radarmap.mapping.walls import WallSegment, extract_walls, read_walls_geojson, write_walls_geojson

@@ -12,7 +12,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from radarmap import sim
 from radarmap.measurement import Measurement, OdometryPose
 from radarmap.recording import McapSource

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from radarmap import SensorConfig
 from radarmap import processing as P
 

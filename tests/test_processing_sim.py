@@ -1,6 +1,5 @@
 """Processing on simulated data: triangle Doppler on a moving target, CFAR on walls."""
 
-import math
 
 import numpy as np
 import pytest

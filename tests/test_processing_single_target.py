@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from radarmap import SensorConfig
 from radarmap.processing import detect, ramp_mean_profile, range_profile
 from radarmap.sim import Simulator, load_scene

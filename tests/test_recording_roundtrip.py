@@ -9,13 +9,13 @@ import pytest
 from mcap.reader import make_reader
 
 sys.path.insert(0, str(Path(__file__).parent))
-from recording_helpers import assert_same_records, synthetic_records  # noqa: E402
-
 from radarmap import SensorConfig
 from radarmap.errors import LogError
 from radarmap.measurement import Pose2D
-from radarmap.recording import McapRecorder, RunInfo, record_measurements, topics as T
+from radarmap.recording import McapRecorder, RunInfo, record_measurements
+from radarmap.recording import topics as T
 from radarmap.recording.reader import McapSource
+from recording_helpers import assert_same_records, synthetic_records  # noqa: E402
 
 
 def run_info(cfg=None):

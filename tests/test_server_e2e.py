@@ -8,12 +8,10 @@ import shutil
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import grpc
 import numpy as np
 import pytest
-
 from radarmap.client import RadarClient, ServerError
 from radarmap.errors import InputError
 from test_server_helpers import Collector, client, launch, server  # noqa: F401 (fixtures)

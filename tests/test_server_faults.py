@@ -4,18 +4,15 @@ server keeps serving and its state stays consistent. Loopback only, bounded."""
 
 from __future__ import annotations
 
-import os
 import random
 import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 
 import grpc
 import pytest
-
 from radarmap.client import RadarClient
 from radarmap.errors import InputError
 from test_server_helpers import Collector, client, launch, server  # noqa: F401 (fixtures)

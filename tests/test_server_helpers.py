@@ -8,7 +8,6 @@ import time
 from dataclasses import dataclass, field
 
 import pytest
-
 from radarmap.client import RadarClient
 from radarmap.commands.serve import start_server
 

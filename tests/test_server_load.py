@@ -8,7 +8,6 @@ from __future__ import annotations
 import time
 
 import pytest
-
 from radarmap.client import RadarClient
 from test_server_helpers import Collector, launch
 

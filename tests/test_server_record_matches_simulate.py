@@ -7,7 +7,6 @@ import subprocess
 import sys
 
 import numpy as np
-
 from radarmap.commands.map import run_map
 from radarmap.measurement import Measurement
 from radarmap.recording.reader import McapSource

@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 import radarmap
 from radarmap.errors import SceneError
 from radarmap.measurement import LaserScan, Measurement

@@ -3,7 +3,6 @@ import math
 
 import numpy as np
 import pytest
-
 from radarmap.errors import LogError
 from radarmap.measurement import LaserScan
 from radarmap.sources import CarmenSource, open_source

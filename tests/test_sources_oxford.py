@@ -4,7 +4,6 @@ import math
 import numpy as np
 import pytest
 from PIL import Image
-
 from radarmap.errors import LogError
 from radarmap.sources import OxfordRadarSource, open_source
 from radarmap.sources.oxford import BIN_M

@@ -2,7 +2,6 @@ import struct
 import sys
 
 import pytest
-
 from radarmap.errors import InputError
 from radarmap.sources import Source, open_source, register_source
 from radarmap.sources.base import _REGISTRY

@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from radarmap.errors import InputError, LogError
 from radarmap.measurement import LaserScan, Measurement
 from radarmap.sources import RosbagSource, open_source

@@ -17,11 +17,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from recording_helpers import synthetic_records  # noqa: E402
 
 pytest.importorskip("foxglove")
-from websockets.sync.client import connect  # noqa: E402
-
 from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb  # noqa: E402
 from radarmap.recording import topics as T  # noqa: E402
 from radarmap.sinks.foxglove_sink import MAP_TOPIC, FoxgloveSink  # noqa: E402
+from websockets.sync.client import connect  # noqa: E402
 
 
 def _recv_json(ws, op: str, timeout_s: float = 5.0) -> dict:

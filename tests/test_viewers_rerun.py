@@ -63,7 +63,6 @@ def test_map_command_rerun_save(tmp_path):
 
 def test_render_rrd_png_draws_the_map_read_back(tmp_path):
     from PIL import Image
-
     from radarmap.sinks.rerun_sink import render_rrd_png
 
     rrd = tmp_path / "run.rrd"

@@ -6,8 +6,8 @@ z up; angles in radians, counter-clockwise positive; ranges in metres.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np

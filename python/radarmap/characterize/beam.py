@@ -68,8 +68,8 @@ def _plot(pan, tilt, db, h, v, bw, s1, s2, out_dir) -> None:
         ax.plot(np.radians(ang), np.maximum(lev, -30), color="tab:blue", label="simulated")
         ax.plot(np.radians(ang), np.full_like(ang, -3.0), "k--", lw=0.8, label="−3 dB")
         if k == 0:
-            for a, l in [(0, 0), (13, -1), (-13, -1), (25, -4.5), (-25, -4.5)]:
-                ax.plot([math.radians(a)], [l], "rx")
+            for a, level_db in [(0, 0), (13, -1), (-13, -1), (25, -4.5), (-25, -4.5)]:
+                ax.plot([math.radians(a)], [level_db], "rx")
         else:
             ax.plot([math.radians(-13), math.radians(13)], [-3, -3], "rx", label="thesis ±13°")
         ax.set_thetamin(-60)

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from radarmap import SensorConfig
 from radarmap.processing import range_profile
 from radarmap.sim import Simulator, load_scene
-from radarmap import SensorConfig
 
 # The AGC normalises every block; comparing levels across measurements (beam
 # pattern, materials, incidence) needs one fixed gain, as a bench measurement

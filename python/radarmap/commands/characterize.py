@@ -41,8 +41,7 @@ def _settings(config: Optional[Path], quick: bool):
 
 
 def run(experiment: str, config: Optional[Path], out: Optional[Path], quick: bool) -> dict:
-    from radarmap.characterize import EXPERIMENTS
-    from radarmap.characterize import report
+    from radarmap.characterize import EXPERIMENTS, report
 
     names = list(EXPERIMENTS) if experiment == "all" else [experiment]
     if experiment != "all" and experiment not in EXPERIMENTS:
@@ -51,7 +50,6 @@ def run(experiment: str, config: Optional[Path], out: Optional[Path], quick: boo
     out_dir = Path(out) if out is not None else (Path("characterize") if experiment == "all" else None)
     results: dict = {}
     seconds: dict = {}
-    before = set(out_dir.glob("*.png")) if out_dir is not None and out_dir.exists() else set()
     for name in names:
         t0 = time.perf_counter()
         print(f"characterize {name} ...", file=sys.stderr, flush=True)

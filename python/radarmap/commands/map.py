@@ -205,9 +205,8 @@ def register(app: typer.Typer) -> None:
             if algo not in ("thesis", "bayes"):
                 raise InputError(f"--arc: is invalid with --algorithm {algo} (expected thesis or bayes)")
             params["arc"] = arc
-        from radarmap.sinks.viewers import attach_viewers
-
         from radarmap.recording.reader import POSE_TRACKS
+        from radarmap.sinks.viewers import attach_viewers
 
         if poses not in POSE_TRACKS:
             raise InputError(f"--poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")

@@ -34,9 +34,9 @@ def record(
     timeout_s: float = 5.0,
 ) -> dict:
     """Records until `duration_s` seconds or `count` frames; returns a summary."""
+    from radarmap.proto_gen.radarmap.v1 import sensor_service_pb2 as spb
     from radarmap.recording import McapRecorder, RunInfo
     from radarmap.recording.convert import config_from_proto
-    from radarmap.proto_gen.radarmap.v1 import sensor_service_pb2 as spb
 
     if duration_s is not None and not duration_s > 0:
         raise InputError(f"--duration: {duration_s} is invalid (expected a positive number of seconds)")

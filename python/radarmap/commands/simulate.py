@@ -9,11 +9,11 @@ docs/logs.md.)
 
 from __future__ import annotations
 
+import heapq
 import math
 import os
 import sys
 import time
-import heapq
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Optional
@@ -44,10 +44,8 @@ class SimInput:
 def load_sensor_config(path: Path):
     """A sensor config override: YAML with the SensorConfig fields at the top
     level, under `config:`, or under `sensor: {config: ...}` like a scene."""
-    import yaml
 
     from radarmap import SensorConfig
-
     from radarmap.yamlio import read_yaml
 
     doc = read_yaml(path)
@@ -177,7 +175,8 @@ def simulate(
 ) -> str:
     """Runs the simulation into `out`; returns the one-line summary."""
     from radarmap.measurement import LaserScan, Measurement
-    from radarmap.recording import McapRecorder, RunInfo, topics as T
+    from radarmap.recording import McapRecorder, RunInfo
+    from radarmap.recording import topics as T
 
     if duration_s is not None and not duration_s > 0:
         raise InputError(f"--duration: {duration_s} is invalid (expected a positive number of seconds)")

@@ -27,7 +27,6 @@ class Truth:
 
 
 def _yaml_doc(path: Path) -> dict | None:
-    import yaml
 
     if path.suffix.lower() not in (".yaml", ".yml") or not path.is_file():
         return None
@@ -92,7 +91,6 @@ def trajectory_beside(path: Path) -> np.ndarray | None:
 def load_truth(spec: str | Path, *, resolution_m: float | None = None) -> Truth:
     """Truth grid and trajectory from a scene, a log or a map_server map."""
     from radarmap.eval.scene_io import THESIS_SCENE_DIR
-
     from radarmap.sim import builtin_scene_path, list_builtin_scenes
 
     p = Path(str(spec))

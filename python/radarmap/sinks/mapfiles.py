@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 
 from radarmap.errors import InputError
-from radarmap.yamlio import read_yaml
 from radarmap.mapping.mapdata import MapData
 from radarmap.sinks.atomic import atomic_path, write_bytes, write_text
+from radarmap.yamlio import read_yaml
 
 OCCUPIED_THRESH = 0.65
 FREE_THRESH = 0.196
