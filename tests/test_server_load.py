@@ -29,6 +29,11 @@ def test_eight_clients_at_full_rate_lose_nothing(duration_s):
         for c in cols:
             c.join(duration_s + 30)
         with RadarClient(srv.address) as c:
+            # The server goes on acquiring after the clients leave: hold it and
+            # let the pipeline drain, so the counters describe the same frames
+            # (a frame in flight between acquisition and processing is not a loss).
+            c.set_acquisition(False)
+            _wait(lambda: (s := c.status())["acquired"] == s["processed"] == s["published"], 10, "pipeline drain")
             st = c.status()
         for col in cols:
             assert len(col.seqs) > 0.8 * FULL_RATE_HZ * (duration_s - 1.5), len(col.seqs)
