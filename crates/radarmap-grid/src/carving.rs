@@ -432,8 +432,6 @@ pub struct CarvingMapper {
     index: TileMap,
     bbox: Option<(i32, i32, i32, i32)>,
     pub stats: CarvingStats,
-    /// (Σ evidence, Σ evidence × belief) of the last probe of an arc.
-    probe: (f64, f64),
     /// The cells of the arc being painted (reused allocation).
     arc: Vec<ArcCell>,
     /// Every integrated look (with `passes` 2), its echoes in `kept_echoes`.
@@ -455,7 +453,6 @@ impl CarvingMapper {
             index: HashMap::with_hasher(std::hash::BuildHasherDefault::<KeyHasher>::default()),
             bbox: None,
             stats: CarvingStats::default(),
-            probe: (0.0, 0.0),
             arc: Vec::new(),
             kept: Vec::new(),
             kept_echoes: Vec::new(),
@@ -572,15 +569,9 @@ impl CarvingMapper {
             // came from there (the views that agree sharpen the arc).
             // One pass collects the arc's cells with their evidence and belief;
             // the evidence is then added, shared by belief if asked.
-            self.probe = (0.0, 0.0);
-            let probe = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion };
-            cells += self.paint(look, lo, hi, probe, wedge);
-            let norm = if self.params.share_by_belief && self.probe.1 > 0.0 {
-                Some((self.probe.0 / self.probe.1) as f32)
-            } else {
-                None
-            };
-            self.add_arc(norm);
+            let band = Paint::Hit { range_m: e.range_m as f32, inv_two_var, weight, occlusion };
+            cells += self.paint(look, lo, hi, band, wedge);
+            self.add_arc(self.params.share_by_belief);
         }
         self.stats.integrated += 1;
         self.stats.cells_updated += cells;
@@ -601,7 +592,6 @@ impl CarvingMapper {
         let res = self.resolution_m;
         let margin = res as f32;
         let mut count = 0u64;
-        let mut probe = (0f64, 0f64);
         let paint_belief = self.belief.is_some();
         let mut arc = std::mem::take(&mut self.arc);
         arc.clear();
@@ -659,8 +649,6 @@ impl CarvingMapper {
                                 (true, None) => 0.5, // the finished map never saw this cell
                                 _ => (h3 + 1.0) / (h3 + f3 + 2.0),
                             };
-                            probe.0 += base as f64;
-                            probe.1 += (base * q) as f64;
                             arc.push(ArcCell { tile: tile_idx, cell: i as u16, bin: b as u8, base, q, h3, f3 });
                         }
                     }
@@ -669,9 +657,6 @@ impl CarvingMapper {
                 col = chunk_end + 1;
             }
         });
-        if probe.0 > 0.0 {
-            self.probe = probe;
-        }
         self.arc = arc;
         self.belief = belief;
         count
@@ -679,8 +664,11 @@ impl CarvingMapper {
 
     /// Adds the collected arc's evidence: as painted, or shared by belief
     /// (`norm` keeps the echo's total unchanged).
-    fn add_arc(&mut self, norm: Option<f32>) {
+    fn add_arc(&mut self, share_by_belief: bool) {
         let solid_hits = self.params.solid_hits as f32;
+        let (total, believed) =
+            self.arc.iter().fold((0f64, 0f64), |(t, b), c| (t + c.base as f64, b + (c.base * c.q) as f64));
+        let norm = (share_by_belief && believed > 0.0).then(|| (total / believed) as f32);
         for c in &self.arc {
             let add = norm.map_or(c.base, |n| c.base * c.q * n);
             let tile = &mut self.tiles[c.tile as usize];

@@ -14,11 +14,7 @@ use radarmap_grid::carving::{CarvingStats, CARVING_KEYS};
 use radarmap_grid::{CarvingMapper, CarvingParams, Echo, Look, ORIENTATION_BINS};
 
 use crate::config::PySensorConfig;
-use crate::grid::{pairs_to_dict, to_value};
-
-fn contiguous(name: &str) -> PyErr {
-    PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"))
-}
+use crate::grid::{contiguous, pairs_to_dict, to_value};
 
 /// Targets of many measurements as a dict of flat arrays + offsets.
 fn targets_dict<'py>(py: Python<'py>, per_meas: Vec<Vec<Target>>) -> PyResult<Bound<'py, PyDict>> {

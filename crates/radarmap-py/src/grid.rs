@@ -10,6 +10,11 @@ use radarmap_grid::bench::measure_throughput;
 use radarmap_grid::params::{BAYES_KEYS, INTERPRET_KEYS, THESIS_KEYS};
 use radarmap_grid::{Algorithm, BayesParams, Mapper, Measurement, ParamValue, RangeAxes, SkipReason, ThesisParams};
 
+/// The error for an array argument that is not C-contiguous.
+pub(crate) fn contiguous(name: &str) -> PyErr {
+    PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"))
+}
+
 pub(crate) fn to_value(v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
     if v.is_none() {
         return Ok(ParamValue::Null);
@@ -176,8 +181,6 @@ impl PyGridMapper {
                 shape[0], shape[1]
             )));
         }
-        let contiguous =
-            |name: &str| PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"));
         let xyz_flat = sensor_xyz_m.as_slice().map_err(|_| contiguous("sensor_xyz_m"))?;
         let xyz: Vec<[f64; 3]> = xyz_flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         let n_bins = profiles.shape()[1];

@@ -73,8 +73,8 @@ QUICK = Budget(scene_rate_hz=5.0, carmen_rate_hz=0.5, carmen_max_s=300.0, oxford
 
 
 def algorithms() -> list[tuple[str, str, dict]]:
-    """(label, Mapper algorithm, params): thesis with exact and with line arcs,
-    bayes, and octomap when pyoctomap is installed."""
+    """(label, Mapper algorithm, params): arc-carving (the default), thesis with
+    exact and with line arcs, bayes, and octomap when pyoctomap is installed."""
     algos = [("arc-carving", "arc-carving", {}), ("thesis", "thesis", {"arc": "exact"}),
              ("thesis-line", "thesis", {"arc": "line"}), ("bayes", "bayes", {})]
     try:

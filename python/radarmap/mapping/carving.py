@@ -21,8 +21,6 @@ import numpy as np
 from radarmap._core import CarvingMapper, detect_targets_profiles, detect_targets_raw
 from radarmap.errors import InputError
 
-ALGORITHM = "arc-carving"
-
 # Front end: OS-CFAR at Pfa per independent range cell; Hann-windowed ramps
 # zero-padded 4×; guard = Hann's ±2-bin main lobe; 8 training cells a side.
 FRONT_END_DEFAULTS: dict[str, Any] = {
@@ -32,12 +30,13 @@ FRONT_END_DEFAULTS: dict[str, Any] = {
 # free space is claimed as far as the free views cover the orientations
 # (`full_free_bins` of the 8 orientation bins = 90° for a fully free cell).
 INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
-                                      "lam": 0.3, "lam_other": 0.05, "echo_weight": "power",
-                                      "thin": True}
+                                      "lam": 0.3, "lam_other": 0.05, "thin": True}
 # Profiles that come without raw IF (a server's block profile, a ROS bag's, a
-# Navtech azimuth): their noise model, and the resolution if no config says it.
+# Navtech azimuth): their noise model; and each echo's weight relative to the
+# strongest of its measurement.
 ECHO_WEIGHTS = ("power", "amplitude", "flat")
-PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0}
+PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0,
+                                    "echo_weight": "power"}
 
 
 def default_params() -> dict[str, Any]:
@@ -45,6 +44,7 @@ def default_params() -> dict[str, Any]:
 
 
 def _split(params: dict[str, Any]) -> tuple[dict, dict, dict, dict]:
+    """(front end, grid, interpretation, profile/echo) parameters, defaults filled in."""
     grid_keys = set(CarvingMapper.param_names())
     fe = {k: params.get(k, v) for k, v in FRONT_END_DEFAULTS.items()}
     # The grid takes numbers and names; a flag travels as 0 / 1.
@@ -76,8 +76,8 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
     num("prior", 0.01, 100)
     num("full_free_bins", 1, 8)
     num("p_free_floor", 0.0, 0.5)
-    if p["echo_weight"] not in ECHO_WEIGHTS:
-        raise InputError(f"echo_weight: {p['echo_weight']!r} is invalid (expected one of {', '.join(ECHO_WEIGHTS)})")
+    if prof["echo_weight"] not in ECHO_WEIGHTS:
+        raise InputError(f"echo_weight: {prof['echo_weight']!r} is invalid (expected one of {', '.join(ECHO_WEIGHTS)})")
     if not isinstance(p["thin"], bool):
         raise InputError(f"thin: {p['thin']!r} is invalid (expected true or false)")
     if prof["profile_noise"] not in ("amplitude", "log-power"):
@@ -206,7 +206,8 @@ class CarvingBackend:
             raise InputError(f"range_m: {r.size} bins is invalid (expected ≥ 2)")
         bin_m = float(r[1] - r[0])
         if config is not None:
-            resolution = 299_792_458.0 / (2 * config.bw_mhz * 1e6)
+            # c/2B, the range of one 1/T beat step: range per beat Hz (c·T/2B) over T
+            resolution = config.range_per_beat_hz_m / config.sweep_duration_s
             lo, hi = float(config.min_range_m), float(config.max_range_m)
         else:
             resolution, lo, hi = bin_m, float(r[0]) + bin_m, float(r[-1])
@@ -229,7 +230,7 @@ class CarvingBackend:
         vec = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))  # noqa: E731
         self._dirty = True
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
-        weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.interp["echo_weight"])
+        weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
         try:
             return self.grid.integrate_batch(
                 xy, vec(bearing_rad), vec(beamwidth_rad), vec(targets["min_range_m"]), vec(targets["max_range_m"]),
@@ -238,22 +239,22 @@ class CarvingBackend:
         except ValueError as exc:
             raise InputError(str(exc)) from None
 
-    def integrate(self, xyz, bearing, beamwidth, range_m, profile, raw=None, config=None) -> tuple[int, str | None]:
+    def targets(self, range_m, profiles, raw=None, config=None) -> dict[str, Any]:
+        """Detections from the raw IF when it comes with its config, else from the profiles."""
         if raw is not None and config is not None:
-            t = self.targets_raw(raw, config)
-        else:
-            t = self.targets_profiles(range_m, profile, config)
+            return self.targets_raw(raw, config)
+        rng = np.asarray(range_m)
+        if rng.ndim != 1:
+            raise InputError("range_m: per-row range axes are invalid for arc-carving (expected one shared axis)")
+        return self.targets_profiles(rng, profiles, config)
+
+    def integrate(self, xyz, bearing, beamwidth, range_m, profile, raw=None, config=None) -> tuple[int, str | None]:
+        t = self.targets(range_m, profile, raw, config)
         ok, bad, cells = self.integrate_targets([xyz[:2]], bearing, beamwidth, t)
         return cells, (None if ok else "skipped")
 
     def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles, raw=None, config=None) -> tuple[int, int, int]:
-        rng = np.asarray(range_m)
-        if raw is not None and config is not None:
-            t = self.targets_raw(raw, config)
-        elif rng.ndim == 1:
-            t = self.targets_profiles(rng, profiles, config)
-        else:
-            raise InputError("range_m: per-row range axes are invalid for arc-carving (expected one shared axis)")
+        t = self.targets(range_m, profiles, raw, config)
         return self.integrate_targets(np.asarray(xyz)[:, :2], bearing, beamwidth, t)
 
     # -- output --------------------------------------------------------------------
@@ -263,7 +264,7 @@ class CarvingBackend:
             self._dirty = False
         e = self.grid.export()
         res = self.resolution_m
-        layers = interpret_evidence(e["hit"], e["free"], **{k: v for k, v in self.interp.items() if k != "echo_weight"})
+        layers = interpret_evidence(e["hit"], e["free"], **self.interp)
         if e["hit"].shape[0] == 0:
             layers = {k: np.zeros((0, 0), dtype=v.dtype) for k, v in layers.items()}
         layers["origin_xy_m"] = np.array([e["col_min"] * res, e["row_min"] * res])

@@ -51,6 +51,8 @@ def _check_params(algorithm: str, params: dict[str, Any]) -> None:
 
 
 class _RustBackend:
+    """The thesis and bayes mappers: they read the profile (`raw`, `config` unused)."""
+
     def __init__(self, resolution_m: float, algorithm: str, params: dict[str, Any]) -> None:
         try:
             self.grid = GridMapper(resolution_m, algorithm, params)
@@ -135,11 +137,8 @@ class Mapper:
             raise InputError(f"sensor_xyz_m: {len(xyz)} values is invalid (expected 3)")
         r = np.ascontiguousarray(range_m, dtype=np.float64).reshape(-1)
         a = np.ascontiguousarray(profile, dtype=np.float32).reshape(-1)
-        if raw_if is not None and config is not None and self.algorithm == "arc-carving":
-            cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a,
-                                                  raw=raw_if, config=config)
-        else:
-            cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a)
+        cells, _why = self._backend.integrate(xyz, float(bearing_rad), float(beamwidth_rad), r, a,
+                                              raw=raw_if, config=config)
         self._cache = None
         return int(cells)
 
@@ -171,11 +170,8 @@ class Mapper:
                 raise InputError(f"t_s: {t[0]} at index 0 is invalid (expected >= {self._last_t_s}, time order)")
             if n:
                 self._last_t_s = float(t[-1])
-        if raw_if is not None and config is not None and self.algorithm == "arc-carving":
-            integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof,
-                                                                       raw=raw_if, config=config)
-        else:
-            integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof)
+        integrated, skipped, cells = self._backend.integrate_batch(xyz, bearing, width, rng, prof,
+                                                                   raw=raw_if, config=config)
         self._cache = None
         return {"integrated": int(integrated), "skipped": int(skipped), "cells_updated": int(cells)}
 

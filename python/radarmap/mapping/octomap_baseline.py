@@ -107,7 +107,9 @@ class OctomapBackend:
             return "non_finite_profile"
         return None
 
-    def integrate(self, xyz, bearing, beamwidth, r, a) -> tuple[int, str | None]:
+    def integrate(self, xyz, bearing, beamwidth, r, a, raw=None, config=None) -> tuple[int, str | None]:
+        """One measurement's profile (`raw`, `config`: the Mapper passes them to
+        every backend; OctoMap reads the profile)."""
         why = self._validate(xyz, bearing, beamwidth, r, a)
         if why:
             self.skipped[why] += 1
@@ -130,7 +132,7 @@ class OctomapBackend:
         self.points += int(n) if n else len(pts)
         return len(pts), None
 
-    def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles) -> tuple[int, int, int]:
+    def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles, raw=None, config=None) -> tuple[int, int, int]:
         integrated = skipped = cells = 0
         for i in range(xyz.shape[0]):
             r = range_m if range_m.ndim == 1 else range_m[i]

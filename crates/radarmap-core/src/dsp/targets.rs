@@ -144,13 +144,18 @@ pub fn detect_targets(profile: &[f32], g: &ProfileGeometry, p: &TargetParams, no
         return Vec::new();
     }
     let step = g.padding.max(1);
-    let power = |i: usize| -> f64 {
-        let v = profile[i] as f64;
-        match noise {
-            NoiseModel::Amplitude => v * v,
-            NoiseModel::LogPower { db_per_unit } => 10f64.powf(v * db_per_unit / 10.0),
-        }
-    };
+    // Power per bin, once: a peak's training cells overlap its neighbours'.
+    let powers: Vec<f64> = profile
+        .iter()
+        .map(|&v| {
+            let v = v as f64;
+            match noise {
+                NoiseModel::Amplitude => v * v,
+                NoiseModel::LogPower { db_per_unit } => 10f64.powf(v * db_per_unit / 10.0),
+            }
+        })
+        .collect();
+    let power = |i: usize| powers[i];
     let lo = ((g.min_range_m / g.range_bin_m).ceil().max(1.0)) as usize;
     let hi = ((g.max_range_m / g.range_bin_m).floor() as usize).min(n - 2);
     if lo > hi {
@@ -280,11 +285,6 @@ impl TargetDetector {
 
     pub fn geometry(&self) -> &ProfileGeometry {
         &self.geometry
-    }
-
-    /// The comb-free profile of one block (for viewers and tests).
-    pub fn profile<T: Copy + Into<f32>>(&mut self, block: &[T]) -> Vec<f32> {
-        self.proc.process(block)
     }
 
     /// Targets of one block of `config.samples` values, nearest first.
