@@ -7,6 +7,7 @@ mod carving;
 mod config;
 mod dsp;
 mod grid;
+mod server;
 mod sim;
 
 #[pymodule]
@@ -16,5 +17,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     grid::register(m)?;
     carving::register(m)?;
+    server::register(m)?;
     Ok(())
 }

@@ -7,6 +7,7 @@
 //! - [`service`], [`server`]: the gRPC API `radarmap.v1.RadarSensor` with
 //!   reflection, bearer-token auth, TLS and message-size limits.
 
+pub mod cli;
 pub mod convert;
 pub mod engine;
 pub mod frame;
