@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import importlib
 import sys
+import warnings
 
 import typer
 
-from radarmap.errors import RadarmapError
+from radarmap.errors import InputWarning, RadarmapError
 
 app = typer.Typer(
     name="radarmap",
@@ -39,7 +40,14 @@ for _name in COMMAND_MODULES:
     importlib.import_module(f"radarmap.commands.{_name}").register(app)
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    # A repaired input is said in one line, like an error, not with the warning machinery's source line.
+    print(f"radarmap: warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main() -> None:
+    warnings.showwarning = _show_warning
+    warnings.simplefilter("default", InputWarning)  # once per message: a log opened twice warns once
     try:
         app()
     except RadarmapError as exc:

@@ -16,3 +16,7 @@ class SceneError(InputError):
 
 class LogError(InputError):
     """A log (MCAP, CARMEN, bag, ...) that cannot be read; names file and record."""
+
+
+class InputWarning(UserWarning):
+    """Input that is usable only after a repair (broken time stamps, a cut-off log); said once per input."""

@@ -19,7 +19,13 @@ reading in the log (option `max_range_m` overrides). In "corrected" logs
 scan-matched pose and serves as ground truth.
 
 `t_s` is the ipc timestamp; logs stamped in absolute Unix time (> 1e8 s) are
-made relative to their first record (`metadata["t0_s"]`).
+made relative to their first record (`metadata["t0_s"]`). Logs whose stamps are
+broken (all scans share a few stamps, or time runs backwards; see
+`radarmap.sources.timebase`) keep every scan in log order, spaced by the path
+travelled at `speed_m_per_s` or by `scan_period_s`; the source warns once and
+`metadata["timebase"]` says so. Giving either option recovers the time base of
+any log. A last line cut off mid-write (or a gzip stream that ends early) is
+dropped with a warning: what was logged before it is intact.
 """
 
 from __future__ import annotations
@@ -27,15 +33,17 @@ from __future__ import annotations
 import gzip
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
 import numpy as np
 
-from radarmap.errors import LogError
+from radarmap.errors import InputWarning, LogError
 from radarmap.measurement import LaserScan, Pose2D
 from radarmap.sources.base import Source, Trajectory, has_suffix, read_head, register_source
+from radarmap.sources.timebase import check_stamps, recover_times, warn_recovered
 
 _MESSAGE_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
 _ABSOLUTE_TIME_S = 1e8  # timestamps above this are Unix times, not log-relative
@@ -68,6 +76,7 @@ class _Parser:
         self.path = path
         self.scans: list[_Scan] = []
         self.odom: list[tuple[float, float, float, float]] = []
+        self.odom_lines: list[int] = []
         self.skipped: dict[str, int] = {}
         self.lineno = 0
 
@@ -104,14 +113,28 @@ class _Parser:
             raise self.fail(f"{tokens[0]} has {len(tokens)} fields, expected {used + 2}")
 
     def parse(self) -> None:
+        # A bad line is an error unless it is the last one: a log cut off mid-write ends in half a line.
+        cut: LogError | None = None
         try:
             with _open_text(self.path) as f:
                 for self.lineno, line in enumerate(f, start=1):
-                    self.parse_line(line)
-        except (EOFError, OSError, gzip.BadGzipFile) as exc:
-            raise LogError(
-                f"{self.path}: after line {self.lineno}: file is truncated or corrupt ({exc})"
-            ) from None
+                    if cut is not None and line.strip():
+                        raise cut
+                    try:
+                        self.parse_line(line)
+                    except LogError as exc:
+                        cut = exc
+        except (EOFError, gzip.BadGzipFile) as exc:
+            if not self.scans:
+                raise LogError(f"{self.path}: after line {self.lineno}: file is truncated or corrupt ({exc})") from None
+            warnings.warn(f"{self.path}: the compressed stream ends after line {self.lineno} ({exc}); "
+                          f"the {self.lineno} lines before are used", InputWarning, stacklevel=4)
+            return
+        except OSError as exc:
+            raise LogError(f"{self.path}: after line {self.lineno}: file is truncated or corrupt ({exc})") from None
+        if cut is not None:
+            warnings.warn(f"{cut}; it is the last line (a log cut off mid-write?) and is dropped",
+                          InputWarning, stacklevel=4)
 
     def parse_line(self, line: str) -> None:
         tokens = line.split()
@@ -127,6 +150,7 @@ class _Parser:
             t = self.floats(tokens, 7, 1, "ipc_time")[0]
             self.check_end(tokens, 8)
             self.odom.append((float(t), *map(float, v[:3])))
+            self.odom_lines.append(self.lineno)
         elif _MESSAGE_NAME.match(name):
             self.skipped[name] = self.skipped.get(name, 0) + 1
         else:
@@ -189,6 +213,37 @@ class _Parser:
             raise self.fail(f"{field} {values.tolist()} is not finite")
 
 
+def _fix_time_base(path: Path, scans: list[_Scan], odom: np.ndarray, odom_lines: list[int],
+                   speed_m_per_s: float | None, scan_period_s: float | None) -> dict[str, Any]:
+    """Checks the stamps of the front scans in log order (a rear scanner shares its front's stamps); where they
+    are broken, or a recovery was asked for, re-stamps every record in place and says how."""
+    front = [s for s in scans if s.mount_yaw_rad == 0.0] or scans
+    check = check_stamps(np.array([s.t_s for s in front]))
+    asked = speed_m_per_s is not None or scan_period_s is not None
+    if not (check.broken or asked):
+        if check.n_backwards:
+            t = np.array([s.t_s for s in front])
+            i = int(np.flatnonzero(np.diff(t) < 0)[0]) + 1
+            warnings.warn(f"{path}: line {front[i].line}: time goes back from {t[i - 1]:.6f} to {t[i]:.6f} s "
+                          f"({check.n_backwards} such scans); the records are put in time order",
+                          InputWarning, stacklevel=4)
+        return {"recovered": False, "n_scans": check.n_scans, "n_distinct": check.n_distinct,
+                "n_backwards": check.n_backwards}
+    xy = np.array([(s.robot.x_m, s.robot.y_m) for s in front])
+    theta = np.array([s.robot.theta_rad for s in front])
+    t_front, method = recover_times(xy, theta, speed_m_per_s=speed_m_per_s, scan_period_s=scan_period_s)
+    # Every other record (rear scans, odometry) is placed by where it sits in the log between front scans.
+    lines = np.array([s.line for s in front], dtype=np.float64)
+    for s in scans:
+        s.t_s = float(np.interp(s.line, lines, t_front))
+    if odom.shape[0]:
+        odom[:, 0] = np.interp(np.array(odom_lines, dtype=np.float64), lines, t_front)
+    if check.broken:
+        return warn_recovered(path, check, method)
+    return {"recovered": True, "method": method, "asked": True, "n_scans": check.n_scans,
+            "n_distinct": check.n_distinct}
+
+
 def _is_float(token: str) -> bool:
     try:
         float(token)
@@ -215,7 +270,8 @@ class CarmenSource(Source):
         return head[:1].isascii()
 
     def __init__(self, path: str | Path, *, max_range_m: float | None = None,
-                 corrected: bool | None = None, **options: Any) -> None:
+                 corrected: bool | None = None, speed_m_per_s: float | None = None,
+                 scan_period_s: float | None = None, **options: Any) -> None:
         super().__init__(path, **options)
         parser = _Parser(self.path)
         parser.parse()
@@ -227,9 +283,10 @@ class CarmenSource(Source):
             max_range_m = float(max(float(s.ranges_m.max()) for s in flaser))
         for s in flaser:
             s.max_range_m = max_range_m
+        odom = np.array(parser.odom, dtype=np.float64).reshape(-1, 4)
+        timebase = _fix_time_base(self.path, scans, odom, parser.odom_lines, speed_m_per_s, scan_period_s)
         order = np.argsort([s.t_s for s in scans], kind="stable")
         self._scans = [scans[i] for i in order]
-        odom = np.array(parser.odom, dtype=np.float64).reshape(-1, 4)
         self._odom = odom[np.argsort(odom[:, 0], kind="stable")]
         t_first = self._scans[0].t_s
         self.t0_s = t_first if t_first > _ABSOLUTE_TIME_S else 0.0
@@ -249,6 +306,7 @@ class CarmenSource(Source):
             corrected=self.corrected,
             t0_s=self.t0_s,
             duration_s=float(self._scans[-1].t_s - self._scans[0].t_s),
+            timebase=timebase,
         )
 
     def measurements(self) -> Iterator[LaserScan]:
