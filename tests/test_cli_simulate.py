@@ -12,7 +12,7 @@ sim = pytest.importorskip("radarmap.sim")
 
 from radarmap.measurement import LaserScan, Measurement  # noqa: E402
 from radarmap.recording import topics as T  # noqa: E402
-from radarmap.recording.reader import McapSource  # noqa: E402
+from radarmap.sources.mcap import McapSource  # noqa: E402
 
 RADARMAP = Path(sys.executable).with_name("radarmap")
 

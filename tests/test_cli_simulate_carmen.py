@@ -3,8 +3,8 @@
 import math
 
 import numpy as np
-from radarmap.commands.simulate import simulate
 from radarmap.measurement import LaserScan, Measurement
+from radarmap.pipeline.simulate import simulate
 from radarmap.sources import open_source
 
 

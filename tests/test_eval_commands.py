@@ -77,7 +77,7 @@ def test_truth_on_intel(tmp_path, shared_data):
 
 
 def test_carmen_scene_for_the_simulator(tmp_path, shared_data):
-    from radarmap.eval.carmen_sim import carmen_scene
+    from radarmap.pipeline.carmen_scene import carmen_scene
 
     log = shared_data("carmen", "intel-corrected.log.gz")
     s = carmen_scene(log, sweep_deg=70, mount_yaw_deg=90, rate_hz=5, out_dir=tmp_path, max_duration_s=60)

@@ -25,7 +25,7 @@ RATE_HZ = 256
 
 def _fast_indoor(tmp: Path) -> Path:
     """The built-in indoor scene at the sensor's full rate, driving faster."""
-    from radarmap.commands.serve import resolve_scene
+    from radarmap.pipeline.server import resolve_scene
 
     doc = yaml.safe_load(resolve_scene("indoor").read_text())
     doc["sensor"]["rate_hz"] = RATE_HZ
@@ -40,7 +40,7 @@ def live(tmp_path_factory):
     sync_playwright = require_browser()
     if not have_server_binary():
         pytest.skip("radarmap-server binary not available (cargo build --release -p radarmap-server)")
-    from radarmap.commands.serve import start_server
+    from radarmap.pipeline.server import start_server
 
     tmp = tmp_path_factory.mktemp("gui-live")
     server = start_server(_fast_indoor(tmp), bind="127.0.0.1:0", timeout_s=60)
@@ -143,7 +143,7 @@ def test_map_grows_as_the_robot_moves(live):
 
 def test_recording_produces_a_valid_mcap(live):
     from mcap.reader import make_reader
-    from radarmap.recording.reader import McapSource
+    from radarmap.sources.mcap import McapSource
 
     page = live["page"]
     page.fill("#record-name", "session.mcap")

@@ -133,7 +133,7 @@ def free_port() -> int:
 
 def have_server_binary() -> bool:
     try:
-        from radarmap.commands.serve import find_server_binary
+        from radarmap.pipeline.server import find_server_binary
 
         find_server_binary(build=bool(shutil.which("cargo")))
         return True

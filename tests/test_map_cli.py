@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 import yaml
-from radarmap.commands.map import load_map_config, run_map
 from radarmap.measurement import LaserScan, Pose2D
+from radarmap.pipeline.map import load_map_config, run_map
 from test_map_helpers import MemorySource, measurement
 from typer.testing import CliRunner
 

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from radarmap import sim
 from radarmap.measurement import Measurement, OdometryPose
-from radarmap.recording import McapSource
 from radarmap.recording import topics as T
 from radarmap.sinks.mapfiles import read_map
+from radarmap.sources.mcap import McapSource
 
 RADARMAP = [sys.executable, "-m", "radarmap.cli"]
 

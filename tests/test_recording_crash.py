@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from radarmap.recording.reader import McapSource
+from radarmap.sources.mcap import McapSource
 from recording_helpers import assert_same_records, synthetic_records  # noqa: E402
 
 CHILD = textwrap.dedent(

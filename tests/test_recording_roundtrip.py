@@ -14,7 +14,7 @@ from radarmap.errors import LogError
 from radarmap.measurement import Pose2D
 from radarmap.recording import McapRecorder, RunInfo, record_measurements
 from radarmap.recording import topics as T
-from radarmap.recording.reader import McapSource
+from radarmap.sources.mcap import McapSource
 from recording_helpers import assert_same_records, synthetic_records  # noqa: E402
 
 

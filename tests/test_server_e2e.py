@@ -158,7 +158,7 @@ def test_status_and_record_commands(server, tmp_path):
     )
     assert rec.returncode == 0, rec.stderr
     assert out.is_file() and "0 dropped" in rec.stdout
-    from radarmap.recording.reader import McapSource
+    from radarmap.sources.mcap import McapSource
 
     src = McapSource(out)
     ms = [m for m in src.measurements() if hasattr(m, "profile")]
@@ -190,7 +190,7 @@ def test_bearer_token_is_enforced():
 
 
 def test_non_loopback_bind_without_token_refuses_to_start():
-    from radarmap.commands.serve import find_server_binary, resolve_scene
+    from radarmap.pipeline.server import find_server_binary, resolve_scene
 
     exe = find_server_binary()
     r = subprocess.run(
@@ -244,7 +244,7 @@ def test_serve_command_runs_the_server():
 
 
 def test_stream_reconnects_after_a_server_restart():
-    from radarmap.commands.serve import start_server
+    from radarmap.pipeline.server import start_server
 
     srv = launch()
     port = srv.port

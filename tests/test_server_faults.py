@@ -184,7 +184,7 @@ def test_record_keeps_what_it_got_when_the_server_dies(tmp_path):
     import sys
     import time
 
-    from radarmap.recording.reader import McapSource
+    from radarmap.sources.mcap import McapSource
 
     srv = launch()
     out = tmp_path / "r.mcap"

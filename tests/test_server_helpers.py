@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import pytest
 from radarmap.client import RadarClient
-from radarmap.commands.serve import start_server
+from radarmap.pipeline.server import start_server
 
 
 def launch(scene="indoor", *, fast=False, extra=None, frontend="sim"):

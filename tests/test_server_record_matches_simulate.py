@@ -7,10 +7,10 @@ import subprocess
 import sys
 
 import numpy as np
-from radarmap.commands.map import run_map
 from radarmap.measurement import Measurement
-from radarmap.recording.reader import McapSource
+from radarmap.pipeline.map import run_map
 from radarmap.sinks.mapfiles import read_map
+from radarmap.sources.mcap import McapSource
 from test_server_helpers import launch
 
 RADARMAP = [sys.executable, "-m", "radarmap.cli"]

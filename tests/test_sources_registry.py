@@ -1,11 +1,10 @@
 import struct
-import sys
 
 import pytest
 from radarmap.errors import InputError
 from radarmap.sources import Source, open_source, register_source
 from radarmap.sources.base import _REGISTRY
-from radarmap.sources.mcap_entry import MCAP_MAGIC, mcap_profile
+from radarmap.sources.mcap import MCAP_MAGIC, mcap_profile
 
 
 def _fake_mcap(path, profile):
@@ -55,11 +54,3 @@ def test_mcap_sniffing(tmp_path):
     notmcap = tmp_path / "c.mcap"
     notmcap.write_bytes(b"not an mcap")
     assert mcap_profile(notmcap) is None
-
-
-def test_mcap_without_reader_is_a_clear_error(tmp_path, monkeypatch):
-    # Simulate an install without the MCAP reader: a None entry in sys.modules
-    # makes `from radarmap.recording.reader import McapSource` raise ImportError.
-    monkeypatch.setitem(sys.modules, "radarmap.recording.reader", None)
-    with pytest.raises(InputError, match=r"b\.mcap: MCAP logs need radarmap\.recording\.reader"):
-        open_source(_fake_mcap(tmp_path / "b.mcap", ""))

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterator
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -20,13 +19,16 @@ import yaml
 from radarmap import _core
 from radarmap.errors import SceneError
 from radarmap.measurement import LaserScan, Measurement, OdometryPose, Pose2D, SensorMount
+from radarmap.scenes import builtin_scene_path, scene_names
 
 Scene = _core.Scene
 
 BEAMWIDTH_RAD = math.radians(26.0)
 """Horizontal −3 dB beamwidth of the Lambda (thesis 6.1.1)."""
 
-_SCENES_PACKAGE = "radarmap.scenes"
+# A sweep given without a period (e.g. `radarmap simulate --sweep 70`) takes 6 s
+# per back-and-forth, the thesis atrium's.
+DEFAULT_SWEEP_PERIOD_S = 6.0
 
 
 def _parse(text: str, base_dir: str | os.PathLike | None, origin: str | os.PathLike | None = None) -> Scene:
@@ -68,24 +70,8 @@ def load_scene(source: str | os.PathLike | dict) -> Scene:
 
 
 def list_builtin_scenes() -> list[str]:
-    """Names of the scenes shipped with the package."""
-    root = resources.files(_SCENES_PACKAGE)
-    names = [p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml")]
-    # One level of sub-folders (e.g. thesis/entrance-hall).
-    for d in root.iterdir():
-        if d.is_dir() and not d.name.startswith(("_", ".")):
-            names += [f"{d.name}/{p.name[: -len('.yaml')]}" for p in d.iterdir() if p.name.endswith(".yaml")]
-    return sorted(names)
-
-
-def builtin_scene_path(name: str) -> Path:
-    """File of a scene shipped with the package (see list_builtin_scenes())."""
-    names = list_builtin_scenes()
-    if name not in names:
-        raise SceneError(f"scene: unknown built-in '{name}' (known: {', '.join(names)})")
-    res = resources.files(_SCENES_PACKAGE).joinpath(*f"{name}.yaml".split("/"))
-    # The package is installed as files (editable or wheel), never zipped.
-    return Path(str(res))
+    """Names of the scenes shipped with the package (radarmap.scenes.scene_names)."""
+    return scene_names()
 
 
 def builtin_scene_yaml(name: str) -> str:
@@ -108,7 +94,7 @@ class Simulator:
 
     def __init__(self, scene: Scene | str | os.PathLike | dict, config: Any = None, seed: int | None = None):
         if not isinstance(scene, _core.Scene):
-            scene = builtin_scene(scene) if isinstance(scene, str) and scene in list_builtin_scenes() else load_scene(scene)
+            scene = builtin_scene(scene) if isinstance(scene, str) and scene in scene_names() else load_scene(scene)
         self.scene = scene
         try:
             self._sim = _core.Simulator(scene, config, seed)

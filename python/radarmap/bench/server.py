@@ -60,7 +60,7 @@ def _latency(address: str, n_frames: int) -> tuple[float, float]:
 
 
 def bench(quick: bool = False) -> dict[str, float]:
-    from radarmap.commands.serve import find_server_binary, start_server
+    from radarmap.pipeline.server import find_server_binary, start_server
 
     try:
         find_server_binary(build=False)

@@ -60,11 +60,12 @@ def make_truth(log: Path, out_dir: Path, *, resolution_m: float = 0.1, material:
     except SceneError as exc:
         raise InputError(str(exc).replace("walls[0].material", "--material", 1)) from None
 
-    from radarmap.eval.carmen_sim import log_trajectory, write_trajectory_csv
     from radarmap.eval.truth import lidar_truth_map, truth_scene
     from radarmap.measurement import LaserScan
+    from radarmap.pipeline.carmen_scene import log_trajectory
     from radarmap.sinks.mapfiles import write_map_server
     from radarmap.sources import open_source
+    from radarmap.trajectory_csv import write_trajectory_csv
 
     if not resolution_m > 0:
         raise InputError(f"--resolution: {resolution_m}, expected a positive cell size in m")

@@ -5,7 +5,7 @@ Cases
   scene's walls (radarmap.eval.scene_truth);
 - the CARMEN buildings (intel, aces, seattle, freiburg-101): simulated radar riding the corrected
   trajectory through the walls vectorised from the log's lidar map
-  (radarmap.eval.carmen_sim), side-facing; truth = the lidar occupancy map;
+  (radarmap.pipeline.carmen_scene), side-facing; truth = the lidar occupancy map;
 - the Oxford Radar RobotCar scans (real radar, no truth): the two halves of
   the drive mapped separately and compared (radarmap.eval.consistency).
 
@@ -140,15 +140,15 @@ def scene_case(name: str, budget: Budget) -> Case:
 
 
 def carmen_case(log: Path, budget: Budget, work_dir: Path) -> Case:
-    from radarmap.eval.carmen_sim import carmen_scene
     from radarmap.eval.truth import lidar_truth_map
+    from radarmap.pipeline.carmen_scene import carmen_scene
 
     grid = lidar_truth_map(log, resolution_m=RESOLUTION_M)
     scene = carmen_scene(log, grid=grid, rate_hz=budget.carmen_rate_hz, out_dir=work_dir / log.name.split(".")[0],
                          max_duration_s=budget.carmen_max_s)
     t0 = time.perf_counter()
     ms = _simulate(_budgeted(scene, budget.carmen_rate_hz))
-    from radarmap.eval.carmen_sim import log_trajectory
+    from radarmap.pipeline.carmen_scene import log_trajectory
 
     rows = log_trajectory(log)
     if budget.carmen_max_s is not None:

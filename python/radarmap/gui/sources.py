@@ -159,7 +159,7 @@ class ReplaySource:
     SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 
     def __init__(self, path: str | Path, *, speed: float = 1.0, loop: bool = False, autoplay: bool = True) -> None:
-        from radarmap.recording.reader import McapSource
+        from radarmap.sources.mcap import McapSource
 
         self.path = Path(path)
         self.log = McapSource(self.path)

@@ -38,9 +38,9 @@ from typing import NamedTuple
 import numpy as np
 from scipy import ndimage, spatial
 
+from radarmap.atomic import write_text
 from radarmap.errors import InputError
 from radarmap.mapping.mapdata import MapData
-from radarmap.sinks.atomic import write_text
 
 DEFAULT_OCCUPIED_THRESH = 0.65
 TOLERANCE_CELLS = 1.5

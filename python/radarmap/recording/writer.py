@@ -4,7 +4,7 @@ Crash safety: the log is written under its final name, in chunks of
 `chunk_size` bytes (uncompressed) straight to the kernel (no user-space
 buffer), so a killed writer leaves every finished chunk on disk and loses only
 the chunk it was filling. Such a summary-less log is readable by
-`radarmap.recording.reader.McapSource`. See docs/logs.md.
+`radarmap.sources.mcap.McapSource`. See docs/logs.md.
 """
 
 from __future__ import annotations

@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from radarmap.atomic import atomic_path, write_bytes, write_text
 from radarmap.errors import InputError
 from radarmap.mapping.mapdata import MapData
-from radarmap.sinks.atomic import atomic_path, write_bytes, write_text
 from radarmap.yamlio import read_yaml
 
 OCCUPIED_THRESH = 0.65

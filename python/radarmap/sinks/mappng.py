@@ -14,8 +14,8 @@ from matplotlib.colors import LinearSegmentedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Wedge
 
+from radarmap.atomic import atomic_path
 from radarmap.mapping.mapdata import MapData
-from radarmap.sinks.atomic import atomic_path
 
 if TYPE_CHECKING:
     from radarmap.mapping.walls import WallSegment

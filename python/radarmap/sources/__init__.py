@@ -15,6 +15,6 @@ from radarmap.sources.base import (  # noqa: F401
     registered_sources,
 )
 from radarmap.sources.carmen import CarmenSource  # noqa: F401
-from radarmap.sources.mcap_entry import LazyMcapSource  # noqa: F401
+from radarmap.sources.mcap import McapSource  # noqa: F401
 from radarmap.sources.oxford import OxfordRadarSource  # noqa: F401
 from radarmap.sources.rosbag import RosbagSource  # noqa: F401

@@ -39,7 +39,7 @@ import numpy as np
 from radarmap.errors import InputError, LogError
 from radarmap.measurement import LaserScan, Measurement, Pose2D, SensorMount
 from radarmap.sources.base import Source, Trajectory, has_suffix, read_head, register_source
-from radarmap.sources.mcap_entry import mcap_profile
+from radarmap.sources.mcap import mcap_profile
 
 LASER_TYPE = "sensor_msgs/msg/LaserScan"
 IMAGE_TYPE = "sensor_msgs/msg/Image"

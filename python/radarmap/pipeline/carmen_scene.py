@@ -13,30 +13,17 @@ cell by cell.
 from __future__ import annotations
 
 import math
-import os
 import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-
 from radarmap.errors import InputError
+from radarmap.sim import DEFAULT_SWEEP_PERIOD_S
+from radarmap.trajectory_csv import write_trajectory_csv
 
 # Fields of truth_scene's dict that are not part of the scene format.
 _NOT_SCENE_FIELDS = ("source", "raster")
-DEFAULT_SWEEP_PERIOD_S = 6.0
-
-
-def write_trajectory_csv(rows: np.ndarray, path: Path) -> Path:
-    """(N, 4) rows t,x,y,theta → CSV (temp name, then renamed)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w") as f:
-        f.write("t,x,y,theta\n")
-        f.writelines(f"{t:.6f},{x:.6f},{y:.6f},{th:.6f}\n" for t, x, y, th in rows)
-    os.replace(tmp, path)
-    return path
 
 
 def log_trajectory(log_path: str | Path) -> np.ndarray:

@@ -1,4 +1,6 @@
 """`McapSource`: reads a radarmap MCAP log back into Measurement / LaserScan.
+It is the registry's reader for `.mcap` files; MCAP files with the "ros2"
+profile are ROS 2 bags and go to the rosbag source instead.
 
 The file is scanned record by record (not through the summary), so a log whose
 writer was killed — no summary, no footer, ending after its last finished
@@ -32,9 +34,19 @@ from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb
 from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
 from radarmap.recording.run_info import RunInfo
-from radarmap.sources.base import Source, Trajectory
+from radarmap.sources.base import Source, Trajectory, has_suffix, read_head, register_source
 
 MAGIC = b"\x89MCAP0\r\n"
+MCAP_MAGIC = MAGIC  # the name the rosbag source and tests use
+
+
+def mcap_profile(path: Path) -> str | None:
+    """The profile string of an MCAP file's header record, None if not MCAP."""
+    head = read_head(path, 256)
+    if not head.startswith(MCAP_MAGIC) or len(head) < 21 or head[8] != 0x01:
+        return None
+    (n,) = struct.unpack_from("<I", head, 17)
+    return head[21 : 21 + n].decode("utf-8", errors="replace")
 
 
 def _opname(op: int) -> str:
@@ -159,6 +171,7 @@ POSE_TRACKS = ("truth", "odometry")
 """Values of McapSource's `poses` option (`radarmap map --poses`)."""
 
 
+@register_source
 class McapSource(Source):
     """A radarmap MCAP log as a source of Measurement / LaserScan records.
 
@@ -234,7 +247,10 @@ class McapSource(Source):
 
     @classmethod
     def can_open(cls, path: Path) -> bool:
-        return False  # the registry's LazyMcapSource sniffs and delegates here
+        if not path.is_file() or not has_suffix(path, cls.extensions):
+            return False
+        profile = mcap_profile(path)
+        return profile is not None and profile != "ros2"
 
     # -- helpers -------------------------------------------------------------
     def _decode(self, cls, data: bytes, topic: str, log_time: int):

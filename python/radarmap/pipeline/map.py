@@ -1,0 +1,206 @@
+"""Mapping a log: the pipeline behind `radarmap map` (and the demo and report).
+
+`run_map` feeds every record of a source (anything whose `.measurements()`
+yields Measurement and LaserScan records in time order) to one Mapper and writes
+map.yaml, map.pgm, map.png, map.npz, config.yaml (the effective configuration,
+usable again with --config) and trajectory.csv into an output directory.
+`map_options` checks the command-line choices; `open_map_source` opens the log
+with the requested pose track.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from radarmap.atomic import write_text
+from radarmap.errors import InputError
+from radarmap.mapping import ALGORITHMS, DEFAULT_ALGORITHM, Mapper
+from radarmap.measurement import LaserScan, Measurement
+from radarmap.sinks.mapfiles import write_map
+from radarmap.trajectory_csv import write_trajectory_csv
+
+MAX_TRAJECTORY_POINTS = 20000
+MAX_BEAMS = 40
+MAX_LASER_POINTS = 200000
+
+
+def load_map_config(path: Path) -> dict[str, Any]:
+    """A mapper config: {mapper: {algorithm, resolution_m, params}} (what
+    config.yaml holds) or those keys at the top level."""
+    from radarmap.yamlio import read_yaml
+
+    doc = read_yaml(path)
+    if isinstance(doc, dict) and isinstance(doc.get("mapper"), dict):
+        doc = doc["mapper"]
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: {type(doc).__name__} is invalid (expected a mapping with algorithm, resolution_m, params)")
+    allowed = {"algorithm", "resolution_m", "params"}
+    for key in doc:
+        if key not in allowed:
+            raise InputError(f"{path}: mapper.{key}: unknown field (expected one of {', '.join(sorted(allowed))})")
+    params = doc.get("params") or {}
+    if not isinstance(params, dict):
+        raise InputError(f"{path}: mapper.params: {type(params).__name__} is invalid (expected a mapping)")
+    return {"algorithm": doc.get("algorithm"), "resolution_m": doc.get("resolution_m"), "params": dict(params)}
+
+
+class _Overlays:
+    """Trajectory, a few beams and laser points for the PNG, subsampled."""
+
+    def __init__(self) -> None:
+        self.trajectory: list[tuple[float, float]] = []
+        self.trajectory_rows: list[tuple[float, float, float, float]] = []  # t, x, y, θ
+        self.beams: list[tuple[float, float, float, float, float]] = []
+        self.laser: list[np.ndarray] = []
+        self.n_laser = 0
+        self.n_meas = 0
+
+    def add(self, rec: Measurement | LaserScan) -> None:
+        if isinstance(rec, LaserScan):
+            if self.n_laser >= MAX_LASER_POINTS:
+                return
+            r = np.asarray(rec.ranges_m, dtype=np.float64)
+            a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
+            ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
+            pts = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
+            self.laser.append(pts)
+            self.n_laser += len(pts)
+            return
+        self.n_meas += 1
+        if len(self.trajectory) < MAX_TRAJECTORY_POINTS and math.isfinite(rec.robot.x_m) and math.isfinite(rec.robot.y_m):
+            self.trajectory.append((rec.robot.x_m, rec.robot.y_m))
+            self.trajectory_rows.append((rec.t_s, rec.robot.x_m, rec.robot.y_m, rec.robot.theta_rad))
+        if self.n_meas % 50 == 1 and len(self.beams) < 10 * MAX_BEAMS and len(rec.profile):
+            sx, sy = rec.sensor_xy_m
+            rng = float(np.asarray(rec.range_m)[int(np.argmax(rec.profile))])
+            self.beams.append((sx, sy, rec.bearing_rad, rec.beamwidth_rad, rng))
+
+    def as_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {}
+        if self.trajectory:
+            d["trajectory_xy_m"] = np.asarray(self.trajectory)
+        if self.beams:
+            step = max(1, len(self.beams) // MAX_BEAMS)
+            d["beams"] = np.asarray(self.beams[::step])
+        if self.laser:
+            d["laser_xy_m"] = np.concatenate(self.laser)
+        return d
+
+
+def run_map(
+    source: Any,
+    outdir: Path,
+    algorithm: str = DEFAULT_ALGORITHM,
+    resolution_m: float = 0.05,
+    params: dict[str, Any] | None = None,
+    input_name: str = "",
+    progress: bool = True,
+    console: Any = None,
+    poses: str = "truth",
+) -> dict[str, Any]:
+    """Map every record of `source` (anything with .measurements()) and write
+    the map files into `outdir`. Returns a summary dict."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    console = console or Console(stderr=True)
+    mapper = Mapper(resolution_m=resolution_m, algorithm=algorithm, **(params or {}))
+    overlays = _Overlays()
+    total = None
+    try:
+        total = len(source)  # type: ignore[arg-type]
+    except TypeError:
+        total = (getattr(source, "metadata", None) or {}).get("measurements")
+    t0 = time.perf_counter()
+    n_records = 0
+    with Progress(
+        SpinnerColumn(), TextColumn("[bold]mapping[/]"), BarColumn(), TextColumn("{task.completed} records"),
+        TimeElapsedColumn(), console=console, disable=not progress, transient=True,
+    ) as bar:
+        task = bar.add_task("map", total=total)
+        for rec in source.measurements():
+            n_records += 1
+            if isinstance(rec, (Measurement, LaserScan)):
+                overlays.add(rec)
+                mapper.integrate(rec)
+            if n_records % 256 == 0:
+                bar.update(task, completed=n_records)
+        bar.update(task, completed=n_records)
+    map_s = time.perf_counter() - t0
+    if overlays.n_meas == 0:
+        raise InputError(f"{input_name or 'input'}: no radar measurements in {n_records} records (expected range "
+                         "profiles; a lidar-only log such as CARMEN needs `radarmap simulate LOG` first)")
+    m = mapper.map(overlays=overlays.as_dict())
+    outdir = Path(outdir)
+    paths = write_map(outdir, m)
+    config = {
+        "mapper": {"algorithm": algorithm, "resolution_m": resolution_m, "params": _plain(mapper.params)},
+        "input": input_name,
+        "poses": poses,
+    }
+    paths["config"] = write_text(outdir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
+    if overlays.trajectory_rows:
+        # Beside map.yaml so `radarmap eval map.yaml` scores near the same
+        # trajectory as `radarmap eval map.npz` (which carries it inside).
+        paths["trajectory"] = write_trajectory_csv(np.asarray(overlays.trajectory_rows), outdir / "trajectory.csv")
+    st = mapper.stats
+    h, w = m.shape
+    return {
+        "records": n_records,
+        "measurements": overlays.n_meas,
+        "integrated": st["integrated"],
+        "skipped": {k: v for k, v in st["skipped"].items() if v},
+        "cells_updated": st["cells_updated"],
+        "shape": (h, w),
+        "origin_xy_m": m.origin_xy_m,
+        "known_cells": int(np.count_nonzero(m.known)),
+        "seconds": map_s,
+        "paths": paths,
+    }
+
+
+def _plain(d: dict[str, Any]) -> dict[str, Any]:
+    """YAML-safe copy (numpy scalars → Python)."""
+    return {k: (v.item() if hasattr(v, "item") else v) for k, v in d.items()}
+
+
+def map_options(algorithm: str | None, resolution_m: float | None, config: Path | None,
+                arc: str | None) -> tuple[str, float, dict[str, Any]]:
+    """(algorithm, resolution_m, params) from the options, falling back to the
+    --config file and then the defaults; a bad choice raises InputError."""
+    cfg = load_map_config(config) if config else {"algorithm": None, "resolution_m": None, "params": {}}
+    algo = algorithm or cfg["algorithm"] or DEFAULT_ALGORITHM
+    if algo not in ALGORITHMS:
+        raise InputError(f"--algorithm: {algo!r} is invalid (expected one of {', '.join(ALGORITHMS)})")
+    res = resolution_m if resolution_m is not None else cfg["resolution_m"]
+    res = 0.05 if res is None else res
+    if isinstance(res, bool) or not isinstance(res, (int, float)):
+        raise InputError(f"resolution_m: {res!r} is invalid (expected a number of metres, 0.001 … 10)")
+    params = dict(cfg["params"])
+    if arc is not None:
+        if arc not in ("exact", "line"):
+            raise InputError(f"--arc: {arc!r} is invalid (expected one of exact, line)")
+        if algo not in ("thesis", "bayes"):
+            raise InputError(f"--arc: is invalid with --algorithm {algo} (expected thesis or bayes)")
+        params["arc"] = arc
+    return algo, float(res), params
+
+
+def open_map_source(log: Path, poses: str = "truth") -> Any:
+    """The log as a source whose records carry the `poses` track (truth |
+    odometry; odometry only from radarmap MCAP logs)."""
+    from radarmap.sources import open_source
+    from radarmap.sources.mcap import POSE_TRACKS
+
+    if poses not in POSE_TRACKS:
+        raise InputError(f"--poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
+    source = open_source(log, poses=poses) if poses != "truth" else open_source(log)
+    if poses != "truth" and getattr(source, "kind", None) != "mcap":
+        raise InputError(f"--poses: 'odometry' is invalid for {log} (expected a radarmap MCAP log; "
+                         f"this is a {getattr(source, 'kind', 'non-MCAP')} source)")
+    return source
