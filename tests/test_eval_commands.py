@@ -91,18 +91,11 @@ def test_carmen_scene_for_the_simulator(tmp_path, shared_data):
 
 def test_report_oxford_only(tmp_path, shared_data):
     """Quick variant: only the real-radar case (no simulator needed)."""
-    from radarmap.eval.report import Budget, algorithms, run_report
+    from radarmap.pipeline.report import Budget, algorithms, run_report
 
     shared_data("oxford-radar-tiny")
-    budget = Budget(scene_rate_hz=1, carmen_rate_hz=0.2, carmen_max_s=30, oxford_scans=2, scenes=())
-    import radarmap.eval.report as rep
-
-    old = rep.CARMEN_LOGS
-    rep.CARMEN_LOGS = ()
-    try:
-        path = run_report(tmp_path, budget=budget, progress=False)
-    finally:
-        rep.CARMEN_LOGS = old
+    budget = Budget(scene_rate_hz=1, carmen_rate_hz=0.2, carmen_max_s=30, oxford_scans=2, scenes=(), carmen=())
+    path = run_report(tmp_path, budget=budget, progress=False)
     text = path.read_text()
     assert "| case | algorithm |" in text
     for label, _, _ in algorithms():
@@ -117,7 +110,7 @@ def test_report_quick_end_to_end(tmp_path):
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
     text = (tmp_path / "report.md").read_text()
-    from radarmap.eval.report import algorithms
+    from radarmap.pipeline.report import algorithms
 
     for label, _, _ in algorithms():
         assert f"| {label} |" in text

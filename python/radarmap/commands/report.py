@@ -1,5 +1,5 @@
 """`radarmap report -o DIR [--quick]`: map quality of every algorithm on every
-evaluation case (radarmap.eval.report); writes DIR/report.md and PNG panels."""
+evaluation case (radarmap.pipeline.report); writes DIR/report.md and PNG panels."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ def register(app: typer.Typer) -> None:
         quick: bool = typer.Option(False, "--quick", help="Fewer measurements and cases: a smoke run."),
     ) -> None:
         """Score every mapping algorithm on the thesis scenes, the CARMEN buildings and the Oxford radar scans."""
-        from radarmap.eval.report import run_report
+        from radarmap.pipeline.report import run_report
 
         path = run_report(output, quick=quick)
         typer.echo(f"wrote {path}")

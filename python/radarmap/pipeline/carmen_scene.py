@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from radarmap.errors import InputError
 from radarmap.sim import DEFAULT_SWEEP_PERIOD_S
 from radarmap.trajectory_csv import write_trajectory_csv

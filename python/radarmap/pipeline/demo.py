@@ -18,6 +18,7 @@ def write_comparison_png(path: Path, map_npz: Path, scene_dict: dict, title: str
     """Map (thesis colours, fitted walls in teal when the map has them) beside
     the scene's floor plan, same world axes."""
     import matplotlib.pyplot as plt
+
     from radarmap.atomic import atomic_path
     from radarmap.plots.floorplan import draw_floor_plan
     from radarmap.sinks.mapfiles import read_map
@@ -54,6 +55,8 @@ def run_demo(outdir: Path, *, scene: str = DEFAULT_SCENE, duration_s: float | No
              algorithm: str = "arc-carving", progress: bool = True) -> dict:
     """Simulate, map, picture, report. Returns the report's figures."""
     import yaml
+    from rich.console import Console
+
     from radarmap.atomic import write_text
     from radarmap.eval import evaluate_map
     from radarmap.eval.scene_truth import scene_truth_grid
@@ -61,7 +64,6 @@ def run_demo(outdir: Path, *, scene: str = DEFAULT_SCENE, duration_s: float | No
     from radarmap.pipeline.simulate import simulate
     from radarmap.sinks.mapfiles import read_map
     from radarmap.sources import open_source
-    from rich.console import Console
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

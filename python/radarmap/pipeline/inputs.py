@@ -98,6 +98,7 @@ def _carmen_input(path: Path, sweep_deg: float | None, mount_yaw_deg: float | No
 def _carmen_scene(path: Path, sweep_deg: float | None, mount_yaw_deg: float | None):
     """(scene, YAML text, name, the log's own records) of a CARMEN log."""
     import yaml
+
     from radarmap import sim as sim_mod
 
     scene_dict, log_records = _carmen_input(path, sweep_deg, mount_yaw_deg)
@@ -108,6 +109,7 @@ def _carmen_scene(path: Path, sweep_deg: float | None, mount_yaw_deg: float | No
 def _file_or_builtin_scene(spec: str, sweep_deg: float | None, mount_yaw_deg: float | None):
     """(scene, YAML text) of a scene file or built-in name, mount overrides applied."""
     import yaml
+
     from radarmap import sim as sim_mod
     from radarmap.scenes import resolve_scene_path
 

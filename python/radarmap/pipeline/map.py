@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+
 from radarmap.atomic import write_text
 from radarmap.errors import InputError
 from radarmap.mapping import ALGORITHMS, DEFAULT_ALGORITHM, Mapper
