@@ -40,7 +40,7 @@ def test_eval_perfect_and_empty_map(tmp_path):
 
 
 def test_eval_scene_file_and_errors(tmp_path):
-    from radarmap.eval.scene_io import thesis_scene_path
+    from radarmap.scenes import thesis_scene_path
 
     st = scene_truth("corridor-e")
     m = _write(st.grid, tmp_path)

@@ -30,14 +30,17 @@ import numpy as np
 
 from radarmap.errors import SceneError
 from radarmap.eval.grid import Grid
-from radarmap.eval.scene_io import (
-    scene_as_dict,
-    scene_trajectory,
-    see_through_materials,
-    wall_segments_of,
-)
 
 DEFAULT_VISIBLE_RANGE_M = 25.0  # the Table 4.1 configuration's measurable range
+# The robot's path is read off the compiled scene's robot_pose(t) at this step:
+# fine enough that every turn on the spot (≥ 0.1 s in practice) shows as a
+# standstill, whose position is the corner exactly.
+PATH_STEP_S = 0.01
+# The simulator's non-opaque built-in materials (crates/radarmap-sim materials.rs)
+# and its rule for a new material: see-through from -6 dB transmittance up. The
+# compiled scene does not expose its material table, so this is stated here.
+SEE_THROUGH_BUILTIN = {"air", "paper", "polystyrene", "cloth", "cardboard", "glass", "spruce"}
+OPAQUE_BELOW_TRANSMITTANCE_DB = -6.0
 
 
 @dataclass
@@ -49,6 +52,83 @@ class SceneTruth:
     trajectory: np.ndarray          # (N, 4) t_s, x_m, y_m, theta_rad
     scene: dict
     material_masks: dict            # material name -> bool mask of its wall cells
+
+
+def load_truth_scene(scene: Any) -> tuple[Any, dict]:
+    """(compiled scene, its YAML mapping) of a compiled Scene, a dict, a scene
+    file or built-in name (radarmap.scenes), or YAML text."""
+    import os
+
+    import yaml
+
+    from radarmap import _core, sim
+    from radarmap.scenes import resolve_scene_path
+
+    if isinstance(scene, _core.Scene):
+        return scene, {}
+    if isinstance(scene, dict):
+        return sim.load_scene(scene), scene
+    if isinstance(scene, os.PathLike) or (isinstance(scene, str) and "\n" not in scene):
+        path = resolve_scene_path(scene)
+        return sim.load_scene(path), yaml.safe_load(path.read_text()) or {}
+    compiled = sim.load_scene(str(scene))
+    return compiled, yaml.safe_load(str(scene))
+
+
+def see_through_materials(scene_dict: dict) -> set[str]:
+    """Material names the radar can look through: the simulator's rule (an
+    override of a built-in keeps its opacity unless it says `opaque`)."""
+    names = set(SEE_THROUGH_BUILTIN)
+    for name, spec in (scene_dict.get("materials") or {}).items():
+        spec = spec or {}
+        if "opaque" in spec:
+            see = not bool(spec["opaque"])
+        elif name in _BUILTIN_MATERIALS:
+            see = name in SEE_THROUGH_BUILTIN
+        else:
+            see = float(spec.get("transmittance_db", -np.inf)) >= OPAQUE_BELOW_TRANSMITTANCE_DB
+        (names.add if see else names.discard)(name)
+    return names
+
+
+_BUILTIN_MATERIALS = SEE_THROUGH_BUILTIN | {"aluminium", "ytong", "brick", "concrete", "metal"}
+
+
+def wall_segments(scene: Any) -> list[tuple[np.ndarray, np.ndarray, str, float]]:
+    """Every straight piece of every wall of a compiled scene: (a_xy, b_xy, material, thickness_m)."""
+    out = []
+    for w in scene.walls():
+        pts = np.asarray(w["points"], dtype=np.float64).reshape(-1, 2)
+        if w["closed"] and len(pts) > 2:
+            pts = np.vstack([pts, pts[:1]])
+        for a, b in zip(pts[:-1], pts[1:]):
+            if np.hypot(*(b - a)) > 1e-9:
+                out.append((a, b, str(w["material"]), float(w["thickness_m"])))
+    return out
+
+
+def robot_path(scene: Any, step_s: float = PATH_STEP_S) -> np.ndarray:
+    """The robot's path as (N, 4) rows t_s, x_m, y_m, theta_rad at its corners:
+    the start, every place it stands (turns on the spot), every change of
+    direction while moving, and the end."""
+    duration_s = float(scene.duration_s)
+    t = np.append(np.arange(0.0, duration_s, step_s), duration_s + 1.0)  # past the end: the exact last pose
+    poses = np.array([scene.robot_pose(float(ti)) for ti in t], dtype=np.float64).reshape(-1, 3)
+    xy = poses[:, :2]
+    step = np.diff(xy, axis=0)
+    moving = np.hypot(step[:, 0], step[:, 1]) > 0
+    keep = np.zeros(len(t), dtype=bool)
+    keep[[0, -1]] = True
+    keep[:-1] |= ~moving  # standing: a turn's corner
+    heading = np.arctan2(step[:, 1], step[:, 0])
+    idx = np.flatnonzero(moving)
+    turn = np.abs(np.remainder(np.diff(heading[idx]) + np.pi, 2 * np.pi) - np.pi) > 1e-6
+    keep[idx[1:][turn]] = True  # the sample where a moving robot changes direction
+    rows = np.column_stack([t, poses])[keep]
+    rows[-1, 0] = duration_s
+    same = np.zeros(len(rows), dtype=bool)
+    same[1:] = np.all(rows[1:, 1:3] == rows[:-1, 1:3], axis=1)
+    return rows[~same]
 
 
 def _grid_frame(segs, traj_xy: np.ndarray, resolution_m: float, margin_m: float):
@@ -137,14 +217,14 @@ def _sample_poses(traj: np.ndarray, step_m: float) -> np.ndarray:
 def scene_truth(scene: Any, *, resolution_m: float = 0.1, margin_m: float = 5.0,
                 visible_range_m: float = DEFAULT_VISIBLE_RANGE_M, pose_step_m: float = 0.5,
                 n_rays: int | None = None) -> SceneTruth:
-    """Truth of a scene (dict, YAML path, built-in thesis name or YAML text)."""
-    d, base = scene_as_dict(scene)
-    segs = wall_segments_of(d)
+    """Truth of a scene (compiled Scene, dict, scene file, built-in name or YAML text)."""
+    compiled, d = load_truth_scene(scene)
+    segs = wall_segments(compiled)
     if not segs:
-        raise SceneError(f"scene {d.get('name', '?')!r} walls: none, expected at least one wall for a truth map")
+        raise SceneError(f"scene {compiled.name!r} walls: none, expected at least one wall for a truth map")
     if not resolution_m > 0:
         raise SceneError(f"resolution_m: {resolution_m}, expected > 0")
-    traj = scene_trajectory(d, base)
+    traj = robot_path(compiled)
     origin, rows, cols = _grid_frame(segs, traj[:, 1:3], resolution_m, margin_m)
     walls = rasterize_walls(segs, origin, (rows, cols), resolution_m)
     material_masks = {m: rasterize_walls([s for s in segs if s[2] == m], origin, (rows, cols), resolution_m)

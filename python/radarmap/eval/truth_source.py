@@ -83,24 +83,23 @@ def trajectory_beside(path: Path) -> np.ndarray | None:
     csv = path.parent / "trajectory.csv"
     if not csv.is_file():
         return None
-    from radarmap.eval.scene_io import _csv_rows
+    from radarmap.trajectory_csv import read_trajectory_csv
 
-    return _csv_rows(csv)[:, 1:3]
+    return read_trajectory_csv(csv)[:, 1:3]
 
 
 def load_truth(spec: str | Path, *, resolution_m: float | None = None) -> Truth:
     """Truth grid and trajectory from a scene, a log or a map_server map."""
-    from radarmap.eval.scene_io import THESIS_SCENE_DIR
-    from radarmap.sim import builtin_scene_path, list_builtin_scenes
+    from radarmap.errors import SceneError
+    from radarmap.scenes import resolve_scene_path, scene_names
 
     p = Path(str(spec))
-    if not p.exists() and (THESIS_SCENE_DIR / f"{spec}.yaml").is_file():
-        p = THESIS_SCENE_DIR / f"{spec}.yaml"
-    if not p.exists() and str(spec) in list_builtin_scenes():
-        p = builtin_scene_path(str(spec))  # e.g. indoor, the demo's scene
     if not p.exists():
-        raise InputError(f"--truth {spec}: does not exist; expected a scene YAML, a built-in scene "
-                         f"({', '.join(list_builtin_scenes())}), a CARMEN log or a map_server map.yaml")
+        try:
+            p = resolve_scene_path(spec)  # a built-in scene, e.g. indoor (the demo's) or entrance-hall
+        except SceneError:
+            raise InputError(f"--truth {spec}: does not exist; expected a scene YAML, a built-in scene "
+                             f"({', '.join(scene_names())}), a CARMEN log or a map_server map.yaml") from None
     doc = _yaml_doc(p)
     if doc is not None and "walls" in doc:
         from radarmap.eval.scene_truth import scene_truth
