@@ -139,3 +139,22 @@ def have_server_binary() -> bool:
         return True
     except Exception:
         return False
+
+
+def test_a_detector_failure_is_reported_not_swallowed(monkeypatch):
+    from radarmap import processing
+    from radarmap.gui.state import GuiState
+
+    config, records = indoor_records(1.0)
+    state = GuiState()
+    state.set_config(config, 0)
+
+    def broken(*args, **kwargs):
+        raise ValueError("detector exploded")
+
+    monkeypatch.setattr(processing, "detect", broken)
+    state.ingest(next(r for r in records if hasattr(r, "profile")))
+    _, msg = state.tick(0)
+    assert msg is not None  # the live view goes on
+    status = state.status()
+    assert status["detector_failures"] == 1 and "detector exploded" in status["detector_error"]

@@ -288,12 +288,6 @@ class RadarClient:
         """The configuration in force: fields, derived values and `revision`."""
         return config_to_dict(self._call("GetConfig", spb.GetConfigRequest(), retry=True))
 
-    def sensor_config(self):
-        """The configuration as a radarmap SensorConfig (validated locally)."""
-        from radarmap.recording.convert import config_from_proto
-
-        return config_from_proto(self._call("GetConfig", spb.GetConfigRequest(), retry=True))
-
     def set_config(self, *, expected_revision: int | None = None, **fields) -> dict[str, Any]:
         """Changes the given fields (others keep their value); returns the new
         configuration. Invalid values raise InputError with the server's message

@@ -48,12 +48,12 @@ def register(app: typer.Typer) -> None:
 
         algo, res, params = map_options(algorithm, resolution, config, arc)
         source = open_map_source(log, poses)
-        viewer = attach_viewers(rerun, rerun_save, foxglove, build_map=True,
-                                mapper_options={"algorithm": algo, "resolution_m": res, "params": params})
+        # The viewers are shown run_map's own mapper: one map, built once.
+        viewer = attach_viewers(rerun, rerun_save, foxglove)
         source = viewer.tee(source)
         try:
             s = run_map(source, outdir, algo, res, params, input_name=str(log), progress=not quiet,
-                        console=Console(stderr=True), poses=poses)
+                        console=Console(stderr=True), poses=poses, viewer=viewer)
         finally:
             viewer.close()
         _print_summary(s, algo, log, res, outdir)

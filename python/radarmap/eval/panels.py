@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
+from radarmap.atomic import atomic_path
 from radarmap.eval.grid import Grid
 
 
@@ -76,8 +76,7 @@ def draw_panel(path: Path, truth: Grid | None, maps: Sequence[tuple[str, Grid]],
     cb.set_label("p(occupied)", fontsize=8)
     cb.ax.tick_params(labelsize=7)
     path = Path(path)
-    tmp = path.with_name(path.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
     plt.close(fig)
-    os.replace(tmp, path)
     return path

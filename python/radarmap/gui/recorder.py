@@ -1,10 +1,9 @@
 """Recording what the GUI receives to an MCAP log (radarmap.recording.writer),
 started and stopped from the page. The log is written under `NAME.partial`
-and renamed to NAME when stopped, like `radarmap simulate`."""
+and renamed to NAME when stopped, like `radarmap simulate` (radarmap.atomic)."""
 
 from __future__ import annotations
 
-import os
 import re
 import threading
 import time
@@ -12,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from radarmap._core import SensorConfig
+from radarmap.atomic import finish_partial, partial_path
 from radarmap.errors import InputError
 from radarmap.recording import McapRecorder, RunInfo
 
@@ -28,7 +28,6 @@ class GuiRecorder:
         self._lock = threading.Lock()
         self._rec: McapRecorder | None = None
         self._path: Path | None = None
-        self._partial: Path | None = None
         self._t0_s: float | None = None
         self._started = 0.0
         self.last: dict[str, Any] | None = None
@@ -48,12 +47,12 @@ class GuiRecorder:
                 raise InputError(f"record: already recording to {self._path.name} (stop it first)")
             self.directory.mkdir(parents=True, exist_ok=True)
             path = self.directory / name
-            partial = path.with_name(path.name + ".partial")
+            partial = partial_path(path)
             info = RunInfo(source=self.source, scene_name=scene_name, config=config)
             rec = McapRecorder(partial, info).open()
             if revision:
                 rec.write_config(config, revision, 0.0)
-            self._rec, self._path, self._partial = rec, path, partial
+            self._rec, self._path = rec, path
             self._t0_s = None
             self._started = time.monotonic()
             return path
@@ -78,10 +77,10 @@ class GuiRecorder:
         with self._lock:
             if self._rec is None:
                 raise InputError("record: not recording")
-            rec, path, partial = self._rec, self._path, self._partial
+            rec, path = self._rec, self._path
             self._rec = None
             rec.close()
-            os.replace(partial, path)
+            finish_partial(path)
             counts = dict(rec.counts)
             self.last = {"path": str(path), "name": path.name, "counts": counts, "bytes": path.stat().st_size,
                          "seconds": round(time.monotonic() - self._started, 2)}

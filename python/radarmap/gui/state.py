@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import base64
 import io
+import logging
 import math
 import threading
 import time
@@ -23,6 +24,8 @@ import numpy as np
 
 from radarmap._core import SensorConfig
 from radarmap.measurement import LaserScan, Measurement
+
+log = logging.getLogger(__name__)
 
 DB_FLOOR = -10.0   # waterfall colour scale: DB_FLOOR → 0, DB_CEIL → 255
 DB_CEIL = 70.0
@@ -96,6 +99,8 @@ class GuiState:
             self._last_seq: int | None = None
             self._arrivals: deque[float] = deque(maxlen=600)
             self.t_s = 0.0
+            self.detector_failures = 0            # profiles whose target detection raised
+            self.detector_error: str | None = None  # the last such failure
 
     def set_config(self, config: SensorConfig, revision: int, t_s: float | None = None) -> None:
         with self.lock:
@@ -177,24 +182,7 @@ class GuiState:
             cursor = self.row_seq
         rng = np.asarray(m.range_m, dtype=np.float64)
         bin_m = float(rng[1] - rng[0]) if rng.size > 1 else cfg.range_bin_m
-        det_ranges: list[float] = []
-        det_db: list[float] = []
-        threshold_db: list[float | None] = []
-        try:
-            from radarmap import processing as P
-
-            same = len(m.profile) == cfg.n_bins
-            d = P.detect(
-                m.profile, cfg if same else None, range_bin_m=None if same else bin_m, **DETECTOR
-            )
-            det_ranges = [float(x) for x in d.range_m]
-            det_db = [float(x) for x in amplitude_db(d.amplitude)]
-            thr = np.asarray(d.threshold, dtype=np.float64)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                tdb = 20.0 * np.log10(thr)
-            threshold_db = [_finite(round(v, 2)) for v in tdb]
-        except Exception:  # a detector failure must not stop the live view
-            pass
+        det_ranges, det_db, threshold_db = self._detect(m, cfg, bin_m)
         if rows:
             width = len(rows[-1])
             rows = [r for r in rows if len(r) == width]
@@ -225,6 +213,29 @@ class GuiState:
         }
         return cursor, msg
 
+    def _detect(self, m: Measurement, cfg: SensorConfig, bin_m: float) -> tuple[list, list, list]:
+        """Targets of the latest profile for the live view: (ranges m, amplitudes dB,
+        threshold dB per bin). A failure is counted and reported in the status
+        message (and logged once), and the view goes on without targets."""
+        try:
+            from radarmap import processing as P
+
+            same = len(m.profile) == cfg.n_bins
+            d = P.detect(m.profile, cfg if same else None, range_bin_m=None if same else bin_m, **DETECTOR)
+            thr = np.asarray(d.threshold, dtype=np.float64)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tdb = 20.0 * np.log10(thr)
+            return ([float(x) for x in d.range_m], [float(x) for x in amplitude_db(d.amplitude)],
+                    [_finite(round(v, 2)) for v in tdb])
+        except Exception as exc:  # a detector failure must not stop the live view
+            with self.lock:
+                self.detector_failures += 1
+                first = self.detector_error is None
+                self.detector_error = f"{type(exc).__name__}: {exc}"
+            if first:
+                log.warning("gui: target detection failed (%s); the view goes on without targets", exc)
+            return [], [], []
+
     def status(self) -> dict[str, Any]:
         with self.lock:
             st = self.mapper.stats
@@ -242,6 +253,8 @@ class GuiState:
                 "source": dict(self.source_info),
                 "server": dict(self.server_status),
                 "error": self.error,
+                "detector_failures": self.detector_failures,
+                "detector_error": self.detector_error,
             }
 
     def config_message(self) -> dict[str, Any]:

@@ -103,9 +103,11 @@ def run_map(
     progress: bool = True,
     console: Any = None,
     poses: str = "truth",
+    viewer: Any = None,
 ) -> dict[str, Any]:
     """Map every record of `source` (anything with .measurements()) and write
-    the map files into `outdir`. Returns a summary dict."""
+    the map files into `outdir`. Returns a summary dict. A `viewer`
+    (radarmap.sinks.viewers.ViewerSink) is shown this mapper's map as it grows."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
@@ -129,6 +131,8 @@ def run_map(
             if isinstance(rec, (Measurement, LaserScan)):
                 overlays.add(rec)
                 mapper.integrate(rec)
+                if viewer is not None:
+                    viewer.map(mapper)  # throttled by the viewer
             if n_records % 256 == 0:
                 bar.update(task, completed=n_records)
         bar.update(task, completed=n_records)
@@ -137,6 +141,8 @@ def run_map(
         raise InputError(f"{input_name or 'input'}: no radar measurements in {n_records} records (expected range "
                          "profiles; a lidar-only log such as CARMEN needs `radarmap simulate LOG` first)")
     m = mapper.map(overlays=overlays.as_dict())
+    if viewer is not None:
+        viewer.map(m, final=True)
     outdir = Path(outdir)
     paths = write_map(outdir, m)
     config = {
