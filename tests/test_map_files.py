@@ -115,7 +115,7 @@ def test_png_is_an_image_and_no_temporary_files_are_left(tmp_path):
 
 
 def test_failed_write_leaves_no_half_file(tmp_path, monkeypatch):
-    from radarmap.sinks import atomic
+    from radarmap import atomic
 
     target = tmp_path / "map.npz"
     target.write_bytes(b"old")

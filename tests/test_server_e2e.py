@@ -240,7 +240,7 @@ def test_serve_command_runs_the_server():
         if proc.poll() is None:
             proc.kill()
     bad = subprocess.run([*RADARMAP, "serve", "--scene", "no-such-scene"], capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and "scene: 'no-such-scene'" in bad.stderr
+    assert bad.returncode == 2 and "no-such-scene: neither a scene file nor a built-in scene" in bad.stderr
 
 
 def test_stream_reconnects_after_a_server_restart():
