@@ -133,9 +133,28 @@ def free_port() -> int:
 
 def have_server_binary() -> bool:
     try:
-        from radarmap.commands.serve import find_server_binary
+        from radarmap.pipeline.server import find_server_binary
 
         find_server_binary(build=bool(shutil.which("cargo")))
         return True
     except Exception:
         return False
+
+
+def test_a_detector_failure_is_reported_not_swallowed(monkeypatch):
+    from radarmap import processing
+    from radarmap.gui.state import GuiState
+
+    config, records = indoor_records(1.0)
+    state = GuiState()
+    state.set_config(config, 0)
+
+    def broken(*args, **kwargs):
+        raise ValueError("detector exploded")
+
+    monkeypatch.setattr(processing, "detect", broken)
+    state.ingest(next(r for r in records if hasattr(r, "profile")))
+    _, msg = state.tick(0)
+    assert msg is not None  # the live view goes on
+    status = state.status()
+    assert status["detector_failures"] == 1 and "detector exploded" in status["detector_error"]
