@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from radarmap.errors import InputWarning, LogError
 from radarmap.sources.carmen import CarmenSource
 from radarmap.sources.timebase import DEFAULT_SPEED_M_PER_S, MIN_SCAN_PERIOD_S, check_stamps, recover_times
@@ -165,3 +164,31 @@ def test_check_and_recover_on_plain_numbers():
     t, _ = recover_times(np.array([[0, 0], [1, 0], [1, 0], [1, 0]]), np.array([0, 0, 0, math.pi / 2]))
     # 1 m at 0.5 m/s; at rest: the shortest period; a quarter turn at 30°/s
     assert np.allclose(np.diff(t), [2.0, MIN_SCAN_PERIOD_S, 3.0])
+
+
+def test_broken_log_simulates_along_its_path_with_one_warning(tmp_path):
+    """The whole command line: `radarmap simulate` of a log whose scans all share one stamp drives the radar
+    along the logged path (not through one spot) and says so once."""
+    import subprocess
+    import sys
+
+    from radarmap.measurement import Measurement
+    from radarmap.sources import open_source
+
+    log = _write(tmp_path, _with_stamps(_good_lines(), lambda t: 1234567000.0), name="broken.log")
+    out = tmp_path / "sim.mcap"
+    done = subprocess.run([sys.executable, "-m", "radarmap.cli", "simulate", str(log), "-o", str(out),
+                           "--duration", "6", "--no-raw"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    warned = [ln for ln in done.stderr.splitlines() if "broken time stamps" in ln]
+    assert len(warned) == 1 and warned[0].startswith("radarmap: warning:"), done.stderr
+    meas = [r for r in open_source(out).measurements() if isinstance(r, Measurement)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InputWarning)
+        path = CarmenSource(log).trajectory()  # the recovered time base
+    t = np.array([m.t_s for m in meas])
+    xy = np.array([(m.robot.x_m, m.robot.y_m) for m in meas])
+    assert np.ptp(xy, axis=0).max() > 0.1  # not one spot
+    # each measurement sits where the logged path is at that recovered time
+    want = np.column_stack([np.interp(t, path.t_s, path.x_m), np.interp(t, path.t_s, path.y_m)])
+    assert np.abs(xy - want).max() < 0.05

@@ -60,10 +60,10 @@ def _latency(address: str, n_frames: int) -> tuple[float, float]:
 
 
 def bench(quick: bool = False) -> dict[str, float]:
-    from radarmap.pipeline.server import find_server_binary, start_server
+    from radarmap.pipeline.server import server_command, start_server
 
     try:
-        find_server_binary(build=False)
+        server_command(build=False)
     except Exception as exc:  # noqa: BLE001
         print(f"bench server: skipped ({exc})", file=sys.stderr)
         return {}

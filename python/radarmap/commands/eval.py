@@ -15,6 +15,7 @@ from typing import Any, Optional
 
 import typer
 
+from radarmap.commands.timebase_options import scan_period_option, speed_option
 from radarmap.errors import InputError
 
 
@@ -68,9 +69,14 @@ def register(app: typer.Typer) -> None:
         near: float = typer.Option(8.0, "--near", help="Score only cells within this many metres of the trajectory."),
         resolution: Optional[float] = typer.Option(None, "--resolution", help="Truth grid resolution (m; default the map's)."),
         as_json: bool = typer.Option(False, "--json", help="Print only the JSON object."),
+        speed: Optional[float] = speed_option(),
+        scan_period: Optional[float] = scan_period_option(),
     ) -> None:
         """Score a map against ground truth: wall recall/precision/F1, holes, coverage, ROC-AUC, Chamfer."""
-        out = evaluate_files(map_path, truth, tol_m=tol, near_m=near, resolution_m=resolution)
+        from radarmap.sources.timebase import timebase_options
+
+        with timebase_options(speed_m_per_s=speed, scan_period_s=scan_period):
+            out = evaluate_files(map_path, truth, tol_m=tol, near_m=near, resolution_m=resolution)
         if not as_json:
             def f(k):
                 v = out[k]

@@ -13,7 +13,7 @@ from typing import Optional
 import typer
 
 from radarmap.errors import InputError
-from radarmap.pipeline.server import DEFAULT_BIND, check_bind, find_server_binary, server_args
+from radarmap.pipeline.server import DEFAULT_BIND, check_bind, server_args, server_command
 
 
 def _tls_args(tls_cert: Path | None, tls_key: Path | None) -> list[str]:
@@ -46,14 +46,14 @@ def register(app: typer.Typer) -> None:
             os.environ["RADARMAP_TOKEN"] = token
         extra = _tls_args(tls_cert, tls_key)
         check_bind(bind)
-        exe = find_server_binary()
+        cmd = server_command()
         args = server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)
         sys.stdout.flush()
         sys.stderr.flush()
         if os.name == "posix":
             # Become the server: signals (Ctrl-C, SIGTERM from a supervisor) reach it directly.
-            os.execv(str(exe), [str(exe), *args])
-        proc = subprocess.Popen([str(exe), *args])
+            os.execv(cmd[0], [*cmd, *args])
+        proc = subprocess.Popen([*cmd, *args])
         try:
             rc = proc.wait()
         except KeyboardInterrupt:

@@ -8,6 +8,8 @@ from typing import Optional
 
 import typer
 
+from radarmap.commands.timebase_options import scan_period_option, speed_option
+
 
 def register(app: typer.Typer) -> None:
     @app.command("simulate")
@@ -23,12 +25,16 @@ def register(app: typer.Typer) -> None:
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
         foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a live Foxglove WebSocket (port 8765)."),
+        speed: Optional[float] = speed_option(),
+        scan_period: Optional[float] = scan_period_option(),
     ) -> None:
         """Simulate a scene and record the run as an MCAP log."""
         from radarmap.pipeline.simulate import simulate
         from radarmap.sinks.viewers import attach_viewers
+        from radarmap.sources.timebase import timebase_options
 
-        with attach_viewers(rerun, rerun_save, foxglove, build_map=True) as viewer:
+        with timebase_options(speed_m_per_s=speed, scan_period_s=scan_period), \
+                attach_viewers(rerun, rerun_save, foxglove, build_map=True) as viewer:
             line = simulate(scene, output, duration_s=duration, seed=seed, config_path=config, write_raw=not no_raw,
                             viewer=viewer, sweep_deg=sweep, mount_yaw_deg=mount_yaw)
         typer.echo(line)

@@ -184,6 +184,7 @@ def truth_scene(log: str | Path, *, name: str | None = None, material: str = "br
     arrays (p, known, origin_xy_m, resolution_m).
     """
     from radarmap.sources import open_source
+    from radarmap.sources.timebase import recovered_timebase
 
     src = open_source(log)
     scans = [m for m in src.measurements() if isinstance(m, LaserScan)]
@@ -213,7 +214,8 @@ def truth_scene(log: str | Path, *, name: str | None = None, material: str = "br
         "laser": {"beams": len(scans[0].ranges_m),
                   "fov_deg": round(math.degrees(scans[0].angle_increment_rad * (len(scans[0].ranges_m) - 1)), 3),
                   "max_range_m": float(max_range)},
-        "source": {"log": str(log), "kind": src.kind, "n_scans": len(scans)},
+        "source": {"log": str(log), "kind": src.kind, "n_scans": len(scans),
+                   "timebase": recovered_timebase(src.metadata)},
     }
     if raster:
         scene["raster"] = {"p": grid.p, "known": grid.known, "origin_xy_m": list(grid.origin_xy_m),

@@ -70,7 +70,8 @@ def carmen_scene(log_path: str | Path, *, sweep_deg: float | None = None, mount_
     scene = {k: v for k, v in base.items() if k not in _NOT_SCENE_FIELDS}
     src = base.get("source", {})
     scene["description"] = (f"simulated radar along {Path(str(log_path)).name} "
-                            f"({src.get('n_scans', '?')} scans, corrected poses; walls from its lidar map)")
+                            f"({src.get('n_scans', '?')} scans, corrected poses; walls from its lidar map)"
+                            + (f"; time base {src['timebase']}" if src.get("timebase") else ""))
     scene["robot"] = {"trajectory": {"file": str(csv)}}
     sensor: dict[str, Any] = {"mount": {"x": 0.0, "y": 0.0, "z": 0.5, "yaw_deg": float(mount_yaw_deg)}}
     if sweep_deg:

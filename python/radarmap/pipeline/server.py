@@ -1,9 +1,12 @@
 """Running the sensor server (the Rust binary `radarmap-server`, docs/server.md)
 for `radarmap serve`, programs and tests.
 
-The binary is looked up as $RADARMAP_SERVER_BIN, then target/release/radarmap-server
-in the source tree, then `radarmap-server` on PATH; when none exists and cargo
-is available it is built with `cargo build --release -p radarmap-server`.
+`server_command()` looks for the binary as $RADARMAP_SERVER_BIN, then
+target/release/radarmap-server in the source tree, then `radarmap-server` on PATH;
+where none exists it runs the same server from the extension module
+(`python -m radarmap.server_main`), which is what an installed wheel uses: no
+Rust toolchain needed. Only a checkout whose extension predates that is built
+with `cargo build --release -p radarmap-server`.
 `start_server()` is the same thing for programs and tests: it returns once the
 server accepts connections.
 """
@@ -40,6 +43,23 @@ def check_bind(bind: str) -> None:
     host, sep, port = bind.rpartition(":")
     if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
         raise InputError(f"--bind: '{bind}' is invalid (expected HOST:PORT, e.g. 127.0.0.1:50051)")
+
+
+def _module_command() -> list[str] | None:
+    from radarmap import _core
+
+    return [sys.executable, "-m", "radarmap.server_main"] if hasattr(_core, "run_server") else None
+
+
+def server_command(build: bool = True) -> list[str]:
+    """The command that runs the server: the binary where one is found, else the extension module's server."""
+    try:
+        return [str(find_server_binary(build=False))]
+    except RadarmapError:
+        module = _module_command()
+        if module is not None:
+            return module
+    return [str(find_server_binary(build=build))]
 
 
 def find_server_binary(build: bool = True) -> Path:
@@ -134,8 +154,7 @@ def start_server(
 ) -> ServerProcess:
     """Starts the server and waits for its "listening on ADDR" line (port 0 =
     a free port chosen by the OS)."""
-    exe = find_server_binary()
-    cmd = [str(exe), *server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)]
+    cmd = [*server_command(), *server_args(scene, bind, as_fast_as_possible=as_fast_as_possible, frontend=frontend, extra=extra)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
     found: list[str] = []
 

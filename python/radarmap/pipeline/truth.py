@@ -52,7 +52,8 @@ def _scene_file(scene: dict, log: Path, n_scans: int) -> dict:
     plain = {k: v for k, v in scene.items() if k not in ("source", "raster")}
     plain = {"version": 1, **plain}
     plain["description"] = (f"walls from the lidar map of {Path(str(s.get('log', log))).name} "
-                            f"({s.get('n_scans', n_scans)} scans, {s.get('kind', 'carmen')})")
+                            f"({s.get('n_scans', n_scans)} scans, {s.get('kind', 'carmen')})"
+                            + (f"; time base {s['timebase']}" if s.get("timebase") else ""))
     return plain
 
 

@@ -43,7 +43,7 @@ import numpy as np
 from radarmap.errors import InputWarning, LogError
 from radarmap.measurement import LaserScan, Pose2D
 from radarmap.sources.base import Source, Trajectory, has_suffix, read_head, register_source
-from radarmap.sources.timebase import check_stamps, recover_times, warn_recovered
+from radarmap.sources.timebase import check_stamps, recover_times, requested_options, warn_recovered
 
 _MESSAGE_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
 _ABSOLUTE_TIME_S = 1e8  # timestamps above this are Unix times, not log-relative
@@ -284,6 +284,9 @@ class CarmenSource(Source):
         for s in flaser:
             s.max_range_m = max_range_m
         odom = np.array(parser.odom, dtype=np.float64).reshape(-1, 4)
+        requested = requested_options()
+        speed_m_per_s = requested.get("speed_m_per_s") if speed_m_per_s is None else speed_m_per_s
+        scan_period_s = requested.get("scan_period_s") if scan_period_s is None else scan_period_s
         timebase = _fix_time_base(self.path, scans, odom, parser.odom_lines, speed_m_per_s, scan_period_s)
         order = np.argsort([s.t_s for s in scans], kind="stable")
         self._scans = [scans[i] for i in order]

@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import math
 import warnings
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass
+from typing import Iterator
 
 import numpy as np
 
@@ -25,6 +28,26 @@ MIN_SCAN_PERIOD_S = 0.05
 """Scans of a robot at rest are spaced at least this much (a 20 Hz scanner's period)."""
 MAX_NON_INCREASING_FRACTION = 0.05
 """Stamps are called broken when more than this fraction of consecutive scans do not advance in time."""
+
+
+_REQUESTED: ContextVar[dict] = ContextVar("radarmap_timebase", default={})
+
+
+@contextmanager
+def timebase_options(*, speed_m_per_s: float | None = None, scan_period_s: float | None = None) -> Iterator[None]:
+    """Within the block, every log opened (a command opens its log in several places: truth, scene,
+    trajectory) recovers its time base as asked, as if the options were given to each source."""
+    token = _REQUESTED.set({k: v for k, v in (("speed_m_per_s", speed_m_per_s), ("scan_period_s", scan_period_s))
+                            if v is not None})
+    try:
+        yield
+    finally:
+        _REQUESTED.reset(token)
+
+
+def requested_options() -> dict:
+    """The options of the enclosing `timebase_options` block (empty outside one)."""
+    return dict(_REQUESTED.get())
 
 
 @dataclass(frozen=True)
@@ -92,3 +115,9 @@ def warn_recovered(path: object, check: StampCheck, method: str) -> dict:
     warnings.warn(f"{path}: broken time stamps: {check.describe()}; every scan is kept in log order and "
                   f"spaced by the {method} (--speed or --scan-period to change)", InputWarning, stacklevel=3)
     return {"recovered": True, "method": method, **asdict(check)}
+
+
+def recovered_timebase(metadata: dict) -> str | None:
+    """'recovered: <method>' when the source re-timed its scans, else None (for descriptions and metadata)."""
+    tb = metadata.get("timebase") or {}
+    return f"recovered: {tb.get('method')}" if tb.get("recovered") else None
