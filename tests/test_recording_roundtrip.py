@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 
 sys.path.insert(0, str(Path(__file__).parent))
 from radarmap import SensorConfig
-from radarmap.errors import LogError
+from radarmap.errors import InputWarning, LogError
 from radarmap.measurement import Pose2D
 from radarmap.recording import McapRecorder, RunInfo, record_measurements
 from radarmap.recording import topics as T
@@ -118,6 +118,23 @@ def _record_ends(data):
     return out
 
 
+def _prefix(tmp_path, data: bytes, n: int):
+    p = tmp_path / f"prefix-{n}.mcap"
+    p.write_bytes(data[:n])
+    return p
+
+
+def test_partial_file_of_a_killed_recorder_opens_by_content(tmp_path):
+    """A killed `radarmap record` leaves OUT.mcap.partial: the registry sniffs the MCAP magic, not the name."""
+    from radarmap.sources import open_source
+
+    path = tmp_path / "run.mcap"
+    recs = synthetic_records(n=8)
+    record_measurements(path, recs, run_info())
+    partial = path.rename(tmp_path / "run.mcap.partial")
+    assert_same_records(recs, list(open_source(partial).measurements()))
+
+
 def test_truncated_and_corrupt_logs_raise_one_log_error(tmp_path):
     path = tmp_path / "run.mcap"
     record_measurements(path, synthetic_records(n=60), run_info(), chunk_size=16 * 1024)
@@ -126,8 +143,19 @@ def test_truncated_and_corrupt_logs_raise_one_log_error(tmp_path):
     chunk_end = [end for op, end in ends if op == 0x06][1]
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: chunk_end - 100])  # inside the second chunk
-    with pytest.raises(LogError, match=r"cut\.mcap: truncated inside Chunk record #\d+ at offset \d+"):
-        McapSource(cut)
+    with pytest.raises(LogError, match=r"cut\.mcap: truncated: inside Chunk record #\d+ at offset \d+"):
+        McapSource(cut, strict=True)
+    # Without strict (what `radarmap map` does): everything before the cut, said once.
+    with pytest.warns(InputWarning, match=r"cut\.mcap: cut off: inside Chunk record #\d+ at offset \d+") as said:
+        src = McapSource(cut)
+    assert len([w for w in said if issubclass(w.category, InputWarning)]) == 1
+    recs = synthetic_records(n=60)
+    back = list(src.measurements())
+    assert 0 < len(back) < len(recs) and src.metadata["cut_off"].startswith("inside Chunk")
+    assert_same_records(recs[: len(back)], back)
+    # the first chunk's messages are all there (the cut is inside the second)
+    first_chunk = McapSource(_prefix(tmp_path, data, [end for op, end in ends if op == 0x06][0]))
+    assert len(back) >= len(list(first_chunk.measurements()))
     bad = bytearray(data)
     bad[chunk_end - 200] ^= 0xFF  # flip a byte inside the compressed chunk
     (tmp_path / "bad.mcap").write_bytes(bytes(bad))

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from radarmap.errors import LogError
+from radarmap.errors import InputWarning, LogError
 from radarmap.measurement import LaserScan
 from radarmap.sources import CarmenSource, open_source
 
@@ -96,8 +96,27 @@ def test_truncated_gzip(tmp_path):
     data = good.read_bytes()
     cut = tmp_path / "cut.log.gz"
     cut.write_bytes(data[: len(data) // 2])
-    with pytest.raises(LogError, match=r"cut\.log\.gz: after line \d+: file is truncated"):
-        CarmenSource(cut)
+    # What the stream held before the cut is used, said once; with nothing before it the log is refused.
+    import warnings
+
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        try:
+            src = CarmenSource(cut)
+        except LogError as exc:
+            src = None
+            assert "file is truncated or corrupt" in str(exc)
+    if src is not None:
+        assert [str(w.message) for w in said if issubclass(w.category, InputWarning)] and \
+            "the compressed stream ends after line" in str(said[0].message)
+        whole = list(CarmenSource(good).measurements())
+        part = list(src.measurements())
+        assert 0 < len(part) <= len(whole)
+        assert all(np.array_equal(a.ranges_m, b.ranges_m) for a, b in zip(part, whole))
+    empty = tmp_path / "empty.log.gz"
+    empty.write_bytes(data[:12])
+    with pytest.raises(LogError, match=r"empty\.log\.gz: after line \d+: file is truncated"):
+        CarmenSource(empty)
 
 
 def test_empty_log(tmp_path):

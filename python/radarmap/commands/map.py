@@ -35,6 +35,7 @@ def register(app: typer.Typer) -> None:
         config: Optional[Path] = typer.Option(None, "--config", help="Mapper config YAML (e.g. a previous config.yaml)."),
         arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes only)."),
         poses: str = typer.Option("truth", "--poses", help="truth | odometry: which robot poses of a radarmap MCAP log to map with."),
+        strict: bool = typer.Option(False, "--strict", help="Refuse a log cut off mid-write (default: map what came before the cut, with a warning)."),
         quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
@@ -47,7 +48,7 @@ def register(app: typer.Typer) -> None:
         from radarmap.sinks.viewers import attach_viewers
 
         algo, res, params = map_options(algorithm, resolution, config, arc)
-        source = open_map_source(log, poses)
+        source = open_map_source(log, poses, strict=strict)
         # The viewers are shown run_map's own mapper: one map, built once.
         viewer = attach_viewers(rerun, rerun_save, foxglove)
         source = viewer.tee(source)

@@ -198,15 +198,19 @@ def map_options(algorithm: str | None, resolution_m: float | None, config: Path 
     return algo, float(res), params
 
 
-def open_map_source(log: Path, poses: str = "truth") -> Any:
+def open_map_source(log: Path, poses: str = "truth", strict: bool = False) -> Any:
     """The log as a source whose records carry the `poses` track (truth |
-    odometry; odometry only from radarmap MCAP logs)."""
+    odometry; odometry only from radarmap MCAP logs). `strict`: refuse a log cut
+    off mid-write instead of mapping what came before the cut."""
     from radarmap.sources import open_source
     from radarmap.sources.mcap import POSE_TRACKS
 
     if poses not in POSE_TRACKS:
         raise InputError(f"--poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
-    source = open_source(log, poses=poses) if poses != "truth" else open_source(log)
+    options: dict[str, Any] = {"strict": True} if strict else {}
+    if poses != "truth":
+        options["poses"] = poses
+    source = open_source(log, **options)
     if poses != "truth" and getattr(source, "kind", None) != "mcap":
         raise InputError(f"--poses: 'odometry' is invalid for {log} (expected a radarmap MCAP log; "
                          f"this is a {getattr(source, 'kind', 'non-MCAP')} source)")

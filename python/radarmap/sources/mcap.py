@@ -4,9 +4,13 @@ profile are ROS 2 bags and go to the rosbag source instead.
 
 The file is scanned record by record (not through the summary), so a log whose
 writer was killed — no summary, no footer, ending after its last finished
-chunk — reads like any other (`complete` is then False). A file that ends
-inside a record, fails a CRC, or holds a malformed record raises one
-`LogError` naming the file, the record and its byte offset.
+chunk — reads like any other (`complete` is then False). A file cut off inside
+a record (power lost during a drive, disk full) is read up to the last intact
+record, as `mcap recover` does, with one warning naming the offset and the
+record lost; `strict=True` (`radarmap map --strict`) refuses it instead. A CRC
+failure or a malformed record raises one `LogError` naming the file, the record
+and its byte offset. Files are recognised by their content (the MCAP magic),
+so the `OUT.mcap.partial` of a killed recorder opens as it is.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from __future__ import annotations
 import io
 import math
 import struct
+import warnings
 import zlib
 from bisect import bisect_left
 from pathlib import Path
@@ -28,13 +33,13 @@ from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, DataEnd, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, breakup_chunk
 
-from radarmap.errors import LogError
+from radarmap.errors import InputWarning, LogError
 from radarmap.measurement import LaserScan, Measurement, Pose2D
 from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb
 from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
 from radarmap.recording.run_info import RunInfo
-from radarmap.sources.base import Source, Trajectory, has_suffix, read_head, register_source
+from radarmap.sources.base import Source, Trajectory, read_head, register_source
 
 MAGIC = b"\x89MCAP0\r\n"
 MCAP_MAGIC = MAGIC  # the name the rosbag source and tests use
@@ -67,9 +72,21 @@ class _Scan:
         self.complete = False
         self.chunks = 0
         self.end_offset = 0
+        self.cut: str | None = None  # where a cut-off file ends, and what was lost there
 
 
-def _scan(path: Path) -> _Scan:
+def _cut_off(path: Path, out: _Scan, what: str, strict: bool) -> _Scan:
+    """A file that ends inside a record: an error when strict, else everything before it, said once."""
+    if strict:
+        raise LogError(f"{path}: truncated: {what}")
+    out.cut = what
+    warnings.warn(f"{path}: cut off: {what}; the {len(out.messages)} messages before it "
+                  f"({out.chunks} intact chunks) are used and that record is lost (--strict refuses such a log)",
+                  InputWarning, stacklevel=4)
+    return out
+
+
+def _scan(path: Path, strict: bool = False) -> _Scan:
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -94,15 +111,16 @@ def _scan(path: Path) -> _Scan:
         n_rec += 1
         where = f"record #{n_rec} at offset {off}"
         if off + 9 > len(data):
-            raise LogError(f"{path}: truncated: {where} has an incomplete record header")
+            out.end_offset = off
+            return _cut_off(path, out, f"{where} has an incomplete record header", strict)
         op = data[off]
         (length,) = struct.unpack_from("<Q", data, off + 1)
         body_start, body_end = off + 9, off + 9 + length
         name = _opname(op)
         if body_end > len(data):
-            raise LogError(
-                f"{path}: truncated inside {name} {where} ({len(data) - body_start} of {length} bytes)"
-            )
+            out.end_offset = off
+            return _cut_off(path, out, f"inside {name} {where} ({len(data) - body_start} of {length} bytes)",
+                            strict)
         if op == Opcode.HEADER and n_rec != 1 or op != Opcode.HEADER and n_rec == 1:
             raise LogError(f"{path}: malformed: {name} {where} (expected Header first)")
         stream = ReadDataStream(io.BytesIO(data[body_start:body_end]))
@@ -187,7 +205,7 @@ class McapSource(Source):
         super().__init__(path, **options)
         if not self.path.is_file():
             raise LogError(f"{self.path}: no such log file")
-        self._scan = _scan(self.path)
+        self._scan = _scan(self.path, strict=bool(self.options.get("strict", False)))
         self._scan.messages.sort(key=lambda m: (m[0], m[1]))  # time order, file order on ties
         self.complete = self._scan.complete
         self.configs: dict[int, Any] = {}
@@ -239,6 +257,7 @@ class McapSource(Source):
             {
                 "complete": self.complete,
                 "chunks": self._scan.chunks,
+                "cut_off": self._scan.cut,
                 "mcap": self._scan.metadata,
                 "scene_name": self.run_info.scene_name,
                 "run_source": self.run_info.source,
@@ -247,7 +266,8 @@ class McapSource(Source):
 
     @classmethod
     def can_open(cls, path: Path) -> bool:
-        if not path.is_file() or not has_suffix(path, cls.extensions):
+        # By content, not name: a killed recorder leaves OUT.mcap.partial, and that is a readable log.
+        if not path.is_file():
             return False
         profile = mcap_profile(path)
         return profile is not None and profile != "ros2"
