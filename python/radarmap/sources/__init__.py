@@ -14,7 +14,9 @@ from radarmap.sources.base import (  # noqa: F401
     register_source,
     registered_sources,
 )
+from radarmap.sources.boreas import BoreasRadarSource  # noqa: F401
 from radarmap.sources.carmen import CarmenSource  # noqa: F401
 from radarmap.sources.mcap_entry import LazyMcapSource  # noqa: F401
+from radarmap.sources.mulran import MulranRadarSource  # noqa: F401
 from radarmap.sources.oxford import OxfordRadarSource  # noqa: F401
 from radarmap.sources.rosbag import RosbagSource  # noqa: F401
