@@ -19,4 +19,5 @@ from radarmap.sources.carmen import CarmenSource  # noqa: F401
 from radarmap.sources.mcap_entry import LazyMcapSource  # noqa: F401
 from radarmap.sources.mulran import MulranRadarSource  # noqa: F401
 from radarmap.sources.oxford import OxfordRadarSource  # noqa: F401
+from radarmap.sources.radiate import RadiateSource  # noqa: F401
 from radarmap.sources.rosbag import RosbagSource  # noqa: F401
