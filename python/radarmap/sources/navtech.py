@@ -126,7 +126,7 @@ class NavtechPolarSource(Source):
             ground_truth=self.has_poses(),
             frame=("world (see world_origin)" if self.has_poses()
                    else "sensor (no poses: every scan at the origin)"),
-            mount_xyz_yaw=(self.mount.x_m, self.mount.y_m, self.mount.z_m, self.mount.yaw_rad),
+            mount_xyz_yaw=[self.mount.x_m, self.mount.y_m, self.mount.z_m, self.mount.yaw_rad],
         )
         self.metadata.update(extra)
 
