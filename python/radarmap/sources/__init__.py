@@ -14,7 +14,10 @@ from radarmap.sources.base import (  # noqa: F401
     register_source,
     registered_sources,
 )
+from radarmap.sources.boreas import BoreasRadarSource  # noqa: F401
 from radarmap.sources.carmen import CarmenSource  # noqa: F401
 from radarmap.sources.mcap import McapSource  # noqa: F401
+from radarmap.sources.mulran import MulranRadarSource  # noqa: F401
 from radarmap.sources.oxford import OxfordRadarSource  # noqa: F401
+from radarmap.sources.radiate import RadiateSource  # noqa: F401
 from radarmap.sources.rosbag import RosbagSource  # noqa: F401
