@@ -358,3 +358,28 @@ def test_sniffing_picks_each_reader(tmp_path):
     (b / "radar.timestamps").write_text("")
     assert not BoreasRadarSource.can_open(b)
     assert OxfordRadarSource.can_open(b)
+
+
+def test_cli_maps_a_sequence_without_poses_in_the_sensor_frame(tmp_path):
+    """`radarmap map SEQ --poses none`: a MulRan sequence without global_pose.csv maps (scans at the sensor
+    origin) instead of stopping; without the flag the error names it; a source with its own poses refuses it."""
+    import subprocess
+    import sys
+
+    seq, _stamps, _T_world = _mulran_dir(tmp_path, poses=False, n_bins=600)  # 36 m: a small map
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "radarmap.cli", "map", str(seq), *args],
+                              capture_output=True, text=True, timeout=300)
+
+    refused = run("-o", str(tmp_path / "m0"), "--quiet")
+    assert refused.returncode == 2 and "--poses none" in refused.stderr, refused.stderr
+    done = run("-o", str(tmp_path / "m1"), "--poses", "none", "--kind", "mulran-radar", "--quiet")
+    assert done.returncode == 0, done.stderr
+    import numpy as np
+
+    with np.load(tmp_path / "m1" / "map.npz") as z:
+        assert z["layer_known"].any()  # the scans were integrated ...
+        assert np.abs(z["overlay_trajectory_xy_m"]).max() < 1e-9  # ... all from the sensor's origin
+    wrong = run("-o", str(tmp_path / "m2"), "--poses", "none", "--kind", "boreas-radar", "--quiet")
+    assert wrong.returncode == 2 and "error" in wrong.stderr

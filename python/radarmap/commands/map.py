@@ -34,7 +34,8 @@ def register(app: typer.Typer) -> None:
         resolution: Optional[float] = typer.Option(None, "--resolution", help="Cell size in metres (default 0.05)."),
         config: Optional[Path] = typer.Option(None, "--config", help="Mapper config YAML (e.g. a previous config.yaml)."),
         arc: Optional[str] = typer.Option(None, "--arc", help="exact | line: cells of each range bin (thesis, bayes only)."),
-        poses: str = typer.Option("truth", "--poses", help="truth | odometry: which robot poses of a radarmap MCAP log to map with."),
+        poses: str = typer.Option("truth", "--poses", help="truth | odometry (radarmap MCAP logs) | none (scans in the sensor frame; spinning-radar datasets without poses)."),
+        kind: Optional[str] = typer.Option(None, "--kind", help="Force a reader where the layout is ambiguous (e.g. boreas-radar, mulran-radar, radiate, oxford-radar, carmen, mcap)."),
         strict: bool = typer.Option(False, "--strict", help="Refuse a log cut off mid-write (default: map what came before the cut, with a warning)."),
         quiet: bool = typer.Option(False, "--quiet", help="No progress bar."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
@@ -48,7 +49,7 @@ def register(app: typer.Typer) -> None:
         from radarmap.sinks.viewers import attach_viewers
 
         algo, res, params = map_options(algorithm, resolution, config, arc)
-        source = open_map_source(log, poses, strict=strict)
+        source = open_map_source(log, poses, strict=strict, kind=kind)
         # The viewers are shown run_map's own mapper: one map, built once.
         viewer = attach_viewers(rerun, rerun_save, foxglove)
         source = viewer.tee(source)

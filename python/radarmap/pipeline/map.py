@@ -198,20 +198,29 @@ def map_options(algorithm: str | None, resolution_m: float | None, config: Path 
     return algo, float(res), params
 
 
-def open_map_source(log: Path, poses: str = "truth", strict: bool = False) -> Any:
-    """The log as a source whose records carry the `poses` track (truth |
-    odometry; odometry only from radarmap MCAP logs). `strict`: refuse a log cut
-    off mid-write instead of mapping what came before the cut."""
-    from radarmap.sources import open_source
-    from radarmap.sources.mcap import POSE_TRACKS
+MAP_POSES = ("truth", "odometry", "none")
+"""--poses: the log's true poses, its dead-reckoned ones (radarmap MCAP logs), or none: every scan in the sensor
+frame (the spinning-radar sources, for sequences without usable poses)."""
 
-    if poses not in POSE_TRACKS:
-        raise InputError(f"--poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
+
+def open_map_source(log: Path, poses: str = "truth", strict: bool = False, kind: str | None = None) -> Any:
+    """The log as a source whose records carry the `poses` track. `strict`: refuse a
+    log cut off mid-write instead of mapping what came before the cut. `kind`:
+    force a reader where the layout is ambiguous."""
+    from radarmap.sources import open_source
+
+    if poses not in MAP_POSES:
+        raise InputError(f"--poses: {poses!r} is invalid (expected one of {', '.join(MAP_POSES)})")
     options: dict[str, Any] = {"strict": True} if strict else {}
     if poses != "truth":
         options["poses"] = poses
-    source = open_source(log, **options)
-    if poses != "truth" and getattr(source, "kind", None) != "mcap":
+    source = open_source(log, kind=kind, **options)
+    src_kind = getattr(source, "kind", "unknown")
+    # A source that ignores the option would map at its usual poses without a word: refuse instead.
+    if poses == "odometry" and src_kind != "mcap":
         raise InputError(f"--poses: 'odometry' is invalid for {log} (expected a radarmap MCAP log; "
-                         f"this is a {getattr(source, 'kind', 'non-MCAP')} source)")
+                         f"this is a {src_kind} source)")
+    if poses == "none" and source.metadata.get("poses") != "none":
+        raise InputError(f"--poses: 'none' is invalid for {log} (this {src_kind} source places its scans by its "
+                         f"own poses; expected a Boreas, MulRan or RADIATE sequence)")
     return source
