@@ -7,6 +7,7 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 WORK=${1:-$(mktemp -d /tmp/radarmap-wheel.XXXXXX)}
 KEEP=${1:+1}
+mkdir -p "$WORK"
 PY=${PYTHON:-python3}
 PIDS=()
 cleanup() {
