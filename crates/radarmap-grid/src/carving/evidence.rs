@@ -1,0 +1,97 @@
+//! The evidence layers: per-orientation tiles, the finished map read while
+//! refining, and the dense export.
+
+use super::{CarvingMapper, ORIENTATION_BINS};
+use crate::tiles::{key, TileMap, TILE_CELLS, TILE_SHIFT, TILE_SIZE};
+
+/// Per-orientation reflector (hit) and free-space evidence of 64 × 64 cells,
+/// orientation-major: a beam's cells share one or two orientations, so a span
+/// of cells touches contiguous memory.
+pub(super) struct EvidenceTile {
+    pub(super) hit: Box<[[f32; TILE_CELLS]; ORIENTATION_BINS]>,
+    pub(super) free: Box<[[f32; TILE_CELLS]; ORIENTATION_BINS]>,
+    /// 1 once the cell is a mapped reflector (occludes later echoes behind it).
+    pub(super) solid: Box<[u8; TILE_CELLS]>,
+}
+
+impl EvidenceTile {
+    pub(super) fn new() -> Self {
+        EvidenceTile {
+            solid: Box::new([0u8; TILE_CELLS]),
+            hit: vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap(),
+            free: vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap(),
+        }
+    }
+}
+
+/// The evidence layers over the bounding box of touched cells, `[row][col][bin]`.
+pub struct EvidenceMap {
+    pub col_min: i32,
+    pub row_min: i32,
+    pub cols: usize,
+    pub rows: usize,
+    pub hit: Vec<f32>,
+    pub free: Vec<f32>,
+}
+
+/// A finished map's evidence, read while the looks are replayed.
+pub(super) struct Belief {
+    pub(super) tiles: Vec<EvidenceTile>,
+    pub(super) index: TileMap,
+}
+
+impl CarvingMapper {
+    /// The map that beliefs and occluders are read from: the finished one
+    /// while refining, else the one being built.
+    pub(super) fn reader(&self) -> (&[EvidenceTile], &TileMap) {
+        match &self.belief {
+            Some(b) => (&b.tiles, &b.index),
+            None => (&self.tiles, &self.index),
+        }
+    }
+
+    pub(super) fn tile_index(&mut self, row: i32, col0: i32, col1: i32) -> u32 {
+        let b = self.bbox.get_or_insert((col0, row, col1, row));
+        *b = (b.0.min(col0), b.1.min(row), b.2.max(col1), b.3.max(row));
+        let k = key(col0 >> TILE_SHIFT, row >> TILE_SHIFT);
+        let next = self.tiles.len() as u32;
+        let idx = *self.index.entry(k).or_insert(next);
+        if idx == next {
+            self.tiles.push(EvidenceTile::new());
+        }
+        idx
+    }
+
+    /// Dense copy of the evidence over the bounding box of touched cells.
+    pub fn export(&self) -> EvidenceMap {
+        let Some((c0, r0, c1, r1)) = self.bbox else {
+            return EvidenceMap { col_min: 0, row_min: 0, cols: 0, rows: 0, hit: vec![], free: vec![] };
+        };
+        let (cols, rows) = ((c1 - c0 + 1) as usize, (r1 - r0 + 1) as usize);
+        let n = cols * rows * ORIENTATION_BINS;
+        let (mut hit, mut free) = (vec![0f32; n], vec![0f32; n]);
+        for (&k, &idx) in &self.index {
+            let (tc, tr) = ((k >> 32) as u32 as i32, k as u32 as i32);
+            let t = &self.tiles[idx as usize];
+            for lr in 0..TILE_SIZE {
+                let row = (tr << TILE_SHIFT) + lr as i32;
+                if row < r0 || row > r1 {
+                    continue;
+                }
+                for lc in 0..TILE_SIZE {
+                    let col = (tc << TILE_SHIFT) + lc as i32;
+                    if col < c0 || col > c1 {
+                        continue;
+                    }
+                    let o = (((row - r0) as usize) * cols + (col - c0) as usize) * ORIENTATION_BINS;
+                    let i = lr * TILE_SIZE + lc;
+                    for b in 0..ORIENTATION_BINS {
+                        hit[o + b] = t.hit[b][i];
+                        free[o + b] = t.free[b][i];
+                    }
+                }
+            }
+        }
+        EvidenceMap { col_min: c0, row_min: r0, cols, rows, hit, free }
+    }
+}

@@ -1,0 +1,310 @@
+//! `arc-carving`: evidence of reflectors, kept per wall orientation, carved by
+//! the free space other views have seen (docs/mapper.md).
+//!
+//! A detection at range r says: nothing reflective in the beam closer than r,
+//! and a surface tangent to the arc of radius r somewhere in the beam. The first
+//! half is free-space evidence for every cell in front of the arc; the second
+//! is reflector evidence on the arc, weighted by the two-way beam pattern and
+//! the range likelihood of the detection's σ.
+//!
+//! A radar sees a flat wall only near normal incidence, so evidence is kept per
+//! *orientation* of the line of sight (ORIENTATION_BINS bins over 180°, finer
+//! than the 26° visibility angle): a view only tests for reflectors that face
+//! it. Reflector evidence on a cell is weighed against the free-space evidence
+//! of the same orientations; a wall seen perpendicularly once and then swept
+//! at grazing incidence many times keeps its hits (the grazing views test
+//! other orientations) — the thesis's confidence limiting, in this form. The
+//! arc of one view is carved by the views that look through its cells along
+//! nearly the same line, as a moving, sweeping sensor provides.
+
+//!
+//! This module integrates a look; the cell walk is in `paint` (free space in
+//! `free`, the arc in `arc`), occluders in `occlusion`, the second pass in
+//! `refine`, the layers in `evidence`.
+
+// Negated comparisons are deliberate so that NaN fails the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod arc;
+mod evidence;
+mod free;
+mod occlusion;
+mod paint;
+mod params;
+mod refine;
+mod shape;
+
+pub use self::evidence::EvidenceMap;
+pub use self::params::{CarvingParams, CARVING_KEYS};
+
+use self::arc::ArcCell;
+use self::evidence::{Belief, EvidenceTile};
+use self::occlusion::Occlusion;
+use self::paint::{HitBand, Paint};
+use self::refine::KeptLook;
+use crate::params::NoTarget;
+use crate::tiles::{KeyHasher, TileMap, TILE_SIZE};
+use std::collections::HashMap;
+
+/// Orientation bins over 180° (22.5° each: finer than the wall visibility angle).
+pub const ORIENTATION_BINS: usize = 8;
+const TILE_MASK: i32 = TILE_SIZE as i32 - 1;
+
+/// One detection as the mapper needs it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Echo {
+    pub range_m: f64,
+    pub sigma_m: f64,
+    /// Reflector weight of this echo (1 = a full view's evidence).
+    pub weight: f64,
+}
+
+/// One measurement: where the beam was and what it found, nearest first.
+#[derive(Clone, Copy, Debug)]
+pub struct Look<'a> {
+    pub sensor_xy_m: (f64, f64),
+    pub bearing_rad: f64,
+    pub beamwidth_rad: f64,
+    /// Range searched by the detector: cells closer than `min_range_m` are never
+    /// tested, nothing beyond `max_range_m` is claimed free.
+    pub min_range_m: f64,
+    pub max_range_m: f64,
+    pub echoes: &'a [Echo],
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CarvingStats {
+    pub integrated: u64,
+    pub no_information: u64,
+    pub skipped: u64,
+    pub cells_updated: u64,
+}
+
+/// ⌊x⌋ without a libm call.
+#[inline(always)]
+fn floor_i32(x: f64) -> i32 {
+    let t = x as i32;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
+}
+
+/// A detection's range spread: its own σ (SNR, bandwidth), the range extent
+/// of the beam's footprint on a surface across the beam, r·(1/cos h − 1), as
+/// a uniform spread (/√12), and the cell size.
+struct RangeSpread {
+    /// Variance of a uniform spread over one cell.
+    cell_var: f64,
+    /// Footprint spread per metre of range.
+    footprint: f64,
+}
+
+impl RangeSpread {
+    fn new(resolution_m: f64, beamwidth_rad: f64) -> Self {
+        RangeSpread {
+            cell_var: resolution_m * resolution_m / 12.0,
+            footprint: (1.0 / (0.5 * beamwidth_rad).cos() - 1.0) / 12f64.sqrt(),
+        }
+    }
+
+    fn sigma(&self, e: &Echo) -> f64 {
+        let fp = self.footprint * e.range_m;
+        (e.sigma_m * e.sigma_m + fp * fp + self.cell_var).sqrt()
+    }
+}
+
+pub struct CarvingMapper {
+    pub resolution_m: f64,
+    pub params: CarvingParams,
+    tiles: Vec<EvidenceTile>,
+    index: TileMap,
+    bbox: Option<(i32, i32, i32, i32)>,
+    pub stats: CarvingStats,
+    /// The cells of the arc being painted (reused allocation).
+    arc: Vec<ArcCell>,
+    /// Every integrated look (with `passes` 2), its echoes in `kept_echoes`.
+    kept: Vec<KeptLook>,
+    kept_echoes: Vec<Echo>,
+    /// While refining: the finished map the looks are replayed against.
+    belief: Option<Belief>,
+}
+
+impl CarvingMapper {
+    pub fn new(resolution_m: f64, params: CarvingParams) -> Result<Self, String> {
+        if !(resolution_m.is_finite() && (0.001..=10.0).contains(&resolution_m)) {
+            return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10 m)"));
+        }
+        Ok(CarvingMapper {
+            resolution_m,
+            params,
+            tiles: Vec::new(),
+            index: HashMap::with_hasher(std::hash::BuildHasherDefault::<KeyHasher>::default()),
+            bbox: None,
+            stats: CarvingStats::default(),
+            arc: Vec::new(),
+            kept: Vec::new(),
+            kept_echoes: Vec::new(),
+            belief: None,
+        })
+    }
+
+    /// Why a look cannot be used, if it cannot.
+    fn check(look: &Look) -> Option<&'static str> {
+        let (x, y) = look.sensor_xy_m;
+        if !(x.is_finite() && y.is_finite() && look.bearing_rad.is_finite()) {
+            return Some("non_finite_pose");
+        }
+        if x.abs() > 1e6 || y.abs() > 1e6 {
+            return Some("pose_out_of_range");
+        }
+        if !(look.beamwidth_rad > 0.0 && look.beamwidth_rad < std::f64::consts::PI) {
+            return Some("bad_beamwidth");
+        }
+        if !(look.min_range_m >= 0.0 && look.max_range_m > look.min_range_m && look.max_range_m < 1e4) {
+            return Some("bad_range_window");
+        }
+        if look.echoes.iter().any(|e| {
+            !(e.range_m.is_finite() && e.sigma_m.is_finite() && e.sigma_m >= 0.0 && (0.0..=1.0).contains(&e.weight))
+        }) {
+            return Some("non_finite_echo");
+        }
+        if look.echoes.windows(2).any(|w| w[1].range_m < w[0].range_m) {
+            return Some("echoes_not_sorted");
+        }
+        None
+    }
+
+    /// Integrates one look; returns cells updated, or the reason it was skipped.
+    pub fn integrate(&mut self, look: &Look) -> Result<u64, &'static str> {
+        if let Some(why) = Self::check(look) {
+            self.stats.skipped += 1;
+            return Err(why);
+        }
+        self.keep(look);
+        let echoes: Vec<Echo> = look
+            .echoes
+            .iter()
+            .copied()
+            .filter(|e| e.range_m >= look.min_range_m && e.range_m <= look.max_range_m)
+            .collect();
+        if echoes.is_empty() && self.params.no_target == NoTarget::Ignore {
+            self.stats.no_information += 1;
+            return Ok(0);
+        }
+        let spread = RangeSpread::new(self.resolution_m, look.beamwidth_rad);
+        // Free space up to the first echo's band (or r_max without echoes).
+        let k = self.params.band_sigma;
+        let free_end = echoes.first().map_or(look.max_range_m, |e| e.range_m - k * spread.sigma(e));
+        let mut cells = self.paint(look, look.min_range_m, free_end, Paint::Free { weight: 1.0 }, None);
+        cells += self.paint_echoes(look, &echoes, &spread);
+        self.stats.integrated += 1;
+        self.stats.cells_updated += cells;
+        Ok(cells)
+    }
+
+    /// Reflector evidence on each echo's band (nearest first), the free space
+    /// between echoes (`behind_free_weight`), and the occlusion of the echoes
+    /// behind the first by mapped reflectors. Returns cells visited.
+    fn paint_echoes(&mut self, look: &Look, echoes: &[Echo], spread: &RangeSpread) -> u64 {
+        let k = self.params.band_sigma;
+        let mut cells = 0;
+        let bfw = self.params.behind_free_weight as f32;
+        // First mapped reflector along rays across the beam (for echoes behind the first).
+        let mut occluders: Option<Occlusion> = None;
+        for (i, e) in echoes.iter().enumerate() {
+            let s = spread.sigma(e);
+            if i > 0 && bfw > 0.0 {
+                let prev = &echoes[i - 1];
+                let from = prev.range_m + k * spread.sigma(prev);
+                cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw }, None);
+            }
+            let weight = (e.weight * if i == 0 { 1.0 } else { self.params.behind_hit_weight }) as f32;
+            if weight <= 0.0 {
+                continue;
+            }
+            if i == 1 {
+                occluders = Some(self.occlusion(look, echoes[echoes.len() - 1].range_m));
+            }
+            let occlusion = match (i, occluders) {
+                (0, _) | (_, None) => None,
+                (_, Some(mut o)) => {
+                    o.weight = self.behind_weights(look, &o, e.range_m);
+                    Some(o)
+                }
+            };
+            // Evidence per cell ∝ the range density: an echo whose range is
+            // uncertain over many cells puts less on each (1 at cell-size σ).
+            let weight = weight * (spread.cell_var.sqrt() / s).min(1.0) as f32;
+            let (lo, hi) = ((e.range_m - k * s).max(look.min_range_m), e.range_m + k * s);
+            // Only the rays not hidden behind a mapped reflector need painting.
+            let margin = self.resolution_m;
+            let wedge = match occlusion.map(|o| o.visible_wedge(lo, margin, 0.5 * look.beamwidth_rad)) {
+                Some(None) => continue, // every ray is behind a mapped reflector with weight 0: nothing to add
+                Some(Some(w)) => Some(w),
+                None => None,
+            };
+            let inv_two_var = (0.5 / (s * s)) as f32;
+            // Share the echo's evidence out by the arc cells' current belief:
+            // where other views already saw a reflector, the echo most likely
+            // came from there (the views that agree sharpen the arc).
+            // One pass collects the arc's cells with their evidence and belief;
+            // the evidence is then added, shared by belief if asked.
+            let band = Paint::Hit(HitBand { range_m: e.range_m as f32, inv_two_var, weight, occlusion });
+            cells += self.paint(look, lo, hi, band, wedge);
+            self.add_arc(self.params.share_by_belief);
+        }
+        cells
+    }
+
+    pub fn tile_count(&self) -> usize {
+        self.tiles.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn look(x: f64, y: f64, bearing: f64, echoes: &[Echo]) -> Look<'_> {
+        Look {
+            sensor_xy_m: (x, y),
+            bearing_rad: bearing,
+            beamwidth_rad: 26f64.to_radians(),
+            min_range_m: 0.3,
+            max_range_m: 25.0,
+            echoes,
+        }
+    }
+
+    fn cell(m: &EvidenceMap, x: f64, y: f64, res: f64) -> (f32, f32) {
+        let col = (x / res).floor() as i32 - m.col_min;
+        let row = (y / res).floor() as i32 - m.row_min;
+        let o = (row as usize * m.cols + col as usize) * ORIENTATION_BINS;
+        (m.hit[o..o + ORIENTATION_BINS].iter().sum(), m.free[o..o + ORIENTATION_BINS].iter().sum())
+    }
+
+    #[test]
+    fn one_echo_paints_free_before_hit_on_and_nothing_behind() {
+        let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
+        let e = [Echo { range_m: 3.0, sigma_m: 0.02, weight: 1.0 }];
+        m.integrate(&look(0.0, 0.0, 0.0, &e)).unwrap();
+        let ev = m.export();
+        let (h, f) = cell(&ev, 3.0, 0.01, 0.05);
+        assert!(h > 0.2 && f == 0.0, "on the arc: hit {h} free {f}");
+        let (h, f) = cell(&ev, 1.5, 0.01, 0.05);
+        assert!(h == 0.0 && f > 0.9, "in front: hit {h} free {f}");
+        assert!(3.3 / 0.05 > (ev.col_min + ev.cols as i32) as f64, "nothing behind the echo is touched");
+    }
+
+    #[test]
+    fn bad_looks_are_skipped_and_named() {
+        let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
+        assert_eq!(m.integrate(&look(f64::NAN, 0.0, 0.0, &[])), Err("non_finite_pose"));
+        let e = [Echo { range_m: 3.0, sigma_m: 0.02, weight: 1.0 }, Echo { range_m: 2.0, sigma_m: 0.02, weight: 1.0 }];
+        assert_eq!(m.integrate(&look(0.0, 0.0, 0.0, &e)), Err("echoes_not_sorted"));
+        assert_eq!(m.stats.skipped, 2);
+        assert_eq!(m.tile_count(), 0);
+    }
+}

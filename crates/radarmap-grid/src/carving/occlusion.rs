@@ -1,0 +1,153 @@
+//! Occlusion of later echoes: where rays across the beam first meet a mapped
+//! reflector, and how much weight an echo behind it keeps (mirror paths are
+//! explained away).
+
+// Index loops are deliberate: a ray's index k picks its angle and its entry
+// in several parallel arrays; negated comparisons are deliberate so that NaN
+// fails the check.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
+use super::evidence::EvidenceTile;
+use super::{floor_i32, CarvingMapper, Look, ORIENTATION_BINS, TILE_MASK};
+use crate::tiles::{key, TILE_SHIFT, TILE_SIZE};
+
+/// A mirror image this close to the sensor is the robot's own double bounce.
+const ROBOT_RADIUS_M: f64 = 0.5;
+
+/// Rays across the beam for the occlusion test of later echoes.
+const OCCLUSION_RAYS: usize = 9;
+
+/// Range of the first mapped reflector along each of OCCLUSION_RAYS rays
+/// spread evenly over the beam (∞ where the ray is clear).
+#[derive(Clone, Copy)]
+pub(super) struct Occlusion {
+    range_m: [f32; OCCLUSION_RAYS],
+    /// The occluder's normal axis (its best orientation bin's centre, rad mod π).
+    normal_rad: [f32; OCCLUSION_RAYS],
+    /// Weight of the current echo's cells behind the occluder, per ray.
+    pub(super) weight: [f32; OCCLUSION_RAYS],
+    /// Ray index per unit of sin(off-boresight angle).
+    rays_per_sin: f32,
+}
+
+impl Occlusion {
+    /// The angles (rad from the boresight, counter-clockwise) of the rays
+    /// whose cells from `lo_m` on can get weight — None when none can. A
+    /// ray's cells are those whose nearest ray it is (see `factor`); the
+    /// wedge is widened by one cell at `lo_m` so that no such cell is missed.
+    pub(super) fn visible_wedge(&self, lo_m: f64, margin_m: f64, half_width_rad: f64) -> Option<(f64, f64)> {
+        let visible = |k: usize| self.weight[k] > 0.0 || self.range_m[k] as f64 + margin_m >= lo_m;
+        let k_min = (0..OCCLUSION_RAYS).find(|&k| visible(k))?;
+        let k_max = (0..OCCLUSION_RAYS).rev().find(|&k| visible(k))?;
+        let half = 0.5 * OCCLUSION_RAYS as f64;
+        let rps = self.rays_per_sin as f64;
+        let pad = margin_m / lo_m.max(margin_m);
+        let angle = |k: f64| ((k - half) / rps).clamp(-1.0, 1.0).asin();
+        let a0 = if k_min == 0 { -half_width_rad } else { (angle(k_min as f64) - pad).max(-half_width_rad) };
+        let a1 = if k_max == OCCLUSION_RAYS - 1 {
+            half_width_rad
+        } else {
+            (angle(k_max as f64 + 1.0) + pad).min(half_width_rad)
+        };
+        Some((a0, a1))
+    }
+
+    #[inline(always)]
+    pub(super) fn factor(&self, s: f32, d: f32, margin_m: f32) -> f32 {
+        let k = (floor_i32((-s * self.rays_per_sin + 0.5 * OCCLUSION_RAYS as f32) as f64))
+            .clamp(0, OCCLUSION_RAYS as i32 - 1) as usize;
+        if d > self.range_m[k] + margin_m {
+            self.weight[k]
+        } else {
+            1.0
+        }
+    }
+}
+
+impl CarvingMapper {
+    /// Marches OCCLUSION_RAYS rays across the beam out to `r_to_m` and notes
+    /// where each first meets a mapped reflector.
+    pub(super) fn occlusion(&self, look: &Look, r_to_m: f64) -> Occlusion {
+        let h = 0.5 * look.beamwidth_rad;
+        let res = self.resolution_m;
+        let step = res;
+        let (sx, sy) = look.sensor_xy_m;
+        let mut range_m = [f32::INFINITY; OCCLUSION_RAYS];
+        let mut normal_rad = [0f32; OCCLUSION_RAYS];
+        for k in 0..OCCLUSION_RAYS {
+            let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
+            let (c, s) = (a.cos(), a.sin());
+            let mut t = look.min_range_m;
+            let mut last: Option<(i32, i32, Option<u32>)> = None;
+            while t < r_to_m {
+                let (col, row) = (floor_i32((sx + t * c) / res), floor_i32((sy + t * s) / res));
+                let tk = (col >> TILE_SHIFT, row >> TILE_SHIFT);
+                let idx = match last {
+                    Some((a, b, i)) if (a, b) == tk => i,
+                    _ => self.index.get(&key(tk.0, tk.1)).copied(),
+                };
+                last = Some((tk.0, tk.1, idx));
+                if let Some(i) = idx {
+                    let cell = ((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize;
+                    let tile = &self.tiles[i as usize];
+                    if tile.solid[cell] != 0 {
+                        range_m[k] = t as f32;
+                        normal_rad[k] = Self::normal_axis(tile, cell);
+                        break;
+                    }
+                }
+                t += step;
+            }
+        }
+        let rays_per_sin = ((OCCLUSION_RAYS - 1) as f64 / (2.0 * h.sin())) as f32;
+        Occlusion { range_m, normal_rad, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }
+    }
+
+    /// Centre (rad, mod π) of the orientation bin with the most reflector evidence.
+    fn normal_axis(tile: &EvidenceTile, cell: usize) -> f32 {
+        let best = (0..ORIENTATION_BINS).max_by(|&a, &b| tile.hit[a][cell].total_cmp(&tile.hit[b][cell])).unwrap_or(0);
+        ((best as f64 + 0.5) * std::f64::consts::PI / ORIENTATION_BINS as f64) as f32
+    }
+
+    /// Is there a solid cell within one cell of (x, y)?
+    fn solid_near(&self, x: f64, y: f64) -> bool {
+        let res = self.resolution_m;
+        let (c0, r0) = (floor_i32(x / res), floor_i32(y / res));
+        (-1..=1).any(|dr| {
+            (-1..=1).any(|dc| {
+                let (col, row) = (c0 + dc, r0 + dr);
+                let (tiles, index) = self.reader();
+                index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).is_some_and(|&i| {
+                    tiles[i as usize].solid[((row & TILE_MASK) as usize) * TILE_SIZE + (col & TILE_MASK) as usize] != 0
+                })
+            })
+        })
+    }
+
+    /// Per-ray weight of an echo at `range_m` behind the mapped occluders: 0 where
+    /// a mirror path explains it — its mirror image in the occluder's surface
+    /// lies on a mapped reflector or at the sensor (the robot's own double
+    /// bounce) — else `occluded_weight` (a return through the occluder).
+    pub(super) fn behind_weights(&self, look: &Look, occ: &Occlusion, range_m: f64) -> [f32; OCCLUSION_RAYS] {
+        let h = 0.5 * look.beamwidth_rad;
+        let (sx, sy) = look.sensor_xy_m;
+        let through = self.params.occluded_weight as f32;
+        let mut w = [1.0f32; OCCLUSION_RAYS];
+        for k in 0..OCCLUSION_RAYS {
+            let rho = occ.range_m[k] as f64;
+            if !(rho.is_finite() && range_m > rho) {
+                continue;
+            }
+            let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
+            let (ux, uy) = (a.cos(), a.sin());
+            let (nx, ny) = ((occ.normal_rad[k] as f64).cos(), (occ.normal_rad[k] as f64).sin());
+            // Mirror the echo's position in the occluder's surface line.
+            let (gx, gy) = (sx + range_m * ux, sy + range_m * uy);
+            let off = (gx - (sx + rho * ux)) * nx + (gy - (sy + rho * uy)) * ny;
+            let (mx, my) = (gx - 2.0 * off * nx, gy - 2.0 * off * ny);
+            let at_sensor = ((mx - sx).powi(2) + (my - sy).powi(2)).sqrt() < ROBOT_RADIUS_M;
+            w[k] = if at_sensor || self.solid_near(mx, my) { 0.0 } else { through };
+        }
+        w
+    }
+}

@@ -1,0 +1,129 @@
+//! Named parameters of `arc-carving` and their checks (docs/mapper.md).
+
+use crate::params::{NoTarget, ParamValue};
+
+/// Named parameters of `arc-carving` (docs/mapper.md lists units and reasons).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarvingParams {
+    /// Half-width of a detection's reflector band and the gap left before it
+    /// by the free space, in its range standard deviations.
+    pub band_sigma: f64,
+    /// Free-space weight of the cells between two detections (the beam went on
+    /// past the first, partly): 0 = no update there.
+    pub behind_free_weight: f64,
+    /// Reflector weight of the detections behind the first (seen through or
+    /// past something: glass, a partial occluder, or a multipath ghost).
+    pub behind_hit_weight: f64,
+    /// Reflector evidence (in full views, over the ±1 orientation bins) that
+    /// makes a cell a mapped reflector that occludes what is behind it.
+    pub solid_hits: f64,
+    /// Weight of a later echo on cells behind a mapped reflector (a mirror
+    /// ghost, or a return through it): 0 = explained away.
+    pub occluded_weight: f64,
+    /// Share each echo's evidence along its arc in proportion to the cells'
+    /// current reflector belief (else by beam pattern and range only).
+    pub share_by_belief: bool,
+    /// 2: the looks are kept and `refine` replays them against the finished
+    /// map, so every echo is shared by the final belief and tested against
+    /// the final occluders (one EM iteration); 1: online only.
+    pub passes: u32,
+    /// A measurement without detections: free out to r_max, or no update.
+    pub no_target: NoTarget,
+}
+
+impl Default for CarvingParams {
+    fn default() -> Self {
+        CarvingParams {
+            band_sigma: 3.0,
+            behind_free_weight: 0.0,
+            behind_hit_weight: 1.0,
+            solid_hits: 2.0,
+            occluded_weight: 0.0,
+            share_by_belief: true,
+            passes: 1,
+            no_target: NoTarget::Free,
+        }
+    }
+}
+
+pub const CARVING_KEYS: &[&str] = &[
+    "band_sigma",
+    "behind_free_weight",
+    "behind_hit_weight",
+    "solid_hits",
+    "occluded_weight",
+    "share_by_belief",
+    "passes",
+    "no_target",
+];
+
+impl CarvingParams {
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
+        let num = |lo: f64, hi: f64, what: &str| -> Result<f64, String> {
+            match v {
+                ParamValue::Num(x) if x.is_finite() && *x >= lo && *x <= hi => Ok(*x),
+                _ => Err(format!("{name}: {v} is invalid (expected {what})")),
+            }
+        };
+        match name {
+            "band_sigma" => self.band_sigma = num(0.5, 10.0, "a number of standard deviations, 0.5 … 10")?,
+            "behind_free_weight" => self.behind_free_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "behind_hit_weight" => self.behind_hit_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "solid_hits" => self.solid_hits = num(0.1, 1000.0, "a number of views, 0.1 … 1000")?,
+            "occluded_weight" => self.occluded_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "passes" => {
+                self.passes = match v {
+                    ParamValue::Num(x) if *x == 1.0 || *x == 2.0 => *x as u32,
+                    _ => return Err(format!("passes: {v} is invalid (expected 1 or 2)")),
+                }
+            }
+            "share_by_belief" => {
+                self.share_by_belief = match v {
+                    ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => *x == 1.0,
+                    ParamValue::Text(t) if t == "true" || t == "false" => t == "true",
+                    _ => return Err(format!("share_by_belief: {v} is invalid (expected true or false)")),
+                }
+            }
+            "no_target" => {
+                self.no_target = match v {
+                    ParamValue::Text(s) if s == "free" => NoTarget::Free,
+                    ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
+                    _ => return Err(format!("no_target: {v} is invalid (expected one of free, ignore)")),
+                }
+            }
+            _ => return Err(format!("parameter: '{name}' is unknown (expected one of {})", CARVING_KEYS.join(", "))),
+        }
+        Ok(())
+    }
+
+    pub fn pairs(&self) -> Vec<(&'static str, ParamValue)> {
+        let nt = match self.no_target {
+            NoTarget::Free => "free",
+            NoTarget::Ignore => "ignore",
+        };
+        vec![
+            ("band_sigma", ParamValue::Num(self.band_sigma)),
+            ("behind_free_weight", ParamValue::Num(self.behind_free_weight)),
+            ("behind_hit_weight", ParamValue::Num(self.behind_hit_weight)),
+            ("solid_hits", ParamValue::Num(self.solid_hits)),
+            ("occluded_weight", ParamValue::Num(self.occluded_weight)),
+            ("share_by_belief", ParamValue::Num(if self.share_by_belief { 1.0 } else { 0.0 })),
+            ("passes", ParamValue::Num(self.passes as f64)),
+            ("no_target", ParamValue::Text(nt.into())),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_are_checked() {
+        let mut p = CarvingParams::default();
+        assert!(p.set("band_sigma", &ParamValue::Num(0.0)).unwrap_err().contains("band_sigma"));
+        assert!(p.set("nope", &ParamValue::Num(1.0)).unwrap_err().contains("unknown"));
+        p.set("no_target", &ParamValue::Text("ignore".into())).unwrap();
+        assert_eq!(p.no_target, NoTarget::Ignore);
+    }
+}
