@@ -13,12 +13,14 @@
 
 use crate::frame::Frame;
 use crate::frontend::{AcquireRequest, FrontEnd, Mount};
+use crate::health::{Health, Stage};
 use crate::hub::Hub;
 use crate::pan::{PanError, PanSource};
 use prost::bytes::Bytes;
 use radarmap_core::constants::BEAMWIDTH_DEG;
 use radarmap_core::dsp::RangeProcessor;
 use radarmap_core::{ConfigError, SensorConfig};
+use std::fmt::Display;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -63,7 +65,7 @@ pub struct Shared {
     pub processed: AtomicU64,
     pub published: AtomicU64,
     pub frontend_errors: AtomicU64,
-    pub health: Mutex<String>,
+    pub health: Mutex<Health>,
     /// Bits of the last acquired t_s (f64).
     pub last_t_s_bits: AtomicU64,
     pub last_seq: AtomicU64,
@@ -107,6 +109,17 @@ impl Shared {
         let t = self.last_t_s();
         self.pan.lock().unwrap().set_sweep(amplitude_rad, period_s, t)
     }
+
+    /// A failed stage of the acquisition loop: counted as a front-end error and
+    /// shown in the health, then a pause before the loop goes on (`pause` zero:
+    /// none), so that a front end that keeps failing is not hammered.
+    fn report_failure(&self, stage: Stage, error: impl Display, pause: Duration) {
+        self.frontend_errors.fetch_add(1, Ordering::Relaxed);
+        *self.health.lock().unwrap() = Health::Failed { stage, error: error.to_string() };
+        if !pause.is_zero() {
+            std::thread::sleep(pause);
+        }
+    }
 }
 
 #[derive(Debug)]
@@ -147,7 +160,7 @@ impl Engine {
             processed: AtomicU64::new(0),
             published: AtomicU64::new(0),
             frontend_errors: AtomicU64::new(0),
-            health: Mutex::new("ok".into()),
+            health: Mutex::new(Health::Ok),
             last_t_s_bits: AtomicU64::new(0f64.to_bits()),
             last_seq: AtomicU64::new(0),
             last_pan_bits: AtomicU64::new(0f64.to_bits()),
@@ -224,9 +237,7 @@ fn acquisition_loop(
         let current = shared.current();
         if applied.as_ref().map(|a| a.revision) != Some(current.revision) {
             if let Err(e) = frontend.configure(&current.config) {
-                shared.frontend_errors.fetch_add(1, Ordering::Relaxed);
-                *shared.health.lock().unwrap() = format!("configure failed: {e}");
-                std::thread::sleep(Duration::from_millis(100));
+                shared.report_failure(Stage::Configure, e, Duration::from_millis(100));
                 continue;
             }
             applied = Some(Arc::new(current));
@@ -260,8 +271,8 @@ fn acquisition_loop(
         let pan_rad = match shared.pan.lock().unwrap().pan_at(t_s) {
             Ok(p) => p,
             Err(e) => {
-                shared.frontend_errors.fetch_add(1, Ordering::Relaxed);
-                *shared.health.lock().unwrap() = format!("pan source failed: {e}");
+                // The measurement goes on without a pan angle: no pause.
+                shared.report_failure(Stage::PanSource, e, Duration::ZERO);
                 f64::NAN
             }
         };
@@ -282,8 +293,8 @@ fn acquisition_loop(
                 shared.last_pan_bits.store(pan_rad.to_bits(), Ordering::Relaxed);
                 if pan_rad.is_finite() {
                     let mut h = shared.health.lock().unwrap();
-                    if *h != "ok" {
-                        *h = "ok".into();
+                    if !h.is_ok() {
+                        *h = Health::Ok;
                     }
                 }
                 let item = Acquired { seq, t_s, pan_rad, acquired_unix_ns, config: cfg, buf, meta };
@@ -292,10 +303,8 @@ fn acquisition_loop(
                 }
             }
             Err(e) => {
-                shared.frontend_errors.fetch_add(1, Ordering::Relaxed);
-                *shared.health.lock().unwrap() = format!("acquisition failed: {e}");
                 let _ = free_back.send(buf);
-                std::thread::sleep(Duration::from_millis(20));
+                shared.report_failure(Stage::Acquisition, e, Duration::from_millis(20));
             }
         }
     }

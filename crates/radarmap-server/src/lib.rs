@@ -11,6 +11,7 @@ pub mod convert;
 pub mod engine;
 pub mod frame;
 pub mod frontend;
+pub mod health;
 pub mod hub;
 pub mod pan;
 pub mod server;
