@@ -217,8 +217,65 @@ fn carving(name: &str, kv: &[(&str, ParamValue)], n: usize) {
     println!("carving {name}: stats {integrated} {no_information} {sk} {cells_updated} skipped {skipped:?}");
 }
 
+/// The messages of refused parameters and mappers (they must not change either).
+fn messages() {
+    use ParamValue::{Null, Num, Text};
+    let bad: &[(&str, ParamValue)] = &[
+        ("sharpen_bins", Num(0.5)),
+        ("threshold", Num(-1.0)),
+        ("threshold", Text("x".into())),
+        ("threshold_k", Num(f64::NAN)),
+        ("threshold_rel", Num(1.0)),
+        ("min_range_m", Num(-1.0)),
+        ("no_target", Num(1.0)),
+        ("arc", Text("round".into())),
+        ("interp_step_m", Num(0.0)),
+        ("hit_occ", Num(0.5)),
+        ("normal_exponent", Num(101.0)),
+        ("r_falloff", Num(0.5)),
+        ("direction_bins", Num(17.0)),
+        ("p_min_floor", Num(0.5)),
+        ("p_min_exponent", Null),
+        ("p_max", Num(0.5)),
+        ("l_occ", Num(-1.0)),
+        ("l_free", Num(1.0)),
+        ("l_min", Num(10.0)),
+        ("nope", Num(1.0)),
+    ];
+    for (k, v) in bad {
+        let t = ThesisParams::default().set(k, v).err().map(|e| e.to_string());
+        let b = BayesParams::default().set(k, v).err().map(|e| e.to_string());
+        println!("message {k} {v}: thesis {t:?} bayes {b:?}");
+    }
+    let carving_bad: &[(&str, ParamValue)] = &[
+        ("band_sigma", Num(0.1)),
+        ("passes", Num(3.0)),
+        ("share_by_belief", Text("yes".into())),
+        ("no_target", Text("x".into())),
+        ("solid_hits", Null),
+        ("nope", Num(1.0)),
+    ];
+    for (k, v) in carving_bad {
+        let e = CarvingParams::default().set(k, v).err().map(|e| e.to_string());
+        println!("message carving {k} {v}: {e:?}");
+    }
+    let m = Mapper::new(0.0, Algorithm::Thesis(ThesisParams::default())).err().map(|e| e.to_string());
+    let c = CarvingMapper::new(20.0, CarvingParams::default()).err().map(|e| e.to_string());
+    println!("message new: {m:?} {c:?}");
+    let mut mapper = Mapper::new(RES, Algorithm::Bayes(BayesParams::default())).unwrap();
+    let r = [0.0, 0.2];
+    for (n, bins, axes, n_values) in
+        [(2, 2, RangeAxes::Shared(&r[..1]), 4), (2, 3, RangeAxes::Shared(&r), 4), (1, 2, RangeAxes::PerRow(&r[..1]), 2)]
+    {
+        let (xyz, b, w) = (vec![[0.0; 3]; n], vec![0.0; n], vec![BW; n]);
+        let e = mapper.integrate_batch(&xyz, &b, &w, axes, &vec![1.0; n_values], bins).err();
+        println!("message batch: {:?}", e.map(|e| e.to_string()));
+    }
+}
+
 fn main() {
     use ParamValue::{Num, Text};
+    messages();
     let n = 1500;
     let thesis: Vec<(&str, ThesisParams)> = vec![
         ("thesis default", ThesisParams::default()),

@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod carving;
+pub mod error;
 pub mod fastmath;
 pub mod interpret;
 pub mod mapper;
@@ -15,6 +16,7 @@ pub mod sector;
 pub mod tiles;
 
 pub use carving::{CarvingMapper, CarvingParams, Echo, EvidenceMap, Look, ORIENTATION_BINS};
+pub use error::Error;
 pub use mapper::{Algorithm, BatchCounts, CellView, Mapper, Measurement, RangeAxes, SkipReason, Stats};
 pub use params::{ArcMode, BayesParams, InterpretParams, NoTarget, ParamValue, SensorModel, ThesisParams};
 pub use tiles::DenseMap;

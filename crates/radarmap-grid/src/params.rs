@@ -1,6 +1,7 @@
 //! Named parameters of the mappers, with the thesis's values (or documented
 //! choices where the thesis is silent) as defaults. See docs/mapper.md.
 
+use crate::error::Error;
 use radarmap_core::SensorConfig;
 
 /// How the cells of one interpolated range bin are chosen.
@@ -185,40 +186,38 @@ impl std::fmt::Display for ParamValue {
     }
 }
 
-fn num(name: &str, v: &ParamValue) -> Result<f64, String> {
+fn num(name: &str, v: &ParamValue) -> Result<f64, Error> {
     match v {
         ParamValue::Num(x) if x.is_finite() => Ok(*x),
-        other => Err(format!("{name}: {other:?} is invalid (expected a finite number)")),
+        other => Err(Error::invalid(name, format!("{other:?}"), "a finite number")),
     }
 }
 
-fn positive(name: &str, v: &ParamValue) -> Result<f64, String> {
+fn positive(name: &str, v: &ParamValue) -> Result<f64, Error> {
     let x = num(name, v)?;
     if x > 0.0 {
         Ok(x)
     } else {
-        Err(format!("{name}: {x} is invalid (expected > 0)"))
+        Err(Error::invalid(name, x, "> 0"))
     }
 }
 
 /// An offset of eq. 5.2/5.3 from ½: p = ½ ± offset·(N−n)/N must stay inside (0, 1).
-fn half_offset(name: &str, v: &ParamValue) -> Result<f64, String> {
+fn half_offset(name: &str, v: &ParamValue) -> Result<f64, Error> {
     let x = num(name, v)?;
     if x > 0.0 && x < 0.5 {
         Ok(x)
     } else {
-        Err(format!(
-            "{name}: {x} is invalid (expected 0 < value < 0.5: an offset from ½ that keeps the probability inside 0…1)"
-        ))
+        Err(Error::invalid(name, x, "0 < value < 0.5: an offset from ½ that keeps the probability inside 0…1"))
     }
 }
 
-fn int_in(name: &str, v: &ParamValue, lo: i64, hi: i64) -> Result<i64, String> {
+fn int_in(name: &str, v: &ParamValue, lo: i64, hi: i64) -> Result<i64, Error> {
     let x = num(name, v)?;
     if x.fract() == 0.0 && x >= lo as f64 && x <= hi as f64 {
         Ok(x as i64)
     } else {
-        Err(format!("{name}: {x} is invalid (expected an integer {lo}…{hi})"))
+        Err(Error::invalid(name, x, format!("an integer {lo}…{hi}")))
     }
 }
 
@@ -248,7 +247,7 @@ pub const THESIS_KEYS: &[&str] = &[
 pub const BAYES_KEYS: &[&str] = &["l_occ", "l_free", "l_min", "l_max"];
 
 impl InterpretParams {
-    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<bool, String> {
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<bool, Error> {
         match name {
             "sharpen_bins" => self.sharpen_bins = int_in(name, v, 0, 1000)? as usize,
             "threshold" => {
@@ -262,14 +261,14 @@ impl InterpretParams {
             "threshold_rel" => {
                 let x = num(name, v)?;
                 if !(0.0..1.0).contains(&x) {
-                    return Err(format!("{name}: {x} is invalid (expected 0 <= value < 1)"));
+                    return Err(Error::invalid(name, x, "0 <= value < 1"));
                 }
                 self.threshold_rel = x as f32
             }
             "min_range_m" => {
                 let x = num(name, v)?;
                 if x < 0.0 {
-                    return Err(format!("{name}: {x} is invalid (expected >= 0)"));
+                    return Err(Error::invalid(name, x, ">= 0"));
                 }
                 self.min_range_m = x
             }
@@ -278,14 +277,14 @@ impl InterpretParams {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
                     ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
-                    other => return Err(format!("{name}: {other:?} is invalid (expected one of free, ignore)")),
+                    other => return Err(Error::invalid(name, format!("{other:?}"), "one of free, ignore")),
                 }
             }
             "arc" => {
                 self.arc = match v {
                     ParamValue::Text(s) if s == "exact" => ArcMode::Exact,
                     ParamValue::Text(s) if s == "line" => ArcMode::Line,
-                    other => return Err(format!("{name}: {other:?} is invalid (expected one of exact, line)")),
+                    other => return Err(Error::invalid(name, format!("{other:?}"), "one of exact, line")),
                 }
             }
             "interp_step_m" => {
@@ -334,7 +333,7 @@ impl InterpretParams {
 }
 
 impl ThesisParams {
-    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), Error> {
         if self.interp.set(name, v)? {
             return Ok(());
         }
@@ -347,7 +346,7 @@ impl ThesisParams {
             "r_falloff" => {
                 let x = num(name, v)?;
                 if x < 1.0 {
-                    return Err(format!("{name}: {x} is invalid (expected >= 1)"));
+                    return Err(Error::invalid(name, x, ">= 1"));
                 }
                 self.r_falloff = x
             }
@@ -356,7 +355,7 @@ impl ThesisParams {
             "p_min_floor" => {
                 let x = num(name, v)?;
                 if !(0.0..0.5).contains(&x) {
-                    return Err(format!("{name}: {x} is invalid (expected 0 <= value < 0.5)"));
+                    return Err(Error::invalid(name, x, "0 <= value < 0.5"));
                 }
                 self.p_min_floor = x as f32
             }
@@ -364,7 +363,7 @@ impl ThesisParams {
             "p_max" => {
                 let x = num(name, v)?;
                 if !(x > 0.5 && x <= 1.0) {
-                    return Err(format!("{name}: {x} is invalid (expected 0.5 < value <= 1)"));
+                    return Err(Error::invalid(name, x, "0.5 < value <= 1"));
                 }
                 self.p_max = x as f32
             }
@@ -393,7 +392,7 @@ impl ThesisParams {
 }
 
 impl BayesParams {
-    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), Error> {
         if self.interp.set(name, v)? {
             return Ok(());
         }
@@ -402,7 +401,7 @@ impl BayesParams {
             "l_free" => {
                 let x = num(name, v)?;
                 if x >= 0.0 {
-                    return Err(format!("{name}: {x} is invalid (expected < 0)"));
+                    return Err(Error::invalid(name, x, "< 0"));
                 }
                 self.l_free = x as f32
             }
@@ -411,7 +410,7 @@ impl BayesParams {
             other => return Err(unknown(other, INTERPRET_KEYS, BAYES_KEYS)),
         }
         if self.l_min >= self.l_max {
-            return Err(format!("l_min: {} is invalid (expected < l_max = {})", self.l_min, self.l_max));
+            return Err(Error::invalid("l_min", self.l_min, format!("< l_max = {}", self.l_max)));
         }
         Ok(())
     }
@@ -428,9 +427,8 @@ impl BayesParams {
     }
 }
 
-fn unknown(name: &str, a: &[&str], b: &[&str]) -> String {
-    let all: Vec<&str> = a.iter().chain(b.iter()).copied().collect();
-    format!("parameter: '{name}' is unknown (expected one of {})", all.join(", "))
+fn unknown(name: &str, a: &[&'static str], b: &[&'static str]) -> Error {
+    Error::UnknownParameter { name: name.into(), known: a.iter().chain(b.iter()).copied().collect() }
 }
 
 /// An f32 parameter as the f64 with the same shortest decimal form (0.3, not 0.30000001).

@@ -14,7 +14,7 @@ use radarmap_grid::carving::{CarvingStats, CARVING_KEYS};
 use radarmap_grid::{CarvingMapper, CarvingParams, Echo, Look, ORIENTATION_BINS};
 
 use crate::config::PySensorConfig;
-use crate::grid::{contiguous, pairs_to_dict, to_value};
+use crate::grid::{contiguous, pairs_to_dict, to_value, value_error};
 
 /// Targets of many measurements as a dict of flat arrays + offsets.
 fn targets_dict<'py>(py: Python<'py>, per_meas: Vec<Vec<Target>>) -> PyResult<Bound<'py, PyDict>> {
@@ -150,10 +150,10 @@ impl PyCarvingMapper {
         if let Some(d) = params {
             for (k, v) in d.iter() {
                 let name: String = k.extract()?;
-                p.set(&name, &to_value(&v)?).map_err(PyValueError::new_err)?;
+                p.set(&name, &to_value(&v)?).map_err(value_error)?;
             }
         }
-        let inner = CarvingMapper::new(resolution_m, p).map_err(PyValueError::new_err)?;
+        let inner = CarvingMapper::new(resolution_m, p).map_err(value_error)?;
         Ok(PyCarvingMapper { inner, skipped: BTreeMap::new() })
     }
 

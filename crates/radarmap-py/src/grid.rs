@@ -11,6 +11,11 @@ use radarmap_grid::params::{BAYES_KEYS, INTERPRET_KEYS, THESIS_KEYS};
 use radarmap_grid::{Algorithm, BayesParams, Mapper, Measurement, ParamValue, RangeAxes, SkipReason, ThesisParams};
 
 /// The error for an array argument that is not C-contiguous.
+/// A refused parameter, mapper or batch, as Python's ValueError with its message.
+pub(crate) fn value_error(e: radarmap_grid::Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
 pub(crate) fn contiguous(name: &str) -> PyErr {
     PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"))
 }
@@ -49,7 +54,7 @@ fn build_algorithm(algorithm: &str, params: Option<&Bound<'_, PyDict>>) -> PyRes
                 Algorithm::Thesis(p) => p.set(&name, &value),
                 Algorithm::Bayes(p) => p.set(&name, &value),
             };
-            r.map_err(PyValueError::new_err)?;
+            r.map_err(value_error)?;
         }
     }
     Ok(algo)
@@ -95,7 +100,7 @@ impl PyGridMapper {
     #[pyo3(signature = (resolution_m=0.05, algorithm="thesis", params=None))]
     fn new(resolution_m: f64, algorithm: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let algo = build_algorithm(algorithm, params)?;
-        let inner = Mapper::new(resolution_m, algo).map_err(PyValueError::new_err)?;
+        let inner = Mapper::new(resolution_m, algo).map_err(value_error)?;
         Ok(PyGridMapper { inner })
     }
 
@@ -193,7 +198,7 @@ impl PyGridMapper {
         let w = beamwidth_rad.as_slice().map_err(|_| contiguous("beamwidth_rad"))?;
         let p = profiles.as_slice().map_err(|_| contiguous("profiles"))?;
         let inner = &mut self.inner;
-        let counts = py.detach(|| inner.integrate_batch(&xyz, b, w, axes, p, n_bins)).map_err(PyValueError::new_err)?;
+        let counts = py.detach(|| inner.integrate_batch(&xyz, b, w, axes, p, n_bins)).map_err(value_error)?;
         Ok((counts.integrated, counts.skipped, counts.cells_updated))
     }
 

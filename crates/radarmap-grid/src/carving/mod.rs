@@ -42,6 +42,7 @@ use self::evidence::{Belief, EvidenceTile};
 use self::occlusion::Occlusion;
 use self::paint::{HitBand, Paint};
 use self::refine::KeptLook;
+use crate::error::Error;
 use crate::params::NoTarget;
 use crate::tiles::{KeyHasher, TileMap, TILE_SIZE};
 use std::collections::HashMap;
@@ -132,9 +133,9 @@ pub struct CarvingMapper {
 }
 
 impl CarvingMapper {
-    pub fn new(resolution_m: f64, params: CarvingParams) -> Result<Self, String> {
+    pub fn new(resolution_m: f64, params: CarvingParams) -> Result<Self, Error> {
         if !(resolution_m.is_finite() && (0.001..=10.0).contains(&resolution_m)) {
-            return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10 m)"));
+            return Err(Error::invalid("resolution_m", resolution_m, "0.001 … 10 m"));
         }
         Ok(CarvingMapper {
             resolution_m,

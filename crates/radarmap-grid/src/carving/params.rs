@@ -1,5 +1,6 @@
 //! Named parameters of `arc-carving` and their checks (docs/mapper.md).
 
+use crate::error::Error;
 use crate::params::{NoTarget, ParamValue};
 
 /// Named parameters of `arc-carving` (docs/mapper.md lists units and reasons).
@@ -58,11 +59,11 @@ pub const CARVING_KEYS: &[&str] = &[
 ];
 
 impl CarvingParams {
-    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), String> {
-        let num = |lo: f64, hi: f64, what: &str| -> Result<f64, String> {
+    pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), Error> {
+        let num = |lo: f64, hi: f64, what: &str| -> Result<f64, Error> {
             match v {
                 ParamValue::Num(x) if x.is_finite() && *x >= lo && *x <= hi => Ok(*x),
-                _ => Err(format!("{name}: {v} is invalid (expected {what})")),
+                _ => Err(Error::invalid(name, v, what)),
             }
         };
         match name {
@@ -74,24 +75,24 @@ impl CarvingParams {
             "passes" => {
                 self.passes = match v {
                     ParamValue::Num(x) if *x == 1.0 || *x == 2.0 => *x as u32,
-                    _ => return Err(format!("passes: {v} is invalid (expected 1 or 2)")),
+                    _ => return Err(Error::invalid("passes", v, "1 or 2")),
                 }
             }
             "share_by_belief" => {
                 self.share_by_belief = match v {
                     ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => *x == 1.0,
                     ParamValue::Text(t) if t == "true" || t == "false" => t == "true",
-                    _ => return Err(format!("share_by_belief: {v} is invalid (expected true or false)")),
+                    _ => return Err(Error::invalid("share_by_belief", v, "true or false")),
                 }
             }
             "no_target" => {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
                     ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
-                    _ => return Err(format!("no_target: {v} is invalid (expected one of free, ignore)")),
+                    _ => return Err(Error::invalid("no_target", v, "one of free, ignore")),
                 }
             }
-            _ => return Err(format!("parameter: '{name}' is unknown (expected one of {})", CARVING_KEYS.join(", "))),
+            _ => return Err(Error::UnknownParameter { name: name.into(), known: CARVING_KEYS.to_vec() }),
         }
         Ok(())
     }
@@ -121,8 +122,8 @@ mod tests {
     #[test]
     fn params_are_checked() {
         let mut p = CarvingParams::default();
-        assert!(p.set("band_sigma", &ParamValue::Num(0.0)).unwrap_err().contains("band_sigma"));
-        assert!(p.set("nope", &ParamValue::Num(1.0)).unwrap_err().contains("unknown"));
+        assert!(p.set("band_sigma", &ParamValue::Num(0.0)).unwrap_err().to_string().contains("band_sigma"));
+        assert!(p.set("nope", &ParamValue::Num(1.0)).unwrap_err().to_string().contains("unknown"));
         p.set("no_target", &ParamValue::Text("ignore".into())).unwrap();
         assert_eq!(p.no_target, NoTarget::Ignore);
     }

@@ -12,6 +12,7 @@ pub use self::validate::MAX_ABS_POSITION_M;
 use self::bayes::sweep_bayes;
 use self::beam::{Beam, BinAxis};
 use self::thesis::{sweep_thesis, thesis_cell_state_bytes, ThesisState};
+use crate::error::Error;
 use crate::interpret::{interpret, Interpreted, Scratch};
 use crate::params::{ArcMode, BayesParams, InterpretParams, SensorModel, ThesisParams};
 use crate::sector::Sector;
@@ -124,9 +125,9 @@ pub struct Mapper {
 }
 
 impl Mapper {
-    pub fn new(resolution_m: f64, algo: Algorithm) -> Result<Self, String> {
+    pub fn new(resolution_m: f64, algo: Algorithm) -> Result<Self, Error> {
         if !(resolution_m.is_finite() && (1e-3..=10.0).contains(&resolution_m)) {
-            return Err(format!("resolution_m: {resolution_m} is invalid (expected 0.001 … 10)"));
+            return Err(Error::invalid("resolution_m", resolution_m, "0.001 … 10"));
         }
         let thesis = match &algo {
             Algorithm::Thesis(p) => ThesisState::new(p),
@@ -270,7 +271,7 @@ impl Mapper {
         range_m: RangeAxes,
         profiles: &[f32],
         n_bins: usize,
-    ) -> Result<BatchCounts, String> {
+    ) -> Result<BatchCounts, Error> {
         validate::check_batch(sensor_xyz_m, bearing_rad, beamwidth_rad, range_m, profiles, n_bins)?;
         let n = sensor_xyz_m.len();
         let mut counts = BatchCounts::default();

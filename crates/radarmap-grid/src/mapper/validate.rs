@@ -5,6 +5,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{Mapper, Measurement, RangeAxes, SkipReason};
+use crate::error::Error;
 
 /// |x|, |y| beyond this (m) cannot be a pose: it would overflow cell indices.
 pub const MAX_ABS_POSITION_M: f64 = 1.0e6;
@@ -46,24 +47,20 @@ pub(super) fn check_batch(
     range_m: RangeAxes,
     profiles: &[f32],
     n_bins: usize,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let n = sensor_xyz_m.len();
     if bearing_rad.len() != n || beamwidth_rad.len() != n {
-        return Err(format!(
-            "bearing_rad/beamwidth_rad: lengths {}/{} are invalid (expected {n} = len(sensor_xyz_m))",
-            bearing_rad.len(),
-            beamwidth_rad.len()
-        ));
+        return Err(Error::PoseLengths { bearing: bearing_rad.len(), beamwidth: beamwidth_rad.len(), poses: n });
     }
     if profiles.len() != n * n_bins {
-        return Err(format!("profiles: {} values is invalid (expected {n} × {n_bins})", profiles.len()));
+        return Err(Error::invalid("profiles", format!("{} values", profiles.len()), format!("{n} × {n_bins}")));
     }
     match range_m {
         RangeAxes::Shared(r) if r.len() != n_bins => {
-            return Err(format!("range_m: length {} is invalid (expected {n_bins} = profile bins)", r.len()))
+            return Err(Error::invalid("range_m", format!("length {}", r.len()), format!("{n_bins} = profile bins")))
         }
         RangeAxes::PerRow(r) if r.len() != n * n_bins => {
-            return Err(format!("range_m: {} values is invalid (expected {n} × {n_bins})", r.len()))
+            return Err(Error::invalid("range_m", format!("{} values", r.len()), format!("{n} × {n_bins}")))
         }
         _ => {}
     }
