@@ -2,11 +2,12 @@
 //! messages ("<field>: <value> is invalid (expected <allowed>)").
 
 use crate::engine::Versioned;
+use crate::error::Error;
 use crate::proto;
 use radarmap_core::{Pattern, SensorConfig, Window};
 
-pub fn invalid(field: &str, value: impl std::fmt::Display, expected: impl std::fmt::Display) -> String {
-    format!("{field}: {value} is invalid (expected {expected})")
+pub fn invalid(field: &str, value: impl std::fmt::Display, expected: impl std::fmt::Display) -> Error {
+    Error::invalid(field, value, expected)
 }
 
 pub fn config_to_wire(v: &Versioned) -> proto::SensorConfig {
@@ -39,7 +40,7 @@ pub fn config_to_wire(v: &Versioned) -> proto::SensorConfig {
 
 /// Applies the set fields of `req` to `base`; enum values are checked here,
 /// everything else by [`SensorConfig::validate`].
-pub fn merge_request(base: &SensorConfig, req: &proto::SetConfigRequest) -> Result<SensorConfig, String> {
+pub fn merge_request(base: &SensorConfig, req: &proto::SetConfigRequest) -> Result<SensorConfig, Error> {
     let mut c = base.clone();
     if let Some(p) = req.pattern {
         c.pattern = match proto::Pattern::try_from(p) {
@@ -76,6 +77,6 @@ pub fn merge_request(base: &SensorConfig, req: &proto::SetConfigRequest) -> Resu
     if let Some(v) = req.padding {
         c.padding = v;
     }
-    c.validate().map_err(|e| e.to_string())?;
+    c.validate()?;
     Ok(c)
 }

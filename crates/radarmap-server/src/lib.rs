@@ -9,6 +9,7 @@
 
 pub mod convert;
 pub mod engine;
+pub mod error;
 pub mod frame;
 pub mod frontend;
 pub mod health;

@@ -1,6 +1,7 @@
 //! Serving the API: bind, authentication, TLS, message-size limits, reflection.
 
 use crate::engine::Shared;
+use crate::error::Error;
 use crate::proto;
 use crate::proto::radar_sensor_server::RadarSensorServer;
 use crate::service::RadarService;
@@ -33,11 +34,9 @@ impl Default for ServeOptions {
 }
 
 /// Refuses a non-loopback bind without a bearer token.
-pub fn check_bind(addr: &SocketAddr, token: Option<&str>) -> Result<(), String> {
+pub fn check_bind(addr: &SocketAddr, token: Option<&str>) -> Result<(), Error> {
     if !addr.ip().is_loopback() && token.map(|t| t.is_empty()).unwrap_or(true) {
-        return Err(format!(
-            "bind: {addr} is not a loopback address; a bearer token is required (--token or RADARMAP_TOKEN)"
-        ));
+        return Err(Error::BindNeedsToken { addr: *addr });
     }
     Ok(())
 }
@@ -97,8 +96,10 @@ pub async fn serve(
         .max_concurrent_streams(Some(256))
         .concurrency_limit_per_connection(256);
     if let Some((cert, key)) = &opts.tls {
-        let cert = std::fs::read(cert).map_err(|e| format!("tls-cert: {}: {e}", cert.display()))?;
-        let key = std::fs::read(key).map_err(|e| format!("tls-key: {}: {e}", key.display()))?;
+        let read = |what, path: &PathBuf| {
+            std::fs::read(path).map_err(|source| Error::ReadTls { what, path: path.clone(), source })
+        };
+        let (cert, key) = (read("tls-cert", cert)?, read("tls-key", key)?);
         builder = builder.tls_config(ServerTlsConfig::new().identity(Identity::from_pem(cert, key)))?;
     }
     let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);

@@ -32,11 +32,7 @@ fn kind_from(k: i32) -> Result<Kind, Status> {
         Ok(proto::FrameKind::Unspecified) | Ok(proto::FrameKind::Profile) => Ok(Kind::Profile),
         Ok(proto::FrameKind::Raw) => Ok(Kind::Raw),
         Ok(proto::FrameKind::Both) => Ok(Kind::Both),
-        Err(_) => Err(Status::invalid_argument(invalid(
-            "kind",
-            k,
-            "FRAME_KIND_PROFILE (1), FRAME_KIND_RAW (2) or FRAME_KIND_BOTH (3)",
-        ))),
+        Err(_) => Err(invalid("kind", k, "FRAME_KIND_PROFILE (1), FRAME_KIND_RAW (2) or FRAME_KIND_BOTH (3)").into()),
     }
 }
 
@@ -151,7 +147,7 @@ impl RadarSensor for RadarService {
     async fn set_config(&self, req: Request<proto::SetConfigRequest>) -> Result<Response<proto::SensorConfig>, Status> {
         let req = req.into_inner();
         let base = self.shared.current();
-        let merged = merge_request(&base.config, &req).map_err(Status::invalid_argument)?;
+        let merged = merge_request(&base.config, &req)?;
         // The merge above ran on a snapshot; installing re-checks the revision
         // so concurrent partial updates never overwrite each other silently.
         let expected = req.expected_revision.or(Some(base.revision));
@@ -176,28 +172,25 @@ impl RadarSensor for RadarService {
         let kind = kind_from(req.kind)?;
         let count = if req.count == 0 { 1 } else { req.count };
         if count > MAX_MEASURE_COUNT {
-            return Err(Status::invalid_argument(invalid(
-                "count",
-                count,
-                format!("an integer in 1..={MAX_MEASURE_COUNT}"),
-            )));
+            return Err(invalid("count", count, format!("an integer in 1..={MAX_MEASURE_COUNT}")).into());
         }
         let cur = self.shared.current();
         let per_frame = Frame::wire_size_estimate(cur.config.samples as usize, cur.config.n_bins(), kind);
         let max_count = (self.max_response_bytes / per_frame).max(1) as u32;
         if count > max_count {
-            return Err(Status::invalid_argument(invalid(
+            return Err(invalid(
                 "count",
                 count,
                 format!("an integer in 1..={max_count} for the current frame size ({per_frame} bytes, response limit {} bytes)", self.max_response_bytes),
-            )));
+            ).into());
         }
         if !(req.timeout_s.is_finite() && (0.0..=MAX_MEASURE_TIMEOUT_S).contains(&req.timeout_s)) {
-            return Err(Status::invalid_argument(invalid(
+            return Err(invalid(
                 "timeout_s",
                 req.timeout_s,
                 format!("seconds in 0..={MAX_MEASURE_TIMEOUT_S} (0: default)"),
-            )));
+            )
+            .into());
         }
         if !self.shared.running.load(Ordering::SeqCst) {
             return Err(Status::failed_precondition("acquisition is held; call SetAcquisition(running=true) first"));
@@ -238,11 +231,12 @@ impl RadarSensor for RadarService {
         let req = req.into_inner();
         let kind = kind_from(req.kind)?;
         if req.queue_capacity > MAX_QUEUE_CAPACITY {
-            return Err(Status::invalid_argument(invalid(
+            return Err(invalid(
                 "queue_capacity",
                 req.queue_capacity,
                 format!("an integer in 0..={MAX_QUEUE_CAPACITY} (0: server default {})", self.default_queue),
-            )));
+            )
+            .into());
         }
         let capacity = if req.queue_capacity == 0 { self.default_queue } else { req.queue_capacity as usize };
         let sub = self.subscribe(peer, "Stream", kind, capacity)?;

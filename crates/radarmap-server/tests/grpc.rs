@@ -15,7 +15,7 @@ fn non_loopback_binds_need_a_token() {
     assert!(check_bind(&"127.0.0.1:1".parse().unwrap(), None).is_ok());
     assert!(check_bind(&"[::1]:1".parse().unwrap(), None).is_ok());
     let e = check_bind(&"0.0.0.0:1".parse().unwrap(), None).unwrap_err();
-    assert!(e.contains("token is required"), "{e}");
+    assert!(e.to_string().contains("token is required"), "{e}");
     assert!(check_bind(&"0.0.0.0:1".parse().unwrap(), Some("")).is_err());
     assert!(check_bind(&"0.0.0.0:1".parse().unwrap(), Some("t")).is_ok());
 }
