@@ -10,8 +10,10 @@
 pub mod cli;
 pub mod convert;
 pub mod engine;
+pub mod error;
 pub mod frame;
 pub mod frontend;
+pub mod health;
 pub mod hub;
 pub mod pan;
 pub mod server;
