@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from radarmap import _core
-from radarmap.errors import SceneError
+from radarmap.errors import InputError, SceneError
 from radarmap.measurement import LaserScan, Measurement, OdometryPose, Pose2D, SensorMount
 from radarmap.scenes import builtin_scene_path, scene_names
 
@@ -34,7 +34,7 @@ DEFAULT_SWEEP_PERIOD_S = 6.0
 def _parse(text: str, base_dir: str | os.PathLike | None, origin: str | os.PathLike | None = None) -> Scene:
     try:
         return _core.scene_from_yaml(text, None if base_dir is None else str(base_dir))
-    except ValueError as e:
+    except SceneError as e:  # raised by the binding; the file the user named is added
         msg = str(e)
         # Name the file the user gave, so "walls[3].material: …" says where.
         raise SceneError(f"{origin}: {msg.removeprefix('scene: ')}" if origin is not None else msg) from None
@@ -98,7 +98,7 @@ class Simulator:
         self.scene = scene
         try:
             self._sim = _core.Simulator(scene, config, seed)
-        except ValueError as e:
+        except InputError as e:  # a scene that parses but cannot be simulated is still the scene's fault
             raise SceneError(str(e)) from None
         self.config = self._sim.config
         self._range_m = np.asarray(self.config.range_axis_m(), dtype=np.float32)

@@ -4,9 +4,9 @@
 
 use std::collections::BTreeMap;
 
+use crate::errors::input_error;
 use numpy::ndarray::{Array1, Array3};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use radarmap_core::dsp::{detect_targets, NoiseModel, ProfileGeometry, Target, TargetDetector, TargetParams};
@@ -60,10 +60,10 @@ fn detect_targets_raw<'py>(
     rank_fraction: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let p = target_params(pfa, padding, guard_bins, training_bins, rank_fraction);
-    let mut det = TargetDetector::new(&config.inner, p).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut det = TargetDetector::new(&config.inner, p).map_err(|e| input_error(e.to_string()))?;
     let samples = config.inner.samples as usize;
     if blocks.shape()[1] != samples {
-        return Err(PyValueError::new_err(format!(
+        return Err(input_error(format!(
             "blocks: {} samples per row is invalid (expected {samples}, the configuration's samples)",
             blocks.shape()[1]
         )));
@@ -105,13 +105,11 @@ fn detect_targets_profiles<'py>(
         "amplitude" => NoiseModel::Amplitude,
         "log-power" => NoiseModel::LogPower { db_per_unit },
         other => {
-            return Err(PyValueError::new_err(format!(
-                "noise: '{other}' is invalid (expected one of amplitude, log-power)"
-            )))
+            return Err(input_error(format!("noise: '{other}' is invalid (expected one of amplitude, log-power)")))
         }
     };
     if !(range_bin_m > 0.0 && resolution_m > 0.0 && pfa > 0.0 && pfa < 0.5 && padding >= 1) {
-        return Err(PyValueError::new_err(format!(
+        return Err(input_error(format!(
             "profile geometry: range_bin_m {range_bin_m}, resolution_m {resolution_m}, pfa {pfa}, padding {padding} \
              is invalid (expected positive bins and resolution, 0 < pfa < 0.5, padding ≥ 1)"
         )));
@@ -200,7 +198,7 @@ impl PyCarvingMapper {
         for (name, s) in slices {
             let s = s.map_err(|_| contiguous(name))?;
             if s.len() != n {
-                return Err(PyValueError::new_err(format!("{name}: length {} is invalid (expected {n})", s.len())));
+                return Err(input_error(format!("{name}: length {} is invalid (expected {n})", s.len())));
             }
             cols.push(s);
         }
@@ -211,16 +209,14 @@ impl PyCarvingMapper {
         );
         let w = weight.as_slice().map_err(|_| contiguous("weight"))?;
         if xy.len() != 2 * n || off.len() != n + 1 || r.len() != s.len() || w.len() != r.len() {
-            return Err(PyValueError::new_err(format!(
+            return Err(input_error(format!(
                 "batch: sensor_xy_m {} values, offsets {}, range_m {}, sigma_m {}, weight {} is invalid (expected {}, {}, \
                  equal lengths)",
                 xy.len(), off.len(), r.len(), s.len(), w.len(), 2 * n, n + 1
             )));
         }
         if off[0] != 0 || off.windows(2).any(|w| w[1] < w[0]) || off[n] as usize != r.len() {
-            return Err(PyValueError::new_err(
-                "offsets: not a non-decreasing 0 … len(range_m) sequence (expected CSR offsets)",
-            ));
+            return Err(input_error("offsets: not a non-decreasing 0 … len(range_m) sequence (expected CSR offsets)"));
         }
         let echoes: Vec<Echo> = (0..r.len()).map(|i| Echo { range_m: r[i], sigma_m: s[i], weight: w[i] }).collect();
         let (inner, skipped) = (&mut self.inner, &mut self.skipped);
@@ -256,7 +252,7 @@ impl PyCarvingMapper {
         let e = self.inner.export();
         let shape = (e.rows, e.cols, ORIENTATION_BINS);
         let d = PyDict::new(py);
-        let arr = |v: Vec<f32>| Array3::from_shape_vec(shape, v).map_err(|x| PyValueError::new_err(x.to_string()));
+        let arr = |v: Vec<f32>| Array3::from_shape_vec(shape, v).map_err(|x| input_error(x.to_string()));
         d.set_item("hit", arr(e.hit)?.into_pyarray(py))?;
         d.set_item("free", arr(e.free)?.into_pyarray(py))?;
         d.set_item("col_min", e.col_min)?;

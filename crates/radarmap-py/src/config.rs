@@ -1,7 +1,7 @@
 //! SensorConfig exposed to Python as a validated, immutable object.
 
+use crate::errors::input_error;
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use radarmap_core::{Pattern, SensorConfig, Window};
 
@@ -16,7 +16,7 @@ fn parse_pattern(s: &str) -> PyResult<Pattern> {
     match s {
         "saw" => Ok(Pattern::Saw),
         "triangle" => Ok(Pattern::Triangle),
-        other => Err(PyValueError::new_err(format!("pattern: '{other}' is invalid (expected one of saw, triangle)"))),
+        other => Err(input_error(format!("pattern: '{other}' is invalid (expected one of saw, triangle)"))),
     }
 }
 
@@ -24,7 +24,7 @@ fn parse_window(s: &str) -> PyResult<Window> {
     match s {
         "none" => Ok(Window::None),
         "hann" => Ok(Window::Hann),
-        other => Err(PyValueError::new_err(format!("window: '{other}' is invalid (expected one of none, hann)"))),
+        other => Err(input_error(format!("window: '{other}' is invalid (expected one of none, hann)"))),
     }
 }
 
@@ -47,7 +47,7 @@ impl PySensorConfig {
         // Negative or huge integers are reported like any other out-of-range value.
         let reg = |name: &str, v: i64| -> PyResult<u32> {
             u32::try_from(v)
-                .map_err(|_| PyValueError::new_err(format!("{name}: {v} is invalid (expected a non-negative integer)")))
+                .map_err(|_| input_error(format!("{name}: {v} is invalid (expected a non-negative integer)")))
         };
         let inner = SensorConfig {
             pattern: parse_pattern(pattern)?,
@@ -60,7 +60,7 @@ impl PySensorConfig {
             padding: reg("padding", padding)?,
             window: parse_window(window)?,
         };
-        inner.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        inner.validate().map_err(|e| input_error(e.to_string()))?;
         Ok(PySensorConfig { inner })
     }
 

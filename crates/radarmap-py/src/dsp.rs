@@ -1,8 +1,8 @@
 //! Range processing exposed to Python over numpy arrays.
 
 use crate::config::PySensorConfig;
+use crate::errors::input_error;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use radarmap_core::dsp::RangeProcessor;
 
@@ -16,7 +16,7 @@ fn range_profiles<'py>(
     let shape = blocks.shape();
     let samples = config.inner.samples as usize;
     if shape[1] != samples {
-        return Err(PyValueError::new_err(format!(
+        return Err(input_error(format!(
             "blocks: {} samples per row is invalid (expected {} = config.samples)",
             shape[1], samples
         )));
@@ -47,7 +47,7 @@ fn range_profile<'py>(
     let block = block.as_array();
     let samples = config.inner.samples as usize;
     if block.len() != samples {
-        return Err(PyValueError::new_err(format!(
+        return Err(input_error(format!(
             "block: {} samples is invalid (expected {} = config.samples)",
             block.len(),
             samples
@@ -80,15 +80,15 @@ fn parse_interpolation(s: &str) -> PyResult<Interpolation> {
         "none" => Ok(Interpolation::None),
         "parabolic" => Ok(Interpolation::Parabolic),
         "gaussian" => Ok(Interpolation::Gaussian),
-        other => Err(PyValueError::new_err(format!(
-            "interpolation: '{other}' is invalid (expected one of none, parabolic, gaussian)"
-        ))),
+        other => {
+            Err(input_error(format!("interpolation: '{other}' is invalid (expected one of none, parabolic, gaussian)")))
+        }
     }
 }
 
 fn check_pfa(pfa: f64) -> PyResult<()> {
     if !(pfa > 0.0 && pfa < 1.0) {
-        return Err(PyValueError::new_err(format!("pfa: {pfa} is invalid (expected a probability in (0, 1))")));
+        return Err(input_error(format!("pfa: {pfa} is invalid (expected a probability in (0, 1))")));
     }
     Ok(())
 }
@@ -105,7 +105,7 @@ fn parse_detector(
     let cfar = || -> PyResult<CfarParams> {
         check_pfa(pfa)?;
         if training_cells == 0 {
-            return Err(PyValueError::new_err("training_cells: 0 is invalid (expected at least 1)"));
+            return Err(input_error("training_cells: 0 is invalid (expected at least 1)"));
         }
         Ok(CfarParams { guard_cells, training_cells, pfa })
     };
@@ -113,20 +113,20 @@ fn parse_detector(
         "max" | "max-response" => Ok(Detector::MaxResponse),
         "fixed" => match threshold {
             Some(t) if t.is_finite() => Ok(Detector::Fixed { threshold: t }),
-            other => Err(PyValueError::new_err(format!(
+            other => Err(input_error(format!(
                 "threshold: {other:?} is invalid (expected a finite amplitude for method 'fixed')"
             ))),
         },
         "ca-cfar" => Ok(Detector::CaCfar(cfar()?)),
         "os-cfar" => {
             if !(rank_fraction > 0.0 && rank_fraction <= 1.0) {
-                return Err(PyValueError::new_err(format!(
+                return Err(input_error(format!(
                     "rank_fraction: {rank_fraction} is invalid (expected a fraction in (0, 1])"
                 )));
             }
             Ok(Detector::OsCfar(OsCfarParams { cfar: cfar()?, rank_fraction }))
         }
-        other => Err(PyValueError::new_err(format!(
+        other => Err(input_error(format!(
             "method: '{other}' is invalid (expected one of max-response, fixed, ca-cfar, os-cfar)"
         ))),
     }
@@ -144,9 +144,7 @@ fn detect_options(
         Some(c) => DetectOptions::for_config(&c.inner),
         None => DetectOptions {
             range_bin_m: range_bin_m.ok_or_else(|| {
-                PyValueError::new_err(
-                    "range_bin_m: None is invalid (expected a bin size in metres when no config is given)",
-                )
+                input_error("range_bin_m: None is invalid (expected a bin size in metres when no config is given)")
             })?,
             min_range_m: 0.0,
             max_range_m: f64::INFINITY,
@@ -162,7 +160,7 @@ fn detect_options(
         interpolation: parse_interpolation(interpolation)?,
     };
     if !(opts.range_bin_m > 0.0 && opts.range_bin_m.is_finite()) {
-        return Err(PyValueError::new_err(format!(
+        return Err(input_error(format!(
             "range_bin_m: {} is invalid (expected a positive number of metres)",
             opts.range_bin_m
         )));
@@ -215,12 +213,12 @@ fn detect<'py>(
 fn cfar_alpha(method: &str, n_training: usize, pfa: f64, rank_fraction: f64) -> PyResult<f64> {
     check_pfa(pfa)?;
     if n_training == 0 {
-        return Err(PyValueError::new_err("n_training: 0 is invalid (expected at least 1)"));
+        return Err(input_error("n_training: 0 is invalid (expected at least 1)"));
     }
     match method {
         "ca-cfar" => Ok(ca_cfar_alpha(n_training, pfa)),
         "os-cfar" => Ok(os_cfar_alpha(n_training, os_rank(n_training, rank_fraction), pfa)),
-        other => Err(PyValueError::new_err(format!("method: '{other}' is invalid (expected ca-cfar or os-cfar)"))),
+        other => Err(input_error(format!("method: '{other}' is invalid (expected ca-cfar or os-cfar)"))),
     }
 }
 
@@ -231,10 +229,7 @@ fn interpolate_peak_bin(profile: PyReadonlyArray1<'_, f32>, bin: usize, interpol
     let method = parse_interpolation(interpolation)?;
     let prof = profile.as_slice()?;
     if bin >= prof.len() {
-        return Err(PyValueError::new_err(format!(
-            "bin: {bin} is invalid (expected < {} = profile length)",
-            prof.len()
-        )));
+        return Err(input_error(format!("bin: {bin} is invalid (expected < {} = profile length)", prof.len())));
     }
     Ok(interpolate_peak(prof, bin, method))
 }
@@ -243,7 +238,7 @@ fn parse_window(window: &str) -> PyResult<Window> {
     match window {
         "none" => Ok(Window::None),
         "hann" => Ok(Window::Hann),
-        other => Err(PyValueError::new_err(format!("window: '{other}' is invalid (expected none or hann)"))),
+        other => Err(input_error(format!("window: '{other}' is invalid (expected none or hann)"))),
     }
 }
 
@@ -257,17 +252,15 @@ fn triangle_processor(
     let combine = match combine {
         "concatenate" => Combine::Concatenate,
         "mean" => Combine::MeanMagnitude,
-        other => {
-            return Err(PyValueError::new_err(format!("combine: '{other}' is invalid (expected concatenate or mean)")))
-        }
+        other => return Err(input_error(format!("combine: '{other}' is invalid (expected concatenate or mean)"))),
     };
     TriangleProcessor::new(&config.inner, &TriangleOptions { padding, window, combine })
-        .map_err(|e| PyValueError::new_err(e.to_string()))
+        .map_err(|e| input_error(e.to_string()))
 }
 
 fn check_block_len(n: usize, config: &PySensorConfig) -> PyResult<()> {
     if n != config.inner.samples as usize {
-        return Err(PyValueError::new_err(format!(
+        return Err(input_error(format!(
             "block: {n} samples is invalid (expected {} = config.samples)",
             config.inner.samples
         )));
@@ -378,7 +371,7 @@ fn ramp_mean_profiles<'py>(
     window: &str,
 ) -> PyResult<(Bound<'py, PyArray2<f32>>, f64)> {
     let mut proc = radarmap_core::dsp::RampMeanProcessor::new(&config.inner, padding, parse_window(window)?)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        .map_err(|e| input_error(e.to_string()))?;
     check_block_len(blocks.shape()[1], config)?;
     let blocks = blocks.as_array();
     let mut out = numpy::ndarray::Array2::<f32>::zeros((blocks.shape()[0], proc.n_bins()));

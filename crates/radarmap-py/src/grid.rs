@@ -1,9 +1,9 @@
 //! Python bindings for radarmap-grid: the thesis and bayes mappers over numpy
 //! arrays. Parameters travel as a dict of name → number / string / None.
 
+use crate::errors::input_error;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use radarmap_grid::bench::measure_throughput;
@@ -13,11 +13,11 @@ use radarmap_grid::{Algorithm, BayesParams, Mapper, Measurement, ParamValue, Ran
 /// The error for an array argument that is not C-contiguous.
 /// A refused parameter, mapper or batch, as Python's ValueError with its message.
 pub(crate) fn value_error(e: radarmap_grid::Error) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    input_error(e.to_string())
 }
 
 pub(crate) fn contiguous(name: &str) -> PyErr {
-    PyValueError::new_err(format!("{name}: non-contiguous array (expected C-contiguous)"))
+    input_error(format!("{name}: non-contiguous array (expected C-contiguous)"))
 }
 
 pub(crate) fn to_value(v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
@@ -28,11 +28,11 @@ pub(crate) fn to_value(v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
         return Ok(ParamValue::Text(s));
     }
     if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyValueError::new_err(format!("parameter: {v} is invalid (expected a number or a string)")));
+        return Err(input_error(format!("parameter: {v} is invalid (expected a number or a string)")));
     }
     match v.extract::<f64>() {
         Ok(x) => Ok(ParamValue::Num(x)),
-        Err(_) => Err(PyValueError::new_err(format!("parameter: {v} is invalid (expected a number or a string)"))),
+        Err(_) => Err(input_error(format!("parameter: {v} is invalid (expected a number or a string)"))),
     }
 }
 
@@ -40,11 +40,7 @@ fn build_algorithm(algorithm: &str, params: Option<&Bound<'_, PyDict>>) -> PyRes
     let mut algo = match algorithm {
         "thesis" => Algorithm::Thesis(ThesisParams::default()),
         "bayes" => Algorithm::Bayes(BayesParams::default()),
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "algorithm: '{other}' is invalid (expected one of thesis, bayes)"
-            )))
-        }
+        other => return Err(input_error(format!("algorithm: '{other}' is invalid (expected one of thesis, bayes)"))),
     };
     if let Some(d) = params {
         for (k, v) in d.iter() {
@@ -117,9 +113,7 @@ impl PyGridMapper {
             "thesis" => THESIS_KEYS,
             "bayes" => BAYES_KEYS,
             other => {
-                return Err(PyValueError::new_err(format!(
-                    "algorithm: '{other}' is invalid (expected one of thesis, bayes)"
-                )))
+                return Err(input_error(format!("algorithm: '{other}' is invalid (expected one of thesis, bayes)")))
             }
         };
         Ok(INTERPRET_KEYS.iter().chain(extra.iter()).copied().collect())
@@ -150,10 +144,10 @@ impl PyGridMapper {
     ) -> PyResult<(u64, Option<&'static str>)> {
         let r = range_m
             .as_slice()
-            .map_err(|_| PyValueError::new_err("range_m: non-contiguous array (expected contiguous float64)"))?;
+            .map_err(|_| input_error("range_m: non-contiguous array (expected contiguous float64)"))?;
         let a = profile
             .as_slice()
-            .map_err(|_| PyValueError::new_err("profile: non-contiguous array (expected contiguous float32)"))?;
+            .map_err(|_| input_error("profile: non-contiguous array (expected contiguous float32)"))?;
         let m = Measurement {
             sensor_xyz_m: [sensor_xyz_m.0, sensor_xyz_m.1, sensor_xyz_m.2],
             bearing_rad,
@@ -181,7 +175,7 @@ impl PyGridMapper {
     ) -> PyResult<(u64, u64, u64)> {
         let shape = sensor_xyz_m.shape();
         if shape[1] != 3 {
-            return Err(PyValueError::new_err(format!(
+            return Err(input_error(format!(
                 "sensor_xyz_m: shape ({}, {}) is invalid (expected (n, 3))",
                 shape[0], shape[1]
             )));
@@ -192,7 +186,7 @@ impl PyGridMapper {
         let axes = match range_m.ndim() {
             1 => RangeAxes::Shared(range_m.as_slice().map_err(|_| contiguous("range_m"))?),
             2 => RangeAxes::PerRow(range_m.as_slice().map_err(|_| contiguous("range_m"))?),
-            d => return Err(PyValueError::new_err(format!("range_m: {d} dimensions is invalid (expected 1 or 2)"))),
+            d => return Err(input_error(format!("range_m: {d} dimensions is invalid (expected 1 or 2)"))),
         };
         let b = bearing_rad.as_slice().map_err(|_| contiguous("bearing_rad"))?;
         let w = beamwidth_rad.as_slice().map_err(|_| contiguous("beamwidth_rad"))?;
@@ -226,7 +220,7 @@ impl PyGridMapper {
         let m = self.inner.export();
         let (h, w) = (m.height, m.width);
         let d = PyDict::new(py);
-        let shape_err = |e: numpy::ndarray::ShapeError| PyValueError::new_err(e.to_string());
+        let shape_err = |e: numpy::ndarray::ShapeError| input_error(e.to_string());
         d.set_item("occupancy", Array2::from_shape_vec((h, w), m.p).map_err(shape_err)?.into_pyarray(py))?;
         d.set_item("normal_x", Array2::from_shape_vec((h, w), m.normal_x).map_err(shape_err)?.into_pyarray(py))?;
         d.set_item("normal_y", Array2::from_shape_vec((h, w), m.normal_y).map_err(shape_err)?.into_pyarray(py))?;

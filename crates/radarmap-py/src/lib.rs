@@ -1,11 +1,12 @@
-//! Thin PyO3 bindings: arrays in, arrays out; errors become ValueError with
-//! the message naming the field, value and what was expected.
+//! Thin PyO3 bindings: arrays in, arrays out; bad input raises radarmap.errors.InputError (SceneError for
+//! scene files) with the message naming the field, value and what was expected.
 
 use pyo3::prelude::*;
 
 mod carving;
 mod config;
 mod dsp;
+mod errors;
 mod grid;
 mod server;
 mod sim;

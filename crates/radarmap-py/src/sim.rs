@@ -3,9 +3,9 @@
 //! wrapper (radarmap.sim) turns them into radarmap.errors.SceneError.
 
 use crate::config::PySensorConfig;
+use crate::errors::{input_error, scene_error};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use radarmap_core::dsp::RangeProcessor;
@@ -113,7 +113,7 @@ fn scene_from_yaml(text: &str, base_dir: Option<PathBuf>) -> PyResult<PyScene> {
         let p = base.join(name);
         std::fs::read_to_string(&p).map_err(|e| e.to_string())
     };
-    Scene::from_yaml_str(text, &load).map(|inner| PyScene { inner }).map_err(|e| PyValueError::new_err(e.to_string()))
+    Scene::from_yaml_str(text, &load).map(|inner| PyScene { inner }).map_err(|e| scene_error(e.to_string()))
 }
 
 /// The scene simulator (deterministic for a given seed).
@@ -133,7 +133,7 @@ impl PySimulator {
     #[pyo3(signature = (scene, config=None, seed=None))]
     fn new(scene: &PyScene, config: Option<PySensorConfig>, seed: Option<u64>) -> PyResult<Self> {
         let sim = Simulator::new(scene.inner.clone(), config.map(|c| c.inner), seed)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            .map_err(|e| input_error(e.to_string()))?;
         let proc = RangeProcessor::new(sim.config());
         Ok(PySimulator { sim, proc })
     }

@@ -182,10 +182,7 @@ class CarvingBackend:
         self.fe, grid, self.interp, self.prof = _split(params)
         _check_front_end(self.fe)
         _check_interpret(self.interp, self.prof)
-        try:
-            self.grid = CarvingMapper(resolution_m, grid)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        self.grid = CarvingMapper(resolution_m, grid)
         self._dirty = False
         self._fe_kwargs = {k: (int(v) if k in ("padding", "guard_bins", "training_bins") else float(v))
                            for k, v in self.fe.items()}
@@ -193,10 +190,7 @@ class CarvingBackend:
     # -- front end -------------------------------------------------------------
     def targets_raw(self, raw: np.ndarray, config: Any) -> dict[str, Any]:
         blocks = np.ascontiguousarray(np.atleast_2d(raw), dtype=np.int16)
-        try:
-            return detect_targets_raw(config, blocks, **self._fe_kwargs)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        return detect_targets_raw(config, blocks, **self._fe_kwargs)
 
     def targets_profiles(self, range_m: np.ndarray, profiles: np.ndarray, config: Any = None) -> dict[str, Any]:
         """CFAR on ready profiles (no raw IF). The block profile of a multi-ramp
@@ -212,13 +206,10 @@ class CarvingBackend:
         else:
             resolution, lo, hi = bin_m, float(r[0]) + bin_m, float(r[-1])
         fe = {k: v for k, v in self._fe_kwargs.items() if k != "padding"}
-        try:
-            d = detect_targets_profiles(np.ascontiguousarray(np.atleast_2d(profiles), dtype=np.float32),
-                                        range_bin_m=bin_m, resolution_m=max(resolution, bin_m), min_range_m=lo,
-                                        max_range_m=hi, noise=self.prof["profile_noise"],
-                                        db_per_unit=float(self.prof["profile_db_per_unit"]), **fe)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        d = detect_targets_profiles(np.ascontiguousarray(np.atleast_2d(profiles), dtype=np.float32),
+                                    range_bin_m=bin_m, resolution_m=max(resolution, bin_m), min_range_m=lo,
+                                    max_range_m=hi, noise=self.prof["profile_noise"],
+                                    db_per_unit=float(self.prof["profile_db_per_unit"]), **fe)
         d["range_m"] = d["range_m"] + float(r[0])
         d["min_range_m"], d["max_range_m"] = lo, hi
         return d
@@ -231,13 +222,10 @@ class CarvingBackend:
         self._dirty = True
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
-        try:
-            return self.grid.integrate_batch(
-                xy, vec(bearing_rad), vec(beamwidth_rad), vec(targets["min_range_m"]), vec(targets["max_range_m"]),
-                offsets, np.ascontiguousarray(targets["range_m"], dtype=np.float64),
-                np.ascontiguousarray(targets["sigma_m"], dtype=np.float64), weight)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        return self.grid.integrate_batch(
+            xy, vec(bearing_rad), vec(beamwidth_rad), vec(targets["min_range_m"]), vec(targets["max_range_m"]),
+            offsets, np.ascontiguousarray(targets["range_m"], dtype=np.float64),
+            np.ascontiguousarray(targets["sigma_m"], dtype=np.float64), weight)
 
     def targets(self, range_m, profiles, raw=None, config=None) -> dict[str, Any]:
         """Detections from the raw IF when it comes with its config, else from the profiles."""

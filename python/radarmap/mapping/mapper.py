@@ -54,22 +54,13 @@ class _RustBackend:
     """The thesis and bayes mappers: they read the profile (`raw`, `config` unused)."""
 
     def __init__(self, resolution_m: float, algorithm: str, params: dict[str, Any]) -> None:
-        try:
-            self.grid = GridMapper(resolution_m, algorithm, params)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        self.grid = GridMapper(resolution_m, algorithm, params)
 
     def integrate(self, xyz, bearing, beamwidth, range_m, profile, raw=None, config=None) -> tuple[int, str | None]:
-        try:
-            return self.grid.integrate(xyz, bearing, beamwidth, range_m, profile)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        return self.grid.integrate(xyz, bearing, beamwidth, range_m, profile)
 
     def integrate_batch(self, xyz, bearing, beamwidth, range_m, profiles, raw=None, config=None) -> tuple[int, int, int]:
-        try:
-            return self.grid.integrate_batch(xyz, bearing, beamwidth, range_m, profiles)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        return self.grid.integrate_batch(xyz, bearing, beamwidth, range_m, profiles)
 
     def export(self) -> dict[str, Any]:
         return self.grid.export()
