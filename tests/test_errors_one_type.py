@@ -2,7 +2,6 @@
 for scene files) themselves, so Python callers catch one class and the CLI prints one line."""
 
 import pytest
-
 import radarmap
 from radarmap import _core
 from radarmap.errors import InputError, SceneError
