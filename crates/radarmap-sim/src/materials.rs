@@ -51,10 +51,15 @@ pub struct MaterialSpec {
 pub const BACKGROUND_REFLECTIVITY_DB: f64 = -5.963;
 /// A new material whose transmittance is below this is opaque unless told otherwise (dB).
 pub const OPAQUE_BELOW_TRANSMITTANCE_DB: f64 = -6.0;
+/// What a new material gets for the fields it leaves out: the thesis's usual
+/// visibility angle, a brick-like diffuse part, opaque to the laser.
+pub const DEFAULT_VISIBILITY_DEG: f64 = 26.0;
+pub const DEFAULT_DIFFUSE_DB: f64 = -4.0;
+pub const DEFAULT_LASER_TRANSPARENCY: f64 = 0.0;
 
-#[allow(clippy::too_many_arguments)]
-fn m(
-    name: &str,
+/// One row of the built-in table; the fields are those of [`Material`].
+struct BuiltinMaterial {
+    name: &'static str,
     transmittance_db: f64,
     reflectivity_db: f64,
     visibility_deg: f64,
@@ -62,36 +67,151 @@ fn m(
     opaque: bool,
     laser_transparency: f64,
     mirror_coefficient: f64,
-) -> Material {
-    Material {
-        name: name.to_string(),
-        transmittance_db,
-        reflectivity_db,
-        visibility_deg,
-        diffuse_db,
-        opaque,
-        laser_transparency,
-        mirror_coefficient,
+}
+
+/// Table 6.1 values where the thesis has them; concrete is brick-like, metal is
+/// an opaque, very reflective, mirror-like aluminium.
+const BUILTIN_MATERIALS: [BuiltinMaterial; 12] = [
+    BuiltinMaterial {
+        name: "air",
+        transmittance_db: 0.0,
+        reflectivity_db: -5.963,
+        visibility_deg: 26.0,
+        diffuse_db: None,
+        opaque: false,
+        laser_transparency: 1.0,
+        mirror_coefficient: 0.0,
+    },
+    BuiltinMaterial {
+        name: "paper",
+        transmittance_db: -0.139,
+        reflectivity_db: -5.742,
+        visibility_deg: 26.0,
+        diffuse_db: None,
+        opaque: false,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.02,
+    },
+    BuiltinMaterial {
+        name: "polystyrene",
+        transmittance_db: -0.124,
+        reflectivity_db: -5.993,
+        visibility_deg: 26.0,
+        diffuse_db: None,
+        opaque: false,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.01,
+    },
+    BuiltinMaterial {
+        name: "cloth",
+        transmittance_db: -1.001,
+        reflectivity_db: -4.331,
+        visibility_deg: 26.0,
+        diffuse_db: Some(-6.0),
+        opaque: false,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.1,
+    },
+    BuiltinMaterial {
+        name: "cardboard",
+        transmittance_db: -2.779,
+        reflectivity_db: -2.875,
+        visibility_deg: 26.0,
+        diffuse_db: Some(-8.0),
+        opaque: false,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.2,
+    },
+    BuiltinMaterial {
+        name: "glass",
+        transmittance_db: -2.688,
+        reflectivity_db: -2.768,
+        visibility_deg: 18.0,
+        diffuse_db: None,
+        opaque: false,
+        laser_transparency: 0.9,
+        mirror_coefficient: 0.35,
+    },
+    BuiltinMaterial {
+        name: "spruce",
+        transmittance_db: -3.893,
+        reflectivity_db: -5.073,
+        visibility_deg: 26.0,
+        diffuse_db: Some(-6.0),
+        opaque: false,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.2,
+    },
+    BuiltinMaterial {
+        name: "aluminium",
+        transmittance_db: -6.370,
+        reflectivity_db: -1.703,
+        visibility_deg: 10.0,
+        diffuse_db: None,
+        opaque: true,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.9,
+    },
+    BuiltinMaterial {
+        name: "ytong",
+        transmittance_db: -6.530,
+        reflectivity_db: -0.371,
+        visibility_deg: 26.0,
+        diffuse_db: Some(-4.0),
+        opaque: true,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.45,
+    },
+    BuiltinMaterial {
+        name: "brick",
+        transmittance_db: -8.347,
+        reflectivity_db: -0.558,
+        visibility_deg: 26.0,
+        diffuse_db: Some(-4.0),
+        opaque: true,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.45,
+    },
+    BuiltinMaterial {
+        name: "concrete",
+        transmittance_db: -10.0,
+        reflectivity_db: -0.5,
+        visibility_deg: 26.0,
+        diffuse_db: Some(-4.0),
+        opaque: true,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.5,
+    },
+    BuiltinMaterial {
+        name: "metal",
+        transmittance_db: -40.0,
+        reflectivity_db: -0.2,
+        visibility_deg: 8.0,
+        diffuse_db: None,
+        opaque: true,
+        laser_transparency: 0.0,
+        mirror_coefficient: 0.95,
+    },
+];
+
+impl From<&BuiltinMaterial> for Material {
+    fn from(b: &BuiltinMaterial) -> Material {
+        Material {
+            name: b.name.to_string(),
+            transmittance_db: b.transmittance_db,
+            reflectivity_db: b.reflectivity_db,
+            visibility_deg: b.visibility_deg,
+            diffuse_db: b.diffuse_db,
+            opaque: b.opaque,
+            laser_transparency: b.laser_transparency,
+            mirror_coefficient: b.mirror_coefficient,
+        }
     }
 }
 
-/// The built-in materials. Table 6.1 values where the thesis has them; concrete
-/// is brick-like, metal is an opaque, very reflective, mirror-like aluminium.
+/// The built-in materials, in table order (the order of "known: ..." in messages).
 pub fn builtin_materials() -> Vec<Material> {
-    vec![
-        m("air", 0.0, -5.963, 26.0, None, false, 1.0, 0.0),
-        m("paper", -0.139, -5.742, 26.0, None, false, 0.0, 0.02),
-        m("polystyrene", -0.124, -5.993, 26.0, None, false, 0.0, 0.01),
-        m("cloth", -1.001, -4.331, 26.0, Some(-6.0), false, 0.0, 0.1),
-        m("cardboard", -2.779, -2.875, 26.0, Some(-8.0), false, 0.0, 0.2),
-        m("glass", -2.688, -2.768, 18.0, None, false, 0.9, 0.35),
-        m("spruce", -3.893, -5.073, 26.0, Some(-6.0), false, 0.0, 0.2),
-        m("aluminium", -6.370, -1.703, 10.0, None, true, 0.0, 0.9),
-        m("ytong", -6.530, -0.371, 26.0, Some(-4.0), true, 0.0, 0.45),
-        m("brick", -8.347, -0.558, 26.0, Some(-4.0), true, 0.0, 0.45),
-        m("concrete", -10.0, -0.5, 26.0, Some(-4.0), true, 0.0, 0.5),
-        m("metal", -40.0, -0.2, 8.0, None, true, 0.0, 0.95),
-    ]
+    BUILTIN_MATERIALS.iter().map(Material::from).collect()
 }
 
 impl Material {
@@ -103,16 +223,25 @@ impl Material {
         };
         let transmittance_db = need(spec.transmittance_db, base.map(|b| b.transmittance_db), "transmittance_db")?;
         let reflectivity_db = need(spec.reflectivity_db, base.map(|b| b.reflectivity_db), "reflectivity_db")?;
-        let visibility_deg = spec.visibility_deg.or(base.map(|b| b.visibility_deg)).unwrap_or(26.0);
+        let visibility_deg = spec.visibility_deg.or(base.map(|b| b.visibility_deg)).unwrap_or(DEFAULT_VISIBILITY_DEG);
         let diffuse_db = match (spec.diffuse, spec.diffuse_db) {
             (Some(false), _) => None,
             (_, Some(d)) => Some(d),
-            _ => base.map(|b| b.diffuse_db).unwrap_or(Some(-4.0)),
+            _ => base.map(|b| b.diffuse_db).unwrap_or(Some(DEFAULT_DIFFUSE_DB)),
         };
         let opaque = spec.opaque.or(base.map(|b| b.opaque)).unwrap_or(transmittance_db < OPAQUE_BELOW_TRANSMITTANCE_DB);
-        let laser_transparency = spec.laser_transparency.or(base.map(|b| b.laser_transparency)).unwrap_or(0.0);
-        let out =
-            m(name, transmittance_db, reflectivity_db, visibility_deg, diffuse_db, opaque, laser_transparency, 0.0);
+        let laser_transparency =
+            spec.laser_transparency.or(base.map(|b| b.laser_transparency)).unwrap_or(DEFAULT_LASER_TRANSPARENCY);
+        let out = Material {
+            name: name.to_string(),
+            transmittance_db,
+            reflectivity_db,
+            visibility_deg,
+            diffuse_db,
+            opaque,
+            laser_transparency,
+            mirror_coefficient: 0.0,
+        };
         let mirror_coefficient = spec
             .mirror_coefficient
             .or(base.map(|b| b.mirror_coefficient))
