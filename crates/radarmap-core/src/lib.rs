@@ -6,5 +6,7 @@
 pub mod config;
 pub mod constants;
 pub mod dsp;
+pub mod pose;
 
 pub use config::{ConfigError, Pattern, SensorConfig, Window};
+pub use pose::{Mount, Pose2};

@@ -91,7 +91,7 @@ impl PyScene {
     /// Robot truth pose (x_m, y_m, theta_rad) at `t_s`.
     fn robot_pose(&self, t_s: f64) -> (f64, f64, f64) {
         let p = self.inner.trajectory.pose(t_s);
-        (p.x_m, p.y_m, p.theta_rad)
+        (p.x_m, p.y_m, p.yaw_rad)
     }
     fn __repr__(&self) -> String {
         format!(
@@ -194,8 +194,8 @@ impl PySimulator {
         let d = PyDict::new(py);
         d.set_item("seq", m.seq)?;
         d.set_item("t_s", m.t_s)?;
-        d.set_item("robot", (m.robot.x_m, m.robot.y_m, m.robot.theta_rad))?;
-        d.set_item("odometry", (m.odometry.x_m, m.odometry.y_m, m.odometry.theta_rad))?;
+        d.set_item("robot", (m.robot.x_m, m.robot.y_m, m.robot.yaw_rad))?;
+        d.set_item("odometry", (m.odometry.x_m, m.odometry.y_m, m.odometry.yaw_rad))?;
         d.set_item("pan_rad", m.pan_rad)?;
         d.set_item("agc_gain_db", m.if_info.agc_gain_db)?;
         d.set_item("raw_if", m.raw_if.into_pyarray(py))?;
@@ -211,7 +211,7 @@ impl PySimulator {
         };
         let d = PyDict::new(py);
         d.set_item("t_s", s.t_s)?;
-        d.set_item("robot", (s.robot.x_m, s.robot.y_m, s.robot.theta_rad))?;
+        d.set_item("robot", (s.robot.x_m, s.robot.y_m, s.robot.yaw_rad))?;
         d.set_item("angle_min_rad", s.angle_min_rad)?;
         d.set_item("angle_increment_rad", s.angle_increment_rad)?;
         d.set_item("ranges_m", s.ranges_m.into_pyarray(py))?;
@@ -299,10 +299,10 @@ impl PySimulator {
             pan[i] = m.pan_rad;
             robot[[i, 0]] = m.robot.x_m;
             robot[[i, 1]] = m.robot.y_m;
-            robot[[i, 2]] = m.robot.theta_rad;
+            robot[[i, 2]] = m.robot.yaw_rad;
             odo[[i, 0]] = m.odometry.x_m;
             odo[[i, 1]] = m.odometry.y_m;
-            odo[[i, 2]] = m.odometry.theta_rad;
+            odo[[i, 2]] = m.odometry.yaw_rad;
         }
         let d = PyDict::new(py);
         d.set_item("raw_if", raw.into_pyarray(py))?;

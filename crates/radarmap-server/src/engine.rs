@@ -12,12 +12,13 @@
 //! - The acquisition thread idles while no client listens or while held.
 
 use crate::frame::Frame;
-use crate::frontend::{AcquireRequest, FrontEnd, Mount};
+use crate::frontend::{AcquireRequest, FrontEnd};
 use crate::hub::Hub;
 use crate::pan::{PanError, PanSource};
 use prost::bytes::Bytes;
 use radarmap_core::constants::BEAMWIDTH_DEG;
 use radarmap_core::dsp::RangeProcessor;
+use radarmap_core::Mount;
 use radarmap_core::{ConfigError, SensorConfig};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;

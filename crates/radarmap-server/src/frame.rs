@@ -1,9 +1,9 @@
 //! A processed measurement as shared by every client, and its wire form.
 
-use crate::frontend::{Mount, Pose2};
 use crate::hub::Kind;
 use crate::proto;
 use prost::bytes::Bytes;
+use radarmap_core::{Mount, Pose2};
 
 #[derive(Clone, Debug)]
 pub struct Frame {
@@ -71,7 +71,7 @@ impl Frame {
                 t_s: self.t_s,
                 x_m: p.x_m,
                 y_m: p.y_m,
-                theta_rad: p.theta_rad,
+                theta_rad: p.yaw_rad,
                 ground_truth: truth,
             })
         };

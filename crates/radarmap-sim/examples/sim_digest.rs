@@ -81,7 +81,7 @@ fn digest(scene: Scene) -> (u64, u64, u64, usize) {
         for p in [m.robot, m.odometry] {
             h_if.f64(p.x_m);
             h_if.f64(p.y_m);
-            h_if.f64(p.theta_rad);
+            h_if.f64(p.yaw_rad);
         }
         h_if.f64(m.pan_rad);
         hash_sensor(&mut h_if, &m.sensor);
@@ -110,7 +110,7 @@ fn digest(scene: Scene) -> (u64, u64, u64, usize) {
                 h_laser.f64(s.t_s);
                 h_laser.f64(s.robot.x_m);
                 h_laser.f64(s.robot.y_m);
-                h_laser.f64(s.robot.theta_rad);
+                h_laser.f64(s.robot.yaw_rad);
                 h_laser.f64(s.angle_min_rad);
                 h_laser.f64(s.angle_increment_rad);
                 h_laser.f64(s.max_range_m);

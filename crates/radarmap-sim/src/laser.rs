@@ -4,7 +4,7 @@
 
 use crate::geometry::{ray_circle, ray_segment, Vec2};
 use crate::scene::{LaserSpec, Scene};
-use crate::trajectory::Pose2;
+use radarmap_core::Pose2;
 use rand::Rng;
 use rand_distr::StandardNormal;
 
@@ -24,7 +24,7 @@ pub struct LaserScan {
 
 /// Casts one scan from `robot` at scene time `t_s`.
 pub fn cast_scan<R: Rng>(scene: &Scene, spec: &LaserSpec, robot: Pose2, t_s: f64, rng: &mut R) -> LaserScan {
-    let (c, s) = (robot.theta_rad.cos(), robot.theta_rad.sin());
+    let (c, s) = (robot.yaw_rad.cos(), robot.yaw_rad.sin());
     let o = Vec2::new(robot.x_m + c * spec.x_m - s * spec.y_m, robot.y_m + s * spec.x_m + c * spec.y_m);
     let n = spec.beams as usize;
     let full_circle = (spec.fov_rad - std::f64::consts::TAU).abs() < 1e-9;
@@ -42,7 +42,7 @@ pub fn cast_scan<R: Rng>(scene: &Scene, spec: &LaserSpec, robot: Pose2, t_s: f64
     let mut hits: Vec<(f64, Option<usize>)> = Vec::with_capacity(16);
     let mut ranges = Vec::with_capacity(n);
     for i in 0..n {
-        let a = robot.theta_rad + spec.yaw_rad + angle_min + inc * i as f64;
+        let a = robot.yaw_rad + spec.yaw_rad + angle_min + inc * i as f64;
         let d = Vec2::from_angle(a);
         hits.clear();
         for seg in &scene.segments {

@@ -25,6 +25,6 @@ pub use laser::LaserScan;
 pub use materials::Material;
 pub use params::{IfChainParams, PropagationParams};
 pub use propagation::{Return, ReturnKind, ReturnSource, SensorPose};
-pub use scene::{Mount, Scene, SceneError, TargetKind};
+pub use radarmap_core::{Mount, Pose2};
+pub use scene::{Scene, SceneError, TargetKind};
 pub use simulator::{Measurement, MeasurementMeta, Simulator};
-pub use trajectory::Pose2;

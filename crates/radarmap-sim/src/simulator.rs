@@ -5,9 +5,8 @@ use crate::geometry::{wrap_angle, Vec2};
 use crate::ifchain::{IfChain, IfInfo};
 use crate::laser::{cast_scan, LaserScan};
 use crate::propagation::{Propagator, Return, SensorPose};
-use crate::scene::{Mount, Scene, SceneError};
-use crate::trajectory::Pose2;
-use radarmap_core::SensorConfig;
+use crate::scene::{Scene, SceneError};
+use radarmap_core::{Mount, Pose2, SensorConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -128,15 +127,7 @@ impl Simulator {
 
     /// World pose of the sensor for robot pose `robot` and pan.
     pub fn sensor_pose(&self, robot: Pose2, pan_rad: f64) -> SensorPose {
-        let m = &self.scene.mount;
-        let (c, s) = (robot.theta_rad.cos(), robot.theta_rad.sin());
-        SensorPose {
-            x_m: robot.x_m + c * m.x_m - s * m.y_m,
-            y_m: robot.y_m + s * m.x_m + c * m.y_m,
-            z_m: m.z_m,
-            yaw_rad: wrap_angle(robot.theta_rad + m.yaw_rad + pan_rad),
-            tilt_rad: m.tilt_rad,
-        }
+        SensorPose::on_robot(robot, &self.scene.mount, pan_rad)
     }
 
     fn sensor_velocity(&self, t_s: f64) -> Vec2 {
@@ -151,18 +142,18 @@ impl Simulator {
         let prev = self.last_truth;
         let (dx, dy) = (truth.x_m - prev.x_m, truth.y_m - prev.y_m);
         let dist = dx.hypot(dy);
-        let dth = wrap_angle(truth.theta_rad - prev.theta_rad);
+        let dth = wrap_angle(truth.yaw_rad - prev.yaw_rad);
         // Direction of travel relative to the previous heading (≈ 0 for a diff-drive robot).
-        let rel = if dist > 1e-12 { wrap_angle(dy.atan2(dx) - prev.theta_rad) } else { 0.0 };
+        let rel = if dist > 1e-12 { wrap_angle(dy.atan2(dx) - prev.yaw_rad) } else { 0.0 };
         let g = |r: &mut ChaCha8Rng| -> f64 { r.sample(StandardNormal) };
         let dist_n = dist * (1.0 + n.translation_std_frac * g(&mut self.odo_rng));
         let rot_sd = n.rotation_std_frac * dth.abs() + n.drift_std_deg_per_m.to_radians() * dist;
         let dth_n = dth + rot_sd * g(&mut self.odo_rng);
-        let th = self.odo.theta_rad;
+        let th = self.odo.yaw_rad;
         self.odo = Pose2 {
             x_m: self.odo.x_m + dist_n * (th + rel).cos(),
             y_m: self.odo.y_m + dist_n * (th + rel).sin(),
-            theta_rad: wrap_angle(th + dth_n),
+            yaw_rad: wrap_angle(th + dth_n),
         };
         self.last_truth = truth;
     }

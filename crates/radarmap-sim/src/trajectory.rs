@@ -2,14 +2,7 @@
 //! spot, or samples (t, x, y, θ) from a CSV file, interpolated linearly.
 
 use crate::geometry::wrap_angle;
-
-/// Planar robot pose in the world frame.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Pose2 {
-    pub x_m: f64,
-    pub y_m: f64,
-    pub theta_rad: f64,
-}
+use radarmap_core::Pose2;
 
 #[derive(Clone, Debug)]
 pub enum Phase {
@@ -22,7 +15,7 @@ pub enum Trajectory {
     /// Turn-then-drive phases; the pose holds after the last one.
     Phases { phases: Vec<Phase>, start: Pose2 },
     /// Samples sorted by time; `theta` unwrapped so interpolation never jumps.
-    Samples { t_s: Vec<f64>, x_m: Vec<f64>, y_m: Vec<f64>, theta_rad: Vec<f64> },
+    Samples { t_s: Vec<f64>, x_m: Vec<f64>, y_m: Vec<f64>, yaw_rad: Vec<f64> },
 }
 
 impl Trajectory {
@@ -40,7 +33,7 @@ impl Trajectory {
             .map(|w| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]))
             .unwrap_or(0.0);
         let mut heading = start_heading_rad.unwrap_or(first_heading);
-        let start = Pose2 { x_m: points[0][0], y_m: points[0][1], theta_rad: heading };
+        let start = Pose2 { x_m: points[0][0], y_m: points[0][1], yaw_rad: heading };
         let mut phases = Vec::new();
         for w in points.windows(2) {
             let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
@@ -88,7 +81,7 @@ impl Trajectory {
             };
             th.push(v);
         }
-        Trajectory::Samples { t_s: t, x_m: x, y_m: y, theta_rad: th }
+        Trajectory::Samples { t_s: t, x_m: x, y_m: y, yaw_rad: th }
     }
 
     /// Time of the last motion (s); the pose is constant afterwards.
@@ -115,10 +108,10 @@ impl Trajectory {
                         Phase::Turn { x, y, from, delta, duration_s } => {
                             if t < duration_s {
                                 let th = from + delta * t / duration_s;
-                                return Pose2 { x_m: x, y_m: y, theta_rad: wrap_angle(th) };
+                                return Pose2 { x_m: x, y_m: y, yaw_rad: wrap_angle(th) };
                             }
                             t -= duration_s;
-                            last = Pose2 { x_m: x, y_m: y, theta_rad: wrap_angle(from + delta) };
+                            last = Pose2 { x_m: x, y_m: y, yaw_rad: wrap_angle(from + delta) };
                         }
                         Phase::Drive { x0, y0, x1, y1, theta, duration_s } => {
                             if t < duration_s {
@@ -126,28 +119,28 @@ impl Trajectory {
                                 return Pose2 {
                                     x_m: x0 + (x1 - x0) * u,
                                     y_m: y0 + (y1 - y0) * u,
-                                    theta_rad: wrap_angle(theta),
+                                    yaw_rad: wrap_angle(theta),
                                 };
                             }
                             t -= duration_s;
-                            last = Pose2 { x_m: x1, y_m: y1, theta_rad: wrap_angle(theta) };
+                            last = Pose2 { x_m: x1, y_m: y1, yaw_rad: wrap_angle(theta) };
                         }
                     }
                 }
                 last
             }
-            Trajectory::Samples { t_s: ts, x_m, y_m, theta_rad } => {
+            Trajectory::Samples { t_s: ts, x_m, y_m, yaw_rad } => {
                 let n = ts.len();
                 if t_s <= ts[0] {
-                    return Pose2 { x_m: x_m[0], y_m: y_m[0], theta_rad: wrap_angle(theta_rad[0]) };
+                    return Pose2 { x_m: x_m[0], y_m: y_m[0], yaw_rad: wrap_angle(yaw_rad[0]) };
                 }
                 if t_s >= ts[n - 1] {
-                    return Pose2 { x_m: x_m[n - 1], y_m: y_m[n - 1], theta_rad: wrap_angle(theta_rad[n - 1]) };
+                    return Pose2 { x_m: x_m[n - 1], y_m: y_m[n - 1], yaw_rad: wrap_angle(yaw_rad[n - 1]) };
                 }
                 let i = ts.partition_point(|&v| v <= t_s).max(1) - 1;
                 let u = (t_s - ts[i]) / (ts[i + 1] - ts[i]);
                 let lerp = |a: &[f64]| a[i] + (a[i + 1] - a[i]) * u;
-                Pose2 { x_m: lerp(x_m), y_m: lerp(y_m), theta_rad: wrap_angle(lerp(theta_rad)) }
+                Pose2 { x_m: lerp(x_m), y_m: lerp(y_m), yaw_rad: wrap_angle(lerp(yaw_rad)) }
             }
         }
     }
@@ -194,11 +187,11 @@ mod tests {
         // 4 s drive, 1 s turn (90° at 90°/s), 2 s drive.
         assert!((tr.duration_s() - 7.0).abs() < 1e-12);
         let p = tr.pose(2.0);
-        assert!((p.x_m - 1.0).abs() < 1e-12 && p.theta_rad.abs() < 1e-12);
+        assert!((p.x_m - 1.0).abs() < 1e-12 && p.yaw_rad.abs() < 1e-12);
         let p = tr.pose(4.5);
-        assert!((p.x_m - 2.0).abs() < 1e-12 && (p.theta_rad - FRAC_PI_2 / 2.0).abs() < 1e-12);
+        assert!((p.x_m - 2.0).abs() < 1e-12 && (p.yaw_rad - FRAC_PI_2 / 2.0).abs() < 1e-12);
         let p = tr.pose(100.0);
-        assert!((p.y_m - 1.0).abs() < 1e-12 && (p.theta_rad - FRAC_PI_2).abs() < 1e-12);
+        assert!((p.y_m - 1.0).abs() < 1e-12 && (p.yaw_rad - FRAC_PI_2).abs() < 1e-12);
     }
 
     #[test]
@@ -207,7 +200,7 @@ mod tests {
         let tr = Trajectory::from_samples(&rows);
         let p = tr.pose(0.5);
         assert!((p.x_m - 0.5).abs() < 1e-12);
-        assert!((p.theta_rad.abs() - std::f64::consts::PI).abs() < 1e-9, "{}", p.theta_rad);
+        assert!((p.yaw_rad.abs() - std::f64::consts::PI).abs() < 1e-9, "{}", p.yaw_rad);
         assert!(parse_csv("0,0,0\n").unwrap_err().contains("line 1"));
     }
 }

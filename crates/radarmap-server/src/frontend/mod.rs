@@ -6,31 +6,8 @@ pub mod sim;
 pub mod spi;
 pub mod tone;
 
-use radarmap_core::SensorConfig;
+use radarmap_core::{Mount, Pose2, SensorConfig};
 use std::fmt;
-
-/// Planar pose in the world frame (x, y in metres, theta in radians).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Pose2 {
-    pub x_m: f64,
-    pub y_m: f64,
-    pub theta_rad: f64,
-}
-
-/// Where the sensor sits on the robot (yaw 90° = facing left).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Mount {
-    pub x_m: f64,
-    pub y_m: f64,
-    pub z_m: f64,
-    pub yaw_rad: f64,
-}
-
-impl Default for Mount {
-    fn default() -> Self {
-        Mount { x_m: 0.0, y_m: 0.0, z_m: 0.5, yaw_rad: std::f64::consts::FRAC_PI_2 }
-    }
-}
 
 /// What the pipeline asks of one acquisition.
 #[derive(Clone, Copy, Debug)]

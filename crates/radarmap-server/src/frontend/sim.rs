@@ -8,8 +8,8 @@
 //! its own seeded generator; the poses differ from `radarmap simulate`'s
 //! noise draw but follow the same statistics.
 
-use super::{AcquireMeta, AcquireRequest, FrontEnd, FrontEndError, Mount, Pose2};
-use radarmap_core::SensorConfig;
+use super::{AcquireMeta, AcquireRequest, FrontEnd, FrontEndError};
+use radarmap_core::{Mount, Pose2, SensorConfig};
 use radarmap_sim::geometry::wrap_angle;
 use radarmap_sim::{Scene, Simulator, Vec2};
 use std::path::Path;
@@ -21,10 +21,6 @@ pub struct SimFrontEnd {
     odo: Pose2,
     last_truth: Option<Pose2>,
     rng: u64,
-}
-
-fn to_pose(p: radarmap_sim::Pose2) -> Pose2 {
-    Pose2 { x_m: p.x_m, y_m: p.y_m, theta_rad: p.theta_rad }
 }
 
 impl SimFrontEnd {
@@ -39,7 +35,7 @@ impl SimFrontEnd {
 
     pub fn new(scene: Scene, seed: Option<u64>) -> Result<Self, String> {
         let sim = Simulator::new(scene.clone(), None, seed).map_err(|e| e.to_string())?;
-        let start = to_pose(scene.trajectory.pose(0.0));
+        let start = scene.trajectory.pose(0.0);
         let rng = 0x5DEE_CE66_D1CE_4E5Bu64 ^ sim.seed().wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
         Ok(SimFrontEnd { scene, seed, sim, odo: start, last_truth: None, rng })
     }
@@ -65,16 +61,16 @@ impl SimFrontEnd {
         let n = self.scene.odometry_noise.clone();
         let (dx, dy) = (truth.x_m - prev.x_m, truth.y_m - prev.y_m);
         let dist = dx.hypot(dy);
-        let dth = wrap_angle(truth.theta_rad - prev.theta_rad);
-        let rel = if dist > 1e-12 { wrap_angle(dy.atan2(dx) - prev.theta_rad) } else { 0.0 };
+        let dth = wrap_angle(truth.yaw_rad - prev.yaw_rad);
+        let rel = if dist > 1e-12 { wrap_angle(dy.atan2(dx) - prev.yaw_rad) } else { 0.0 };
         let dist_n = dist * (1.0 + n.translation_std_frac * self.gauss());
         let rot_sd = n.rotation_std_frac * dth.abs() + n.drift_std_deg_per_m.to_radians() * dist;
         let dth_n = dth + rot_sd * self.gauss();
-        let th = self.odo.theta_rad;
+        let th = self.odo.yaw_rad;
         self.odo = Pose2 {
             x_m: self.odo.x_m + dist_n * (th + rel).cos(),
             y_m: self.odo.y_m + dist_n * (th + rel).sin(),
-            theta_rad: wrap_angle(th + dth_n),
+            yaw_rad: wrap_angle(th + dth_n),
         };
         self.last_truth = Some(truth);
     }
@@ -95,11 +91,10 @@ impl FrontEnd for SimFrontEnd {
 
     fn acquire(&mut self, req: &AcquireRequest, buf: &mut Vec<i16>) -> Result<AcquireMeta, FrontEndError> {
         let t_s = req.t_s;
-        let truth = to_pose(self.scene.trajectory.pose(t_s));
+        let truth = self.scene.trajectory.pose(t_s);
         self.step_odometry(truth);
         let pan = if req.pan_rad.is_finite() { req.pan_rad } else { 0.0 };
-        let robot = radarmap_sim::Pose2 { x_m: truth.x_m, y_m: truth.y_m, theta_rad: truth.theta_rad };
-        let pose = self.sim.sensor_pose(robot, pan);
+        let pose = self.sim.sensor_pose(truth, pan);
         let dt = 1e-3;
         let ahead = self.sim.sensor_pose(self.scene.trajectory.pose(t_s + dt), pan);
         let vel = Vec2::new((ahead.x_m - pose.x_m) / dt, (ahead.y_m - pose.y_m) / dt);
@@ -117,8 +112,7 @@ impl FrontEnd for SimFrontEnd {
     }
 
     fn mount(&self) -> Mount {
-        let m = &self.scene.mount;
-        Mount { x_m: m.x_m, y_m: m.y_m, z_m: m.z_m, yaw_rad: m.yaw_rad }
+        self.scene.mount
     }
 
     fn initial_config(&self) -> Option<SensorConfig> {

@@ -19,8 +19,10 @@ mod walls;
 use crate::antenna::Antenna;
 use crate::geometry::{ray_segment, wrap_angle, Segment, Vec2};
 use crate::scene::{Scene, TargetKind};
+use radarmap_core::{Mount, Pose2};
 
-/// World pose of the radar itself (not the robot).
+/// World pose of the radar itself (not the robot): the propagation needs its
+/// height and tilt too, which a planar [`Pose2`] has not.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct SensorPose {
     pub x_m: f64,
@@ -30,6 +32,21 @@ pub struct SensorPose {
     pub yaw_rad: f64,
     /// Boresight elevation, positive up (rad).
     pub tilt_rad: f64,
+}
+
+impl SensorPose {
+    /// The radar on `mount` of a robot at `robot`, panned by `pan_rad` about the mount yaw.
+    pub fn on_robot(robot: Pose2, mount: &Mount, pan_rad: f64) -> SensorPose {
+        let m = mount;
+        let (c, s) = (robot.yaw_rad.cos(), robot.yaw_rad.sin());
+        SensorPose {
+            x_m: robot.x_m + c * m.x_m - s * m.y_m,
+            y_m: robot.y_m + s * m.x_m + c * m.y_m,
+            z_m: m.z_m,
+            yaw_rad: wrap_angle(robot.yaw_rad + m.yaw_rad + pan_rad),
+            tilt_rad: m.tilt_rad,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

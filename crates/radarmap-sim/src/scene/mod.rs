@@ -8,7 +8,7 @@ use crate::geometry::{Segment, Vec2};
 use crate::materials::Material;
 use crate::params::{IfChainParams, PropagationParams};
 use crate::trajectory::Trajectory;
-use radarmap_core::SensorConfig;
+use radarmap_core::{Mount, SensorConfig};
 use serde::Deserialize;
 use std::fmt;
 
@@ -103,16 +103,6 @@ pub struct Plane {
     pub clutter_sigma0: f64,
 }
 
-/// Where the radar sits on the robot.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Mount {
-    pub x_m: f64,
-    pub y_m: f64,
-    pub z_m: f64,
-    pub yaw_rad: f64,
-    pub tilt_rad: f64,
-}
-
 /// Triangle-wave pan about the mount yaw.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sweep {
@@ -189,9 +179,6 @@ pub const DEFAULT_TARGET_RADIUS_M: f64 = 0.1;
 pub const MAX_ABS_RCS_DBSM: f64 = 100.0;
 /// Height of a floor that names none (m).
 pub const DEFAULT_FLOOR_HEIGHT_M: f64 = 0.0;
-/// Sensor mount when the file gives none: half a metre up, facing left of the robot.
-pub const DEFAULT_MOUNT_Z_M: f64 = 0.5;
-pub const DEFAULT_MOUNT_YAW_DEG: f64 = 90.0;
 pub const MAX_SWEEP_AMPLITUDE_DEG: f64 = 180.0;
 /// Laser scanner defaults: a SICK-like 180° scanner.
 pub const DEFAULT_LASER_BEAMS: u32 = 180;

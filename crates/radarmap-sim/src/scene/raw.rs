@@ -5,10 +5,11 @@
 use super::{serr, OdometryNoise, SceneError, TargetKind};
 use super::{
     DEFAULT_LASER_BEAMS, DEFAULT_LASER_FOV_DEG, DEFAULT_LASER_MAX_RANGE_M, DEFAULT_LASER_NOISE_STD_M,
-    DEFAULT_LASER_RATE_HZ, DEFAULT_LASER_TARGET_RADIUS_M, DEFAULT_MOUNT_YAW_DEG, DEFAULT_MOUNT_Z_M,
+    DEFAULT_LASER_RATE_HZ, DEFAULT_LASER_TARGET_RADIUS_M,
 };
 use crate::materials::MaterialSpec;
 use crate::params::{IfChainParams, PropagationParams};
+use radarmap_core::pose::{DEFAULT_MOUNT_YAW_DEG, DEFAULT_MOUNT_Z_M};
 use radarmap_core::SensorConfig;
 use serde::Deserialize;
 use std::collections::BTreeMap;
