@@ -9,6 +9,7 @@
 //! [`simulator`] (the run).
 
 pub mod antenna;
+pub mod error;
 pub mod geometry;
 pub mod ifchain;
 pub mod laser;
@@ -19,6 +20,7 @@ pub mod scene;
 pub mod simulator;
 pub mod trajectory;
 
+pub use error::SimError;
 pub use geometry::Vec2;
 pub use ifchain::{bandpass_response, IfChain, IfInfo};
 pub use laser::LaserScan;
@@ -26,5 +28,5 @@ pub use materials::Material;
 pub use params::{IfChainParams, PropagationParams};
 pub use propagation::{Return, ReturnKind, ReturnSource, SensorPose};
 pub use radarmap_core::{Mount, Pose2};
-pub use scene::{Scene, SceneError, TargetKind};
+pub use scene::{Scene, TargetKind};
 pub use simulator::{Measurement, MeasurementMeta, Simulator};

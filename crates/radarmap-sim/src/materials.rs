@@ -10,6 +10,7 @@
 //! "Transmittance" is the reflector's reading with the sample relative to
 //! without: the two-way factor, so the one-way amplitude factor is 10^(T/40).
 
+use crate::error::SimError;
 use serde::Deserialize;
 
 /// A resolved material (all fields known).
@@ -217,9 +218,9 @@ pub fn builtin_materials() -> Vec<Material> {
 impl Material {
     /// Builds a material from a scene entry, starting from `base` when it overrides one.
     /// Errors name the missing or bad field (relative to the entry).
-    pub fn from_spec(name: &str, spec: &MaterialSpec, base: Option<&Material>) -> Result<Material, (String, String)> {
-        let need = |v: Option<f64>, b: Option<f64>, field: &str| -> Result<f64, (String, String)> {
-            v.or(b).ok_or_else(|| (field.to_string(), "missing (expected a number of dB)".to_string()))
+    pub fn from_spec(name: &str, spec: &MaterialSpec, base: Option<&Material>) -> Result<Material, SimError> {
+        let need = |v: Option<f64>, b: Option<f64>, field: &str| -> Result<f64, SimError> {
+            v.or(b).ok_or_else(|| SimError::field(field, "missing (expected a number of dB)"))
         };
         let transmittance_db = need(spec.transmittance_db, base.map(|b| b.transmittance_db), "transmittance_db")?;
         let reflectivity_db = need(spec.reflectivity_db, base.map(|b| b.reflectivity_db), "reflectivity_db")?;
@@ -247,12 +248,12 @@ impl Material {
             .or(base.map(|b| b.mirror_coefficient))
             .unwrap_or_else(|| out.derived_mirror_coefficient());
         let out = Material { mirror_coefficient, ..out };
-        out.check().map_err(|(f, e)| (f.to_string(), e))?;
+        out.check()?;
         Ok(out)
     }
 
-    fn check(&self) -> Result<(), (&'static str, String)> {
-        let bad = |f: &'static str, v: f64, e: &str| Err((f, format!("{v} is invalid (expected {e})")));
+    fn check(&self) -> Result<(), SimError> {
+        let bad = |f: &str, v: f64, e: &str| Err(SimError::invalid(f, v, e));
         if !(self.transmittance_db.is_finite() && self.transmittance_db <= 0.0) {
             return bad("transmittance_db", self.transmittance_db, "a number of dB ≤ 0");
         }

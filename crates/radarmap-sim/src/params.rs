@@ -5,6 +5,7 @@
 // Negated comparisons are deliberate: NaN must fail the checks.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::error::SimError;
 use serde::{Deserialize, Serialize};
 
 /// Antenna, radar-equation and multipath constants.
@@ -129,13 +130,13 @@ impl Default for IfChainParams {
 }
 
 impl PropagationParams {
-    /// First invalid field as (name, message).
-    pub fn check(&self) -> Result<(), (String, String)> {
-        let pos = |n: &str, v: f64| -> Result<(), (String, String)> {
+    /// The first invalid field, named relative to the section.
+    pub fn check(&self) -> Result<(), SimError> {
+        let pos = |n: &str, v: f64| -> Result<(), SimError> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err((n.to_string(), format!("{v} is invalid (expected a positive number)")))
+                Err(SimError::invalid(n, v, "a positive number"))
             }
         };
         pos("beamwidth_3db_deg", self.beamwidth_3db_deg)?;
@@ -147,25 +148,23 @@ impl PropagationParams {
         pos("clutter_patch_m", self.clutter_patch_m)?;
         pos("clutter_max_range_m", self.clutter_max_range_m)?;
         if !(self.fan_floor_two_way_db < -3.0) {
-            return Err((
-                "fan_floor_two_way_db".into(),
-                format!("{} is invalid (expected a number of dB below -3)", self.fan_floor_two_way_db),
+            return Err(SimError::invalid(
+                "fan_floor_two_way_db",
+                self.fan_floor_two_way_db,
+                "a number of dB below -3",
             ));
         }
         if !(1..=1000).contains(&self.rays_per_beam) {
-            return Err((
-                "rays_per_beam".into(),
-                format!("{} is invalid (expected an integer in 1..=1000)", self.rays_per_beam),
-            ));
+            return Err(SimError::invalid("rays_per_beam", self.rays_per_beam, "an integer in 1..=1000"));
         }
         Ok(())
     }
 }
 
 impl IfChainParams {
-    /// First invalid field as (name, message).
-    pub fn check(&self) -> Result<(), (String, String)> {
-        let bad = |n: &str, v: String, e: &str| Err((n.to_string(), format!("{v} is invalid (expected {e})")));
+    /// The first invalid field, named relative to the section.
+    pub fn check(&self) -> Result<(), SimError> {
+        let bad = |n: &str, v: String, e: &str| Err(SimError::invalid(n, v, e));
         if !(self.highpass_hz > 0.0 && self.highpass_hz < self.lowpass_hz) {
             return bad("highpass_hz", self.highpass_hz.to_string(), "a positive frequency below lowpass_hz");
         }

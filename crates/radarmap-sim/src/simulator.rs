@@ -1,11 +1,12 @@
 //! The simulator: drives the robot along its trajectory, places the sensor,
 //! propagates, synthesizes the raw IF; also odometry and laser scans.
 
+use crate::error::SimError;
 use crate::geometry::{wrap_angle, Vec2};
 use crate::ifchain::{IfChain, IfInfo};
 use crate::laser::{cast_scan, LaserScan};
 use crate::propagation::{Propagator, Return, SensorPose};
-use crate::scene::{Scene, SceneError};
+use crate::scene::Scene;
 use radarmap_core::{Mount, Pose2, SensorConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -65,12 +66,9 @@ impl Simulator {
         scene: Scene,
         config_override: Option<SensorConfig>,
         seed_override: Option<u64>,
-    ) -> Result<Simulator, SceneError> {
+    ) -> Result<Simulator, SimError> {
         let config = config_override.unwrap_or_else(|| scene.config.clone());
-        config.validate().map_err(|e| SceneError {
-            path: format!("sensor.config.{}", e.field),
-            message: format!("{} is invalid (expected {})", e.value, e.expected),
-        })?;
+        config.validate()?;
         let seed = seed_override.unwrap_or(scene.seed);
         let prop = Propagator::new(&scene);
         let ifc = IfChain::new(&config, &scene.if_chain);

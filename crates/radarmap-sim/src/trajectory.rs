@@ -1,6 +1,7 @@
 //! Robot trajectories: waypoints driven at constant speed with turns on the
 //! spot, or samples (t, x, y, θ) from a CSV file, interpolated linearly.
 
+use crate::error::SimError;
 use crate::geometry::wrap_angle;
 use radarmap_core::Pose2;
 
@@ -147,8 +148,7 @@ impl Trajectory {
 }
 
 /// Parses `t,x,y,theta` CSV text (header line and `#` comments allowed).
-/// Errors are (line number, message).
-pub fn parse_csv(text: &str) -> Result<Vec<[f64; 4]>, String> {
+pub fn parse_csv(text: &str) -> Result<Vec<[f64; 4]>, SimError> {
     let mut rows: Vec<[f64; 4]> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();
@@ -161,17 +161,21 @@ pub fn parse_csv(text: &str) -> Result<Vec<[f64; 4]>, String> {
             Some(v) if v.len() >= 4 && v.iter().all(|x| x.is_finite()) => {
                 if let Some(prev) = rows.last() {
                     if v[0] <= prev[0] {
-                        return Err(format!("line {}: time {} does not increase (expected increasing t)", i + 1, v[0]));
+                        let message = format!("time {} does not increase (expected increasing t)", v[0]);
+                        return Err(SimError::CsvLine { line: i + 1, message });
                     }
                 }
                 rows.push([v[0], v[1], v[2], v[3]]);
             }
             _ if rows.is_empty() && parts.first().is_some_and(|p| p.parse::<f64>().is_err()) => continue, // header
-            _ => return Err(format!("line {}: '{}' is invalid (expected 4 numbers t,x,y,theta)", i + 1, l)),
+            _ => {
+                let message = format!("'{l}' is invalid (expected 4 numbers t,x,y,theta)");
+                return Err(SimError::CsvLine { line: i + 1, message });
+            }
         }
     }
     if rows.is_empty() {
-        return Err("no samples (expected rows t,x,y,theta)".to_string());
+        return Err(SimError::CsvEmpty);
     }
     Ok(rows)
 }
@@ -201,6 +205,6 @@ mod tests {
         let p = tr.pose(0.5);
         assert!((p.x_m - 0.5).abs() < 1e-12);
         assert!((p.yaw_rad.abs() - std::f64::consts::PI).abs() < 1e-9, "{}", p.yaw_rad);
-        assert!(parse_csv("0,0,0\n").unwrap_err().contains("line 1"));
+        assert!(parse_csv("0,0,0\n").unwrap_err().to_string().contains("line 1"));
     }
 }

@@ -4,41 +4,13 @@
 mod raw;
 mod resolve;
 
+use crate::error::SimError;
 use crate::geometry::{Segment, Vec2};
 use crate::materials::Material;
 use crate::params::{IfChainParams, PropagationParams};
 use crate::trajectory::Trajectory;
 use radarmap_core::{Mount, SensorConfig};
 use serde::Deserialize;
-use std::fmt;
-
-/// A scene that does not follow the format: one line naming the field path,
-/// the value and what was expected.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SceneError {
-    pub path: String,
-    pub message: String,
-}
-
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.path.is_empty() {
-            write!(f, "{}", self.message)
-        } else {
-            write!(f, "{}: {}", self.path, self.message)
-        }
-    }
-}
-
-impl std::error::Error for SceneError {}
-
-fn serr(path: impl Into<String>, message: impl Into<String>) -> SceneError {
-    SceneError { path: path.into(), message: message.into() }
-}
-
-fn invalid(path: impl Into<String>, value: impl fmt::Display, expected: &str) -> SceneError {
-    serr(path, format!("{value} is invalid (expected {expected})"))
-}
 
 #[derive(Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -193,7 +165,7 @@ pub const MAX_LASER_FOV_DEG: f64 = 360.0;
 impl Scene {
     /// Parses and validates a scene. `load_file` reads files the scene names
     /// (the trajectory CSV), relative to wherever the caller decides.
-    pub fn from_yaml_str(text: &str, load_file: &dyn Fn(&str) -> Result<String, String>) -> Result<Scene, SceneError> {
+    pub fn from_yaml_str(text: &str, load_file: &dyn Fn(&str) -> Result<String, String>) -> Result<Scene, SimError> {
         let raw = raw::parse(text)?;
         resolve::resolve(raw, load_file)
     }

@@ -2,11 +2,12 @@
 //! the order serde lists in "expected one of" messages), and parsing with the
 //! field path of the first error.
 
-use super::{serr, OdometryNoise, SceneError, TargetKind};
+use super::{OdometryNoise, TargetKind};
 use super::{
     DEFAULT_LASER_BEAMS, DEFAULT_LASER_FOV_DEG, DEFAULT_LASER_MAX_RANGE_M, DEFAULT_LASER_NOISE_STD_M,
     DEFAULT_LASER_RATE_HZ, DEFAULT_LASER_TARGET_RADIUS_M,
 };
+use crate::error::SimError;
 use crate::materials::MaterialSpec;
 use crate::params::{IfChainParams, PropagationParams};
 use radarmap_core::pose::{DEFAULT_MOUNT_YAW_DEG, DEFAULT_MOUNT_Z_M};
@@ -15,13 +16,16 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 /// Parses `text` into the raw scene; errors carry the field path.
-pub(super) fn parse(text: &str) -> Result<RawScene, SceneError> {
+pub(super) fn parse(text: &str) -> Result<RawScene, SimError> {
     if text.trim().is_empty() {
-        return Err(serr("scene", "empty document (expected a YAML mapping with walls, robot, sensor, ...)"));
+        return Err(SimError::field(
+            "scene",
+            "empty document (expected a YAML mapping with walls, robot, sensor, ...)",
+        ));
     }
     // Syntax first, so a malformed file is reported as such and not as a bad field.
     if let Err(e) = serde_yaml::from_str::<serde_yaml::Value>(text) {
-        return Err(serr("scene", format!("malformed YAML: {}", yaml_message(&e))));
+        return Err(SimError::field("scene", format!("malformed YAML: {}", yaml_message(&e))));
     }
     let de = serde_yaml::Deserializer::from_str(text);
     match serde_path_to_error::deserialize(de) {
@@ -45,13 +49,13 @@ pub(super) fn parse(text: &str) -> Result<RawScene, SceneError> {
                         format!("{path}.{field}")
                     };
                     let tail = tail.trim_start_matches(',').trim();
-                    return Err(serr(full, format!("unknown field ({tail})")));
+                    return Err(SimError::field(full, format!("unknown field ({tail})")));
                 }
             }
             if path == "." || path.is_empty() {
-                return Err(serr("scene", msg));
+                return Err(SimError::field("scene", msg));
             }
-            Err(serr(path, msg))
+            Err(SimError::field(path, msg))
         }
     }
 }

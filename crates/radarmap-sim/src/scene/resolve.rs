@@ -15,10 +15,10 @@ const STILL_TURN_RATE_RAD_S: f64 = 1.0;
 
 type FileLoader<'a> = &'a dyn Fn(&str) -> Result<String, String>;
 
-pub(super) fn resolve(raw: RawScene, load_file: FileLoader) -> Result<Scene, SceneError> {
+pub(super) fn resolve(raw: RawScene, load_file: FileLoader) -> Result<Scene, SimError> {
     if let Some(v) = raw.version {
         if v != SCENE_FORMAT_VERSION {
-            return Err(invalid("version", v, "1"));
+            return Err(SimError::invalid("version", v, "1"));
         }
     }
     let materials = materials(&raw.materials)?;
@@ -34,9 +34,9 @@ pub(super) fn resolve(raw: RawScene, load_file: FileLoader) -> Result<Scene, Sce
     let laser = raw.laser.map(laser).transpose()?;
     let duration_s = raw.duration_s.map(|d| finite_pos("duration_s", d, "a positive number of s")).transpose()?;
     let propagation = raw.propagation.unwrap_or_default();
-    propagation.check().map_err(|(f, e)| serr(format!("propagation.{f}"), e))?;
+    propagation.check().map_err(|e| e.under("propagation"))?;
     let if_chain = raw.if_chain.unwrap_or_default();
-    if_chain.check().map_err(|(f, e)| serr(format!("if_chain.{f}"), e))?;
+    if_chain.check().map_err(|e| e.under("if_chain"))?;
 
     Ok(Scene {
         name: raw.name.unwrap_or_else(|| DEFAULT_SCENE_NAME.to_string()),
@@ -61,29 +61,29 @@ pub(super) fn resolve(raw: RawScene, load_file: FileLoader) -> Result<Scene, Sce
     })
 }
 
-fn finite_pos(path: &str, v: f64, what: &str) -> Result<f64, SceneError> {
+fn finite_pos(path: &str, v: f64, what: &str) -> Result<f64, SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(path, v, what))
+        Err(SimError::invalid(path, v, what))
     }
 }
 
-fn finite(path: &str, v: f64) -> Result<f64, SceneError> {
+fn finite(path: &str, v: f64) -> Result<f64, SimError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(invalid(path, v, "a finite number"))
+        Err(SimError::invalid(path, v, "a finite number"))
     }
 }
 
 /// Built-ins, then the scene's additions and overrides.
-fn materials(specs: &BTreeMap<String, MaterialSpec>) -> Result<Vec<Material>, SceneError> {
+fn materials(specs: &BTreeMap<String, MaterialSpec>) -> Result<Vec<Material>, SimError> {
     let mut materials = builtin_materials();
     for (name, spec) in specs {
         let base_idx = materials.iter().position(|m| &m.name == name);
         let m = Material::from_spec(name, spec, base_idx.map(|i| &materials[i]))
-            .map_err(|(f, e)| serr(format!("materials.{name}.{f}"), e))?;
+            .map_err(|e| e.under(&format!("materials.{name}")))?;
         match base_idx {
             Some(i) => materials[i] = m,
             None => materials.push(m),
@@ -92,21 +92,21 @@ fn materials(specs: &BTreeMap<String, MaterialSpec>) -> Result<Vec<Material>, Sc
     Ok(materials)
 }
 
-fn material_index(materials: &[Material], path: String, name: &str) -> Result<usize, SceneError> {
+fn material_index(materials: &[Material], path: String, name: &str) -> Result<usize, SimError> {
     materials
         .iter()
         .position(|m| m.name == name)
-        .ok_or_else(|| serr(path, format!("unknown '{name}' (known: {})", known_names(materials))))
+        .ok_or_else(|| SimError::field(path, format!("unknown '{name}' (known: {})", known_names(materials))))
 }
 
 /// The walls and their flattened pieces (zero-length pieces dropped).
-fn walls(raw: &[RawWall], materials: &[Material]) -> Result<(Vec<Wall>, Vec<Segment>), SceneError> {
+fn walls(raw: &[RawWall], materials: &[Material]) -> Result<(Vec<Wall>, Vec<Segment>), SimError> {
     let mut walls = Vec::new();
     let mut segments = Vec::new();
     for (i, w) in raw.iter().enumerate() {
         let material = material_index(materials, format!("walls[{i}].material"), &w.material)?;
         if w.points.len() < 2 {
-            return Err(serr(format!("walls[{i}].points"), "needs at least 2 points"));
+            return Err(SimError::field(format!("walls[{i}].points"), "needs at least 2 points"));
         }
         for (j, p) in w.points.iter().enumerate() {
             finite(&format!("walls[{i}].points[{j}][0]"), p[0])?;
@@ -130,15 +130,15 @@ fn walls(raw: &[RawWall], materials: &[Material]) -> Result<(Vec<Wall>, Vec<Segm
     Ok((walls, segments))
 }
 
-fn targets(raw: &[RawTarget]) -> Result<Vec<Target>, SceneError> {
+fn targets(raw: &[RawTarget]) -> Result<Vec<Target>, SimError> {
     raw.iter().enumerate().map(|(i, t)| target(&format!("targets[{i}]"), t)).collect()
 }
 
-fn target(p: &str, t: &RawTarget) -> Result<Target, SceneError> {
+fn target(p: &str, t: &RawTarget) -> Result<Target, SimError> {
     finite(&format!("{p}.position[0]"), t.position[0])?;
     finite(&format!("{p}.position[1]"), t.position[1])?;
     if !(t.rcs_dbsm.is_finite() && t.rcs_dbsm.abs() <= MAX_ABS_RCS_DBSM) {
-        return Err(invalid(format!("{p}.rcs_dbsm"), t.rcs_dbsm, "a number of dBsm in -100..=100"));
+        return Err(SimError::invalid(format!("{p}.rcs_dbsm"), t.rcs_dbsm, "a number of dBsm in -100..=100"));
     }
     let velocity = match t.velocity {
         Some(v) => Vec2::new(finite(&format!("{p}.velocity[0]"), v[0])?, finite(&format!("{p}.velocity[1]"), v[1])?),
@@ -165,13 +165,13 @@ fn plane(
     p: &Option<RawPlane>,
     default_h: Option<f64>,
     materials: &[Material],
-) -> Result<Option<Plane>, SceneError> {
+) -> Result<Option<Plane>, SimError> {
     let Some(p) = p else { return Ok(None) };
     let material = material_index(materials, format!("{name}.material"), &p.material)?;
     let height_m = match (p.height_m, default_h) {
         (Some(h), _) => finite(&format!("{name}.height_m"), h)?,
         (None, Some(h)) => h,
-        (None, None) => return Err(serr(format!("{name}.height_m"), "missing (expected a height in m)")),
+        (None, None) => return Err(SimError::field(format!("{name}.height_m"), "missing (expected a height in m)")),
     };
     let clutter_sigma0 = match p.clutter_db {
         None => 0.0,
@@ -185,7 +185,7 @@ fn parked_robot() -> Trajectory {
     Trajectory::from_waypoints(&[[0.0, 0.0]], STILL_SPEED_M_S, STILL_TURN_RATE_RAD_S, None)
 }
 
-fn robot(r: &RawRobot, load_file: FileLoader) -> Result<(Trajectory, OdometryNoise), SceneError> {
+fn robot(r: &RawRobot, load_file: FileLoader) -> Result<(Trajectory, OdometryNoise), SimError> {
     let traj = trajectory(&r.trajectory, load_file)?;
     let n = r.odometry_noise.clone().unwrap_or_default();
     for (f, v) in [
@@ -194,33 +194,34 @@ fn robot(r: &RawRobot, load_file: FileLoader) -> Result<(Trajectory, OdometryNoi
         ("drift_std_deg_per_m", n.drift_std_deg_per_m),
     ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(invalid(format!("robot.odometry_noise.{f}"), v, "a non-negative number"));
+            return Err(SimError::invalid(format!("robot.odometry_noise.{f}"), v, "a non-negative number"));
         }
     }
     Ok((traj, n))
 }
 
-fn trajectory(t: &RawTrajectory, load_file: FileLoader) -> Result<Trajectory, SceneError> {
+fn trajectory(t: &RawTrajectory, load_file: FileLoader) -> Result<Trajectory, SimError> {
     let tp = "robot.trajectory";
     let turn_deg = match t.turn_rate_deg_s {
         Some(v) => finite_pos(&format!("{tp}.turn_rate_deg_s"), v, "a positive number of deg/s")?,
         None => DEFAULT_TURN_RATE_DEG_S,
     };
     match (&t.waypoints, &t.file) {
-        (Some(_), Some(_)) => Err(serr(tp, "has both waypoints and file (expected one of them)")),
-        (None, None) => Err(serr(tp, "missing waypoints or file (expected one of them)")),
+        (Some(_), Some(_)) => Err(SimError::field(tp, "has both waypoints and file (expected one of them)")),
+        (None, None) => Err(SimError::field(tp, "missing waypoints or file (expected one of them)")),
         (Some(w), None) => waypoint_trajectory(tp, t, w, turn_deg),
         (None, Some(f)) => {
-            let text = load_file(f).map_err(|e| serr(format!("{tp}.file"), format!("cannot read '{f}': {e}")))?;
-            let rows = parse_csv(&text).map_err(|e| serr(format!("{tp}.file"), format!("'{f}' {e}")))?;
+            let text =
+                load_file(f).map_err(|e| SimError::field(format!("{tp}.file"), format!("cannot read '{f}': {e}")))?;
+            let rows = parse_csv(&text).map_err(|e| SimError::field(format!("{tp}.file"), format!("'{f}' {e}")))?;
             Ok(Trajectory::from_samples(&rows))
         }
     }
 }
 
-fn waypoint_trajectory(tp: &str, t: &RawTrajectory, w: &[[f64; 2]], turn_deg: f64) -> Result<Trajectory, SceneError> {
+fn waypoint_trajectory(tp: &str, t: &RawTrajectory, w: &[[f64; 2]], turn_deg: f64) -> Result<Trajectory, SimError> {
     if w.is_empty() {
-        return Err(serr(format!("{tp}.waypoints"), "needs at least 1 point"));
+        return Err(SimError::field(format!("{tp}.waypoints"), "needs at least 1 point"));
     }
     for (j, p) in w.iter().enumerate() {
         finite(&format!("{tp}.waypoints[{j}][0]"), p[0])?;
@@ -229,7 +230,7 @@ fn waypoint_trajectory(tp: &str, t: &RawTrajectory, w: &[[f64; 2]], turn_deg: f6
     let speed = match t.speed {
         Some(s) => finite_pos(&format!("{tp}.speed"), s, "a positive number of m/s")?,
         None if w.len() == 1 => STILL_SPEED_M_S,
-        None => return Err(serr(format!("{tp}.speed"), "missing (expected a positive number of m/s)")),
+        None => return Err(SimError::field(format!("{tp}.speed"), "missing (expected a positive number of m/s)")),
     };
     let mut pts = w.to_vec();
     if t.loop_back && pts.len() > 1 {
@@ -247,7 +248,7 @@ struct SensorSection {
     rate_hz: f64,
 }
 
-fn sensor(sensor: RawSensor) -> Result<SensorSection, SceneError> {
+fn sensor(sensor: RawSensor) -> Result<SensorSection, SimError> {
     let m = sensor.mount.unwrap_or_default();
     for (f, v) in [("x", m.x), ("y", m.y), ("z", m.z), ("yaw_deg", m.yaw_deg), ("tilt_deg", m.tilt_deg)] {
         finite(&format!("sensor.mount.{f}"), v)?;
@@ -257,7 +258,11 @@ fn sensor(sensor: RawSensor) -> Result<SensorSection, SceneError> {
     let sweep = match sensor.sweep {
         Some(s) => {
             if !(s.amplitude_deg.is_finite() && (0.0..=MAX_SWEEP_AMPLITUDE_DEG).contains(&s.amplitude_deg)) {
-                return Err(invalid("sensor.sweep.amplitude_deg", s.amplitude_deg, "an angle in 0..=180 degrees"));
+                return Err(SimError::invalid(
+                    "sensor.sweep.amplitude_deg",
+                    s.amplitude_deg,
+                    "an angle in 0..=180 degrees",
+                ));
             }
             let period_s = finite_pos("sensor.sweep.period_s", s.period_s, "a positive number of s")?;
             Some(Sweep { amplitude_rad: s.amplitude_deg.to_radians(), period_s })
@@ -265,9 +270,7 @@ fn sensor(sensor: RawSensor) -> Result<SensorSection, SceneError> {
         None => None,
     };
     let config = sensor.config.unwrap_or_default();
-    config.validate().map_err(|e| {
-        serr(format!("sensor.config.{}", e.field), format!("{} is invalid (expected {})", e.value, e.expected))
-    })?;
+    config.validate()?;
     let rate_hz = match sensor.rate_hz {
         Some(r) => finite_pos("sensor.rate_hz", r, "a positive number of measurements/s")?,
         None => DEFAULT_RATE_HZ,
@@ -275,17 +278,17 @@ fn sensor(sensor: RawSensor) -> Result<SensorSection, SceneError> {
     Ok(SensorSection { mount, sweep, config, rate_hz })
 }
 
-fn laser(l: RawLaser) -> Result<LaserSpec, SceneError> {
+fn laser(l: RawLaser) -> Result<LaserSpec, SimError> {
     if !(1..=MAX_LASER_BEAMS).contains(&l.beams) {
-        return Err(invalid("laser.beams", l.beams, "an integer in 1..=100000"));
+        return Err(SimError::invalid("laser.beams", l.beams, "an integer in 1..=100000"));
     }
     if !(l.fov_deg > 0.0 && l.fov_deg <= MAX_LASER_FOV_DEG) {
-        return Err(invalid("laser.fov_deg", l.fov_deg, "an angle in (0, 360] degrees"));
+        return Err(SimError::invalid("laser.fov_deg", l.fov_deg, "an angle in (0, 360] degrees"));
     }
     let max_range_m = finite_pos("laser.max_range_m", l.max_range_m, "a positive range in m")?;
     let rate_hz = finite_pos("laser.rate_hz", l.rate_hz, "a positive number of scans/s")?;
     if !(l.noise_std_m.is_finite() && l.noise_std_m >= 0.0) {
-        return Err(invalid("laser.noise_std_m", l.noise_std_m, "a non-negative number of m"));
+        return Err(SimError::invalid("laser.noise_std_m", l.noise_std_m, "a non-negative number of m"));
     }
     finite("laser.x", l.x)?;
     finite("laser.y", l.y)?;
