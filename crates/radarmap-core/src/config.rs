@@ -29,21 +29,16 @@ pub enum Window {
     Hann,
 }
 
-/// A validation failure: which parameter, the value given, what is allowed.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// The one error type of radarmap-core: every failure is a parameter that is
+/// out of range, so it names which one, the value given and what is allowed
+/// (callers read the fields to place it, e.g. under `sensor.config.`).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {value} is invalid (expected {expected})")]
 pub struct ConfigError {
     pub field: String,
     pub value: String,
     pub expected: String,
 }
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {} is invalid (expected {})", self.field, self.value, self.expected)
-    }
-}
-
-impl std::error::Error for ConfigError {}
 
 /// The Lambda's configuration: DDS registers, RF bandwidth, ADC and FFT settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
