@@ -186,3 +186,21 @@ def test_uneven_range_axis_is_refused(tmp_path):
     with pytest.raises(InputError, match="range_m"):
         record_measurements(tmp_path / "x.mcap", [bad], run_info())
     assert math.isfinite(m.t_s)
+
+
+def test_mount_tilt_reaches_the_records_and_survives_the_log(tmp_path):
+    """A tilted mount (scene `sensor.mount.tilt_deg`) is carried by every measurement and by the MCAP log,
+    not dropped between the simulator and Python."""
+    import yaml
+    from radarmap.pipeline.simulate import simulate
+    from radarmap.sim import Simulator, load_scene
+
+    scene = yaml.safe_load(open(Path(__file__).resolve().parents[1] / "python/radarmap/scenes/indoor.yaml"))
+    scene.setdefault("sensor", {}).setdefault("mount", {})["tilt_deg"] = 12.0
+    sim = Simulator(load_scene(scene), seed=1)
+    assert math.isclose(sim.mount.tilt_rad, math.radians(12.0))
+    path = tmp_path / "tilt.mcap"
+    (tmp_path / "tilt.yaml").write_text(yaml.safe_dump(scene))
+    simulate(str(tmp_path / "tilt.yaml"), path, duration_s=0.2, write_raw=False)
+    back = [m for m in McapSource(path).measurements() if hasattr(m, "mount")]
+    assert back and all(math.isclose(m.mount.tilt_rad, math.radians(12.0)) for m in back)

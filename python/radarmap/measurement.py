@@ -30,6 +30,7 @@ class SensorMount:
     y_m: float = 0.0
     z_m: float = 0.5
     yaw_rad: float = math.pi / 2
+    tilt_rad: float = 0.0  # elevation of the boresight, positive up
 
 
 @dataclass(frozen=True)

@@ -102,8 +102,8 @@ class Simulator:
             raise SceneError(str(e)) from None
         self.config = self._sim.config
         self._range_m = np.asarray(self.config.range_axis_m(), dtype=np.float32)
-        mx, my, mz, myaw, _tilt = self._sim.mount
-        self._mount = SensorMount(x_m=mx, y_m=my, z_m=mz, yaw_rad=myaw)
+        mx, my, mz, myaw, mtilt = self._sim.mount
+        self._mount = SensorMount(x_m=mx, y_m=my, z_m=mz, yaw_rad=myaw, tilt_rad=mtilt)
 
     @property
     def scene_name(self) -> str:

@@ -47,6 +47,7 @@ impl Frame {
                 y_m: self.mount.y_m,
                 z_m: self.mount.z_m,
                 yaw_rad: self.mount.yaw_rad,
+                tilt_rad: self.mount.tilt_rad,
             }),
             acquired_unix_ns: self.acquired_unix_ns,
         }

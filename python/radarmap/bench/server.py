@@ -10,15 +10,25 @@ Keys:
   acquisition (FrameHeader.acquired_unix_ns) to its receipt by one client that
   keeps up (queue of 4 frames, so the numbers are pipeline + transport, not
   queueing behind a slow reader).
-The server runs in its own process; it is skipped (no keys) when the binary is
-not built (`cargo build --release -p radarmap-server`).
+- latency_p50_ms_8 / latency_p99_ms_8 / latency_p999_ms_8: the same delay with 8
+  clients streaming at once while the server paces at the sensor's full rate
+  (the Lambda's maximum measurement rate at Table 4.1), measured by the Rust
+  `latency_probe` (crates/radarmap-server/examples: 8 gRPC clients in one
+  process, so the figure is the server's and the transport's, not a Python
+  client's); latency_lost_8 counts frames lost to any of them (must be 0).
+The server runs in its own process; it is skipped (no keys) when it cannot be
+found; the 8-client keys are skipped when the probe is not built
+(`cargo build --release -p radarmap-server --example latency_probe`).
 """
 
 from __future__ import annotations
 
+import json
+import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -59,6 +69,38 @@ def _latency(address: str, n_frames: int) -> tuple[float, float]:
     return float(np.percentile(a, 50)), float(np.percentile(a, 99))
 
 
+def _probe_binary() -> Path | None:
+    from radarmap.pipeline.server import repo_root
+
+    exe = repo_root() / "target" / "release" / "examples" / "latency_probe"
+    return exe if exe.is_file() else None
+
+
+def _latency_8(quick: bool) -> dict[str, float]:
+    from radarmap import SensorConfig
+    from radarmap.pipeline.server import start_server
+
+    probe = _probe_binary()
+    if probe is None:
+        print("bench server: 8-client latency skipped (build the probe: cargo build --release -p "
+              "radarmap-server --example latency_probe)", file=sys.stderr)
+        return {}
+    rate_hz = SensorConfig().max_measurement_rate_hz
+    srv = start_server("indoor", "127.0.0.1:0", extra=["--rate-hz", f"{rate_hz:.3f}"])
+    try:
+        frames = 300 if quick else 2500
+        out = subprocess.run([str(probe), srv.address, "8", str(frames), "50"], capture_output=True, text=True,
+                             timeout=120 + 2 * frames / rate_hz)
+    finally:
+        srv.stop()
+    if out.returncode != 0:
+        print(f"bench server: latency probe failed: {out.stderr.strip()}", file=sys.stderr)
+        return {}
+    r = json.loads(out.stdout.strip().splitlines()[-1])
+    return {"latency_p50_ms_8": r["p50_ms"], "latency_p99_ms_8": r["p99_ms"], "latency_p999_ms_8": r["p999_ms"],
+            "latency_lost_8": float(r["lost"]), "latency_rate_hz_8": rate_hz}
+
+
 def bench(quick: bool = False) -> dict[str, float]:
     from radarmap.pipeline.server import server_command, start_server
 
@@ -80,4 +122,5 @@ def bench(quick: bool = False) -> dict[str, float]:
         "stream_frames_per_s_8": r8,
         "latency_p50_ms": max(p50, 1e-6),
         "latency_p99_ms": max(p99, 1e-6),
+        **_latency_8(quick),
     }

@@ -74,11 +74,11 @@ def config_from_proto(m: pb.SensorConfig) -> SensorConfig:
 
 
 def mount_to_proto(m: SensorMount) -> pb.SensorMount:
-    return pb.SensorMount(x_m=m.x_m, y_m=m.y_m, z_m=m.z_m, yaw_rad=m.yaw_rad)
+    return pb.SensorMount(x_m=m.x_m, y_m=m.y_m, z_m=m.z_m, yaw_rad=m.yaw_rad, tilt_rad=m.tilt_rad)
 
 
 def mount_from_proto(m: pb.SensorMount) -> SensorMount:
-    return SensorMount(x_m=m.x_m, y_m=m.y_m, z_m=m.z_m, yaw_rad=m.yaw_rad)
+    return SensorMount(x_m=m.x_m, y_m=m.y_m, z_m=m.z_m, yaw_rad=m.yaw_rad, tilt_rad=m.tilt_rad)
 
 
 def robot_pose(t_s: float, p: Pose2D, ground_truth: bool) -> pb.RobotPose:

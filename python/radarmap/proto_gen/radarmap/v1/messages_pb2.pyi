@@ -61,16 +61,18 @@ class SensorConfig(_message.Message):
     def __init__(self, pattern: _Optional[_Union[Pattern, str]] = ..., fstart: _Optional[int] = ..., slope: _Optional[int] = ..., nincr: _Optional[int] = ..., bw_mhz: _Optional[float] = ..., divisor: _Optional[int] = ..., samples: _Optional[int] = ..., padding: _Optional[int] = ..., window: _Optional[_Union[Window, str]] = ..., sample_rate_hz: _Optional[float] = ..., range_bin_m: _Optional[float] = ..., min_range_m: _Optional[float] = ..., max_range_m: _Optional[float] = ..., measurement_duration_s: _Optional[float] = ..., max_measurement_rate_hz: _Optional[float] = ..., revision: _Optional[int] = ...) -> None: ...
 
 class SensorMount(_message.Message):
-    __slots__ = ("x_m", "y_m", "z_m", "yaw_rad")
+    __slots__ = ("x_m", "y_m", "z_m", "yaw_rad", "tilt_rad")
     X_M_FIELD_NUMBER: _ClassVar[int]
     Y_M_FIELD_NUMBER: _ClassVar[int]
     Z_M_FIELD_NUMBER: _ClassVar[int]
     YAW_RAD_FIELD_NUMBER: _ClassVar[int]
+    TILT_RAD_FIELD_NUMBER: _ClassVar[int]
     x_m: float
     y_m: float
     z_m: float
     yaw_rad: float
-    def __init__(self, x_m: _Optional[float] = ..., y_m: _Optional[float] = ..., z_m: _Optional[float] = ..., yaw_rad: _Optional[float] = ...) -> None: ...
+    tilt_rad: float
+    def __init__(self, x_m: _Optional[float] = ..., y_m: _Optional[float] = ..., z_m: _Optional[float] = ..., yaw_rad: _Optional[float] = ..., tilt_rad: _Optional[float] = ...) -> None: ...
 
 class FrameHeader(_message.Message):
     __slots__ = ("seq", "t_s", "config_revision", "pan_rad", "beamwidth_rad", "mount", "acquired_unix_ns")
