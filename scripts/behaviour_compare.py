@@ -19,6 +19,7 @@ import argparse
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -52,6 +53,10 @@ def digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+# A CARMEN drive's scene (in the log's run_info) names its trajectory.csv in a fresh temporary directory.
+_VOLATILE = re.compile(rb"radarmap-carmen-[A-Za-z0-9_]{8}")
+
+
 def mcap_digests(path: Path) -> dict[str, dict]:
     from mcap.reader import make_reader
 
@@ -61,7 +66,7 @@ def mcap_digests(path: Path) -> dict[str, dict]:
         for _schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
             h = per_topic.setdefault(channel.topic, hashlib.sha256())
             h.update(message.log_time.to_bytes(8, "little"))
-            h.update(message.data)
+            h.update(_VOLATILE.sub(b"radarmap-carmen-XXXXXXXX", message.data))
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
     return {t: {"messages": counts[t], "sha256": h.hexdigest()} for t, h in sorted(per_topic.items())}
 
