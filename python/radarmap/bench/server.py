@@ -15,7 +15,7 @@ Keys:
   (the Lambda's maximum measurement rate at Table 4.1), measured by the Rust
   `latency_probe` (crates/radarmap-server/examples: 8 gRPC clients in one
   process, so the figure is the server's and the transport's, not a Python
-  client's); latency_lost_8 counts frames lost to any of them (must be 0).
+  client's); latency_delivered_fraction_8 is 1.0 when none of them lost a frame.
 The server runs in its own process; it is skipped (no keys) when it cannot be
 found; the 8-client keys are skipped when the probe is not built
 (`cargo build --release -p radarmap-server --example latency_probe`).
@@ -98,7 +98,9 @@ def _latency_8(quick: bool) -> dict[str, float]:
         return {}
     r = json.loads(out.stdout.strip().splitlines()[-1])
     return {"latency_p50_ms_8": r["p50_ms"], "latency_p99_ms_8": r["p99_ms"], "latency_p999_ms_8": r["p999_ms"],
-            "latency_lost_8": float(r["lost"]), "latency_rate_hz_8": rate_hz}
+            # 1.0 when no client lost a frame (the probe counts seq gaps)
+            "latency_delivered_fraction_8": r["frames"] / max(r["frames"] + r["lost"], 1),
+            "latency_rate_hz_8": rate_hz}
 
 
 def bench(quick: bool = False) -> dict[str, float]:
