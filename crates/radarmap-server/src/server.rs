@@ -102,7 +102,11 @@ pub async fn serve(
         let (cert, key) = (read("tls-cert", cert)?, read("tls-key", key)?);
         builder = builder.tls_config(ServerTlsConfig::new().identity(Identity::from_pem(cert, key)))?;
     }
-    let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
+    // The builder's tcp_nodelay applies only to listeners tonic binds itself; on ours, Nagle's algorithm held
+    // each small frame until the client's delayed ACK (≈ 40 ms on Linux): p99 latency 40 ms, measured.
+    let incoming = tokio_stream::StreamExt::map(tokio_stream::wrappers::TcpListenerStream::new(listener), |conn| {
+        conn.and_then(|stream| stream.set_nodelay(true).map(|()| stream))
+    });
     builder
         .add_service(InterceptedService::new(api, auth.clone()))
         .add_service(InterceptedService::new(reflection_v1, auth.clone()))
