@@ -6,12 +6,19 @@
 //!     cargo run --release -p radarmap-sim --example sim_digest > before.txt
 //!
 //! Hashes the bit patterns (not printed decimals) so sub-ulp changes show up.
+//! Scene files given as arguments (e.g. a CARMEN building written by
+//! `radarmap truth LOG -o DIR`) are digested too, over their first
+//! `EXTRA_MEASUREMENTS` measurements:
+//!
+//!     cargo run --release -p radarmap-sim --example sim_digest -- DIR/scene.yaml
 
 use radarmap_sim::propagation::Propagator;
 use radarmap_sim::{Scene, SensorPose, Simulator, Vec2};
 use std::path::{Path, PathBuf};
 
 const N_MEASUREMENTS: u64 = 200;
+/// Measurements digested of each scene named on the command line.
+const EXTRA_MEASUREMENTS: u64 = 1000;
 /// Matches the simulator's finite-difference step, so the returns hashed are
 /// the ones its IF synthesis used.
 const VELOCITY_DT_S: f64 = 1e-3;
@@ -65,7 +72,7 @@ fn hash_returns(h: &mut Fnv, rets: &[radarmap_sim::Return]) {
 }
 
 /// Digests (raw IF + meta, returns, laser) of the first measurements of `scene`.
-fn digest(scene: Scene) -> (u64, u64, u64, usize) {
+fn digest(scene: Scene, n_measurements: u64) -> (u64, u64, u64, usize) {
     let mut sim = Simulator::new(scene.clone(), None, None).expect("scene runs");
     // A second simulator for the side queries, so they cannot disturb the run's streams.
     let mut side = Simulator::new(scene.clone(), None, None).expect("scene runs");
@@ -73,7 +80,7 @@ fn digest(scene: Scene) -> (u64, u64, u64, usize) {
     let mut rets = Vec::new();
     let (mut h_if, mut h_ret, mut h_laser) = (Fnv::new(), Fnv::new(), Fnv::new());
     let mut n_ret = 0;
-    let n = N_MEASUREMENTS.min(sim.n_measurements());
+    let n = n_measurements.min(sim.n_measurements());
     for _ in 0..n {
         let m = sim.next_measurement();
         h_if.u64(m.seq);
@@ -247,8 +254,17 @@ fn main() {
     let probe = Scene::from_yaml_str(PROBE_SCENE, &|_| Err("no files".into())).unwrap_or_else(|e| panic!("{e}"));
     scenes.push(("probe".to_string(), probe));
     for (name, scene) in scenes {
-        let (h_if, h_ret, h_laser, n_ret) = digest(scene);
+        let (h_if, h_ret, h_laser, n_ret) = digest(scene, N_MEASUREMENTS);
         println!("{name:<20} if {h_if:016x}  returns {h_ret:016x} ({n_ret})  laser {h_laser:016x}");
+    }
+    for arg in std::env::args().skip(1) {
+        let scene = load_scene(Path::new(&arg));
+        let (name, n_seg) = (scene.name.clone(), scene.segments.len());
+        let (h_if, h_ret, h_laser, n_ret) = digest(scene, EXTRA_MEASUREMENTS);
+        println!(
+            "{name:<20} if {h_if:016x}  returns {h_ret:016x} ({n_ret})  laser {h_laser:016x}  \
+             [{n_seg} wall pieces, {EXTRA_MEASUREMENTS} measurements]"
+        );
     }
     let (h, n) = broken_digest();
     println!("{:<20} messages {h:016x} ({n})", "broken-scenes");
