@@ -12,6 +12,7 @@
 //! One submodule per group of paths (`walls`, `planes`, `targets`);
 //! `compute` runs them in a fixed order (the order of the returns).
 
+mod index;
 mod planes;
 mod targets;
 mod walls;
@@ -19,7 +20,9 @@ mod walls;
 use crate::antenna::Antenna;
 use crate::geometry::{ray_segment, wrap_angle, Segment, Vec2};
 use crate::scene::{Scene, TargetKind};
+use index::WallIndex;
 use radarmap_core::{Mount, Pose2};
+use std::cell::Cell;
 
 /// World pose of the radar itself (not the robot): the propagation needs its
 /// height and tilt too, which a planar [`Pose2`] has not.
@@ -117,6 +120,15 @@ pub struct Propagator {
     hits: Vec<(f64, usize)>,
     /// Scratch: segments that reach into the fan (candidate mirrors).
     fan_segments: Vec<usize>,
+    /// The walls in a grid, so each ray and mirror looks only at walls near it.
+    index: WallIndex,
+    /// Whether `index` may use a grid (false: every query returns every wall).
+    use_grid: bool,
+    /// Scratch: candidate walls of a ray (`collect_hits`) and of a mirror pair.
+    ray_walls: Vec<u32>,
+    pair_walls: Vec<u32>,
+    /// Scratch of `transmission` (a `Cell` so the `&self` paths can use it).
+    path_walls: Cell<Vec<u32>>,
 }
 
 fn dbsm_to_m2(dbsm: f64) -> f64 {
@@ -125,6 +137,12 @@ fn dbsm_to_m2(dbsm: f64) -> f64 {
 
 impl Propagator {
     pub fn new(scene: &Scene) -> Self {
+        Self::with_spatial_index(scene, true)
+    }
+
+    /// `grid` false: no spatial index, every ray and mirror tests every wall
+    /// (the reference the index must reproduce bit for bit).
+    pub fn with_spatial_index(scene: &Scene, grid: bool) -> Self {
         let p = &scene.propagation;
         let antenna = Antenna::new(p);
         let mats = scene
@@ -184,7 +202,17 @@ impl Propagator {
             seed: scene.seed,
             hits: Vec::with_capacity(64),
             fan_segments: Vec::with_capacity(64),
+            index: WallIndex::new(&scene.segments, grid),
+            use_grid: grid,
+            ray_walls: Vec::with_capacity(64),
+            pair_walls: Vec::with_capacity(64),
+            path_walls: Cell::new(Vec::with_capacity(64)),
         }
+    }
+
+    /// Whether the walls are in a grid (a scene with few walls does without).
+    pub fn has_spatial_index(&self) -> bool {
+        self.index.is_grid()
     }
 
     pub fn antenna(&self) -> &Antenna {
@@ -200,8 +228,11 @@ impl Propagator {
             return 1.0;
         }
         let u = d.scale(1.0 / len);
+        let mut cands = self.path_walls.take();
+        self.index.along(a, b, &mut cands);
         let mut t = 1.0;
-        for (i, s) in segs.iter().enumerate() {
+        for &i in &cands {
+            let (i, s) = (i as usize, &segs[i as usize]);
             if i == skip[0] || i == skip[1] {
                 continue;
             }
@@ -209,11 +240,12 @@ impl Propagator {
                 if h < len - 1e-6 {
                     t *= self.mats[s.material].trans;
                     if t == 0.0 {
-                        return 0.0;
+                        break;
                     }
                 }
             }
         }
+        self.path_walls.set(cands);
         t
     }
 
@@ -232,6 +264,9 @@ impl Propagator {
     /// All returns for the sensor at `pose` moving at `vel` (m/s), scene time `t_s`.
     pub fn compute(&mut self, scene: &Scene, pose: &SensorPose, vel: Vec2, t_s: f64, out: &mut Vec<Return>) {
         out.clear();
+        if !self.index.matches(&scene.segments) {
+            self.index = WallIndex::new(&scene.segments, self.use_grid);
+        }
         let shot = Shot {
             scene,
             pose,
@@ -262,8 +297,10 @@ impl Propagator {
     /// `s` along `dir` crosses, nearer than `max_t` if given.
     fn collect_hits(&mut self, segs: &[Segment], s: Vec2, dir: Vec2, max_t: Option<f64>) {
         self.hits.clear();
-        for (si, seg) in segs.iter().enumerate() {
-            if let Some(t) = ray_segment(s, dir, seg, 1e-6) {
+        self.index.ray(s, dir, max_t, &mut self.ray_walls);
+        for &si in &self.ray_walls {
+            let si = si as usize;
+            if let Some(t) = ray_segment(s, dir, &segs[si], 1e-6) {
                 if max_t.is_none_or(|m| t < m) {
                     self.hits.push((t, si));
                 }

@@ -1,6 +1,7 @@
 //! Wall echoes: the specular point, the diffuse part sampled by rays, and walls
 //! seen in the mirror of another wall.
 
+use super::index::mirror_window;
 use super::{mirror_vec, Propagator, Return, ReturnKind, ReturnSource, Shot};
 use crate::geometry::{wrap_angle, Segment, Vec2};
 
@@ -81,11 +82,18 @@ impl Propagator {
             self.mats[segs[i].material].mirror >= self.min_mirror
                 && segment_reaches_fan(&segs[i], s, shot.pose.yaw_rad, shot.half)
         }));
+        let mut cands = std::mem::take(&mut self.pair_walls);
         for &i1 in &mirrors {
             let w1 = &segs[i1];
             let g1 = self.mats[w1.material].mirror;
             let s_img = w1.mirror(s);
-            for (i2, w2) in segs.iter().enumerate() {
+            // Only walls seen through the mirror's window can be its pair.
+            match mirror_window(w1, s_img, self.max_range_m) {
+                Some(window) => self.index.polygon(&window, &mut cands),
+                None => self.index.everything(&mut cands),
+            }
+            for &i2 in &cands {
+                let (i2, w2) = (i2 as usize, &segs[i2 as usize]);
                 if i1 == i2 || self.mats[w2.material].echo <= 0.0 {
                     continue;
                 }
@@ -120,6 +128,7 @@ impl Propagator {
             }
         }
         self.fan_segments = mirrors;
+        self.pair_walls = cands;
     }
 }
 
