@@ -10,6 +10,7 @@
 //! grid: every query returns all pieces.
 
 use crate::geometry::{Segment, Vec2};
+use std::cell::Cell;
 
 /// Cells and queries are grown by this much (m): far more than any rounding
 /// of the DDA walk or of the exact tests, far less than a wall's size.
@@ -22,12 +23,23 @@ const CELL_SCALE: f64 = 1.5;
 /// At most this many cells in all, whatever the scene.
 const MAX_CELLS: usize = 1 << 20;
 
+/// Orientation classes of the mirror-pair index (over π of normal direction).
+const N_FACING_BINS: usize = 32;
+/// Slack of the orientation test (rad): far above rounding, far below a bin.
+const FACING_TOL_RAD: f64 = 1e-6;
+
 /// The index of one scene's wall pieces.
 pub(crate) struct WallIndex {
     n: usize,
     /// Bit patterns of the endpoints it was built for (to notice a changed scene).
     key: Vec<[u64; 4]>,
+    /// All pieces (None: few pieces, every query returns all).
     grid: Option<Grid>,
+    /// The pieces by the direction of their normal (mod π), one grid per class.
+    facing: Vec<Option<Grid>>,
+    /// Scratch: one bit per piece, to gather a query's pieces sorted and
+    /// unique without sorting (all clear between queries).
+    seen: Cell<Vec<u64>>,
 }
 
 struct Grid {
@@ -39,6 +51,21 @@ struct Grid {
     /// CSR: the pieces of cell c are `items[start[c]..start[c + 1]]`.
     start: Vec<u32>,
     items: Vec<u32>,
+}
+
+/// Marked pieces of one query: bits and the range of words touched.
+struct Marks {
+    seen: Vec<u64>,
+    span: (usize, usize),
+}
+
+impl Marks {
+    fn mark(&mut self, i: u32) {
+        let w = i as usize >> 6;
+        self.seen[w] |= 1u64 << (i & 63);
+        self.span.0 = self.span.0.min(w);
+        self.span.1 = self.span.1.max(w + 1);
+    }
 }
 
 fn key_of(segs: &[Segment]) -> Vec<[u64; 4]> {
@@ -67,21 +94,45 @@ fn clip_box(o: Vec2, d: Vec2, mut t0: f64, mut t1: f64, lo: Vec2, hi: Vec2) -> O
     Some((t0, t1))
 }
 
+/// Direction of a piece's normal, mod π, in [0, π).
+fn facing_angle(s: &Segment) -> f64 {
+    let d = s.dir();
+    (d.y.atan2(d.x) + std::f64::consts::FRAC_PI_2).rem_euclid(std::f64::consts::PI)
+}
+
+fn facing_bin(angle: f64) -> usize {
+    ((angle / std::f64::consts::PI * N_FACING_BINS as f64).floor().max(0.0) as usize).min(N_FACING_BINS - 1)
+}
+
 impl WallIndex {
     /// The index of `segs`; `grid` false (or few pieces) gives the all-pieces index.
     pub(crate) fn new(segs: &[Segment], grid: bool) -> Self {
-        let grid = (grid && segs.len() >= MIN_GRID_SEGMENTS).then(|| Grid::new(segs));
-        WallIndex { n: segs.len(), key: key_of(segs), grid }
+        let n = segs.len();
+        let grid = grid && n >= MIN_GRID_SEGMENTS;
+        let mut facing = Vec::new();
+        if grid {
+            let mut classes = vec![Vec::new(); N_FACING_BINS];
+            for (i, s) in segs.iter().enumerate() {
+                classes[facing_bin(facing_angle(s))].push(i as u32);
+            }
+            facing = classes.iter().map(|c| (!c.is_empty()).then(|| Grid::new(segs, c))).collect();
+        }
+        let all: Vec<u32> = (0..n as u32).collect();
+        WallIndex {
+            n,
+            key: key_of(segs),
+            grid: grid.then(|| Grid::new(segs, &all)),
+            facing,
+            seen: Cell::new(vec![0; n.div_ceil(64)]),
+        }
     }
 
     /// Whether this is the index of exactly these pieces.
     pub(crate) fn matches(&self, segs: &[Segment]) -> bool {
         self.n == segs.len()
-            && self
-                .key
-                .iter()
-                .zip(segs)
-                .all(|(k, s)| *k == [s.a.x.to_bits(), s.a.y.to_bits(), s.b.x.to_bits(), s.b.y.to_bits()])
+            && self.key.iter().zip(segs).all(|(k, s)| {
+                *k == [s.a.x.to_bits(), s.a.y.to_bits(), s.b.x.to_bits(), s.b.y.to_bits()]
+            })
     }
 
     pub(crate) fn is_grid(&self) -> bool {
@@ -93,11 +144,28 @@ impl WallIndex {
         out.extend(0..self.n as u32);
     }
 
+    /// Runs `f` on fresh marks, then writes the marked pieces in increasing order into `out`.
+    fn gather(&self, out: &mut Vec<u32>, f: impl FnOnce(&mut Marks)) {
+        out.clear();
+        let mut m = Marks { seen: self.seen.take(), span: (usize::MAX, 0) };
+        f(&mut m);
+        if m.span.0 < m.span.1 {
+            for (w, word) in m.seen.iter_mut().enumerate().take(m.span.1).skip(m.span.0) {
+                let mut bits = std::mem::take(word);
+                while bits != 0 {
+                    out.push((w as u32) << 6 | bits.trailing_zeros());
+                    bits &= bits - 1;
+                }
+            }
+        }
+        self.seen.set(m.seen);
+    }
+
     /// Pieces that may meet the segment a→b (sorted, unique) into `out`.
     pub(crate) fn along(&self, a: Vec2, b: Vec2, out: &mut Vec<u32>) {
         match &self.grid {
             None => self.all(out),
-            Some(g) => g.walk(a, b.sub(a), 1.0, out),
+            Some(g) => self.gather(out, |m| g.walk(a, b.sub(a), 1.0, m)),
         }
     }
 
@@ -105,28 +173,43 @@ impl WallIndex {
     pub(crate) fn ray(&self, o: Vec2, d: Vec2, max_t: Option<f64>, out: &mut Vec<u32>) {
         match &self.grid {
             None => self.all(out),
-            Some(g) => g.walk(o, d, max_t.unwrap_or(f64::INFINITY), out),
+            Some(g) => self.gather(out, |m| g.walk(o, d, max_t.unwrap_or(f64::INFINITY), m)),
         }
     }
 
-    /// Pieces that may meet the convex polygon `pts` (either winding).
-    pub(crate) fn polygon(&self, pts: &[Vec2], out: &mut Vec<u32>) {
-        match &self.grid {
-            None => self.all(out),
-            Some(g) => g.polygon(pts, out),
-        }
-    }
-
-    /// All pieces (for queries the index cannot bound).
-    pub(crate) fn everything(&self, out: &mut Vec<u32>) {
-        self.all(out)
+    /// Pieces `w2` that may be seen perpendicularly from the image `s_img` of
+    /// the sensor in `mirror` through the mirror, within `max_r` of the image:
+    /// the foot on `w2` lies in the mirror's window ([`mirror_window`]) and
+    /// `w2`'s normal points along a direction of the window.
+    pub(crate) fn mirror_pairs(&self, mirror: &Segment, s_img: Vec2, max_r: f64, out: &mut Vec<u32>) {
+        let window = match (&self.grid, mirror_window(mirror, s_img, max_r)) {
+            (Some(_), Some(w)) => w,
+            _ => return self.all(out),
+        };
+        // The window's directions, mod π: [lo, lo + span].
+        let (ta, tb) = (window[0].sub(s_img).angle(), window[1].sub(s_img).angle());
+        let turn = crate::geometry::wrap_angle(tb - ta);
+        let lo = if turn >= 0.0 { ta } else { tb }.rem_euclid(std::f64::consts::PI);
+        let width = std::f64::consts::PI / N_FACING_BINS as f64;
+        let k0 = ((lo - FACING_TOL_RAD) / width).floor() as i64;
+        let k1 = ((lo + turn.abs() + FACING_TOL_RAD) / width).floor() as i64;
+        let nb = N_FACING_BINS as i64;
+        self.gather(out, |m| {
+            for k in k0..=k1.min(k0 + nb - 1) {
+                if let Some(g) = &self.facing[k.rem_euclid(nb) as usize] {
+                    g.polygon(&window, m);
+                }
+            }
+        });
     }
 }
 
 impl Grid {
-    fn new(segs: &[Segment]) -> Grid {
+    /// A grid over the pieces `members` of `segs`.
+    fn new(segs: &[Segment], members: &[u32]) -> Grid {
         let (mut lo, mut hi) = (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(-f64::INFINITY, -f64::INFINITY));
-        for s in segs {
+        for &i in members {
+            let s = &segs[i as usize];
             for p in [s.a, s.b] {
                 lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
                 hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
@@ -136,7 +219,7 @@ impl Grid {
         lo = lo.sub(Vec2::new(pad, pad));
         hi = hi.add(Vec2::new(pad, pad));
         let (w, h) = (hi.x - lo.x, hi.y - lo.y);
-        let mut cell = CELL_SCALE * (w * h / segs.len() as f64).sqrt();
+        let mut cell = CELL_SCALE * (w * h / members.len() as f64).sqrt();
         cell = cell.max(w.max(h) / 4096.0).max(1e-3);
         while ((w / cell).ceil() * (h / cell).ceil()) as usize > MAX_CELLS {
             cell *= 1.5;
@@ -145,8 +228,8 @@ impl Grid {
         let ny = ((h / cell).ceil() as usize).max(1);
         let mut g = Grid { origin: lo, cell, inv: 1.0 / cell, nx, ny, start: vec![0; nx * ny + 1], items: Vec::new() };
         let mut cells_of: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
-        for (i, s) in segs.iter().enumerate() {
-            g.register(s, |c| cells_of[c].push(i as u32));
+        for &i in members {
+            g.register(&segs[i as usize], |c| cells_of[c].push(i));
         }
         for (c, list) in cells_of.iter().enumerate() {
             g.start[c + 1] = g.start[c] + list.len() as u32;
@@ -162,8 +245,7 @@ impl Grid {
         let (ix1, iy1) = self.cell_of(Vec2::new(s.a.x.max(s.b.x) + m, s.a.y.max(s.b.y) + m));
         for iy in iy0..=iy1 {
             for ix in ix0..=ix1 {
-                let lo =
-                    Vec2::new(self.origin.x + ix as f64 * self.cell - m, self.origin.y + iy as f64 * self.cell - m);
+                let lo = Vec2::new(self.origin.x + ix as f64 * self.cell - m, self.origin.y + iy as f64 * self.cell - m);
                 let hi = Vec2::new(lo.x + self.cell + 2.0 * m, lo.y + self.cell + 2.0 * m);
                 if clip_box(s.a, s.dir(), 0.0, 1.0, lo, hi).is_some() {
                     f(iy * self.nx + ix);
@@ -179,22 +261,17 @@ impl Grid {
         (fx.clamp(0.0, (self.nx - 1) as f64) as usize, fy.clamp(0.0, (self.ny - 1) as f64) as usize)
     }
 
-    fn push_cell(&self, c: usize, out: &mut Vec<u32>) {
-        out.extend_from_slice(&self.items[self.start[c] as usize..self.start[c + 1] as usize]);
-    }
-
-    fn finish(out: &mut Vec<u32>) {
-        out.sort_unstable();
-        out.dedup();
+    fn mark_cell(&self, c: usize, m: &mut Marks) {
+        for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+            m.mark(i);
+        }
     }
 
     /// Amanatides–Woo walk of the cells along `o + t·d`, 0 ≤ t ≤ `t_max`.
-    fn walk(&self, o: Vec2, d: Vec2, t_max: f64, out: &mut Vec<u32>) {
-        out.clear();
+    fn walk(&self, o: Vec2, d: Vec2, t_max: f64, m: &mut Marks) {
         let hi = Vec2::new(self.origin.x + self.nx as f64 * self.cell, self.origin.y + self.ny as f64 * self.cell);
         let Some((t0, t1)) = clip_box(o, d, 0.0, t_max, self.origin, hi) else { return };
-        let p = o.add(d.scale(t0));
-        let (mut ix, mut iy) = self.cell_of(p);
+        let (mut ix, mut iy) = self.cell_of(o.add(d.scale(t0)));
         let (ex, ey) = self.cell_of(o.add(d.scale(t1)));
         // Parameter of the next x / y cell boundary and the step between them.
         let axis = |i: usize, o: f64, d: f64, org: f64| -> (i64, f64, f64) {
@@ -209,7 +286,7 @@ impl Grid {
         let (sx, mut tx, dx) = axis(ix, o.x, d.x, self.origin.x);
         let (sy, mut ty, dy) = axis(iy, o.y, d.y, self.origin.y);
         for _ in 0..self.nx + self.ny + 2 {
-            self.push_cell(iy * self.nx + ix, out);
+            self.mark_cell(iy * self.nx + ix, m);
             if (ix, iy) == (ex, ey) || tx.min(ty) > t1 {
                 break;
             }
@@ -229,12 +306,10 @@ impl Grid {
                 ty += dy;
             }
         }
-        Self::finish(out);
     }
 
     /// The cells under the convex polygon `pts`, row by row.
-    fn polygon(&self, pts: &[Vec2], out: &mut Vec<u32>) {
-        out.clear();
+    fn polygon(&self, pts: &[Vec2], marks: &mut Marks) {
         let m = MARGIN_M;
         let (ylo, yhi) = pts.iter().fold((f64::INFINITY, -f64::INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
         let (_, iy0) = self.cell_of(Vec2::new(0.0, ylo - m));
@@ -246,10 +321,9 @@ impl Grid {
             let (ix0, _) = self.cell_of(Vec2::new(x0 - m, 0.0));
             let (ix1, _) = self.cell_of(Vec2::new(x1 + m, 0.0));
             for ix in ix0..=ix1 {
-                self.push_cell(iy * self.nx + ix, out);
+                self.mark_cell(iy * self.nx + ix, marks);
             }
         }
-        Self::finish(out);
     }
 }
 

@@ -1,7 +1,6 @@
 //! Wall echoes: the specular point, the diffuse part sampled by rays, and walls
 //! seen in the mirror of another wall.
 
-use super::index::mirror_window;
 use super::{mirror_vec, Propagator, Return, ReturnKind, ReturnSource, Shot};
 use crate::geometry::{wrap_angle, Segment, Vec2};
 
@@ -88,10 +87,7 @@ impl Propagator {
             let g1 = self.mats[w1.material].mirror;
             let s_img = w1.mirror(s);
             // Only walls seen through the mirror's window can be its pair.
-            match mirror_window(w1, s_img, self.max_range_m) {
-                Some(window) => self.index.polygon(&window, &mut cands),
-                None => self.index.everything(&mut cands),
-            }
+            self.index.mirror_pairs(w1, s_img, self.max_range_m, &mut cands);
             for &i2 in &cands {
                 let (i2, w2) = (i2 as usize, &segs[i2 as usize]);
                 if i1 == i2 || self.mats[w2.material].echo <= 0.0 {
