@@ -17,16 +17,19 @@ use std::cell::Cell;
 const MARGIN_M: f64 = 1e-6;
 /// Below this many pieces the grid costs more than it saves.
 pub(crate) const MIN_GRID_SEGMENTS: usize = 48;
-/// Aim for about this many pieces per cell side (sets the cell size from the
-/// scene's extent and number of pieces).
-const CELL_SCALE: f64 = 1.5;
+/// Cell side over the mean spacing of the pieces, sqrt(area / pieces), of the
+/// grid of all pieces and of the grids of one orientation class (tuned on the
+/// CARMEN buildings).
+const CELL_SCALE: f64 = 1.0;
+const FACING_CELL_SCALE: f64 = 1.5;
 /// At most this many cells in all, whatever the scene.
 const MAX_CELLS: usize = 1 << 20;
 
-/// Orientation classes of the mirror-pair index (over π of normal direction).
+/// Orientation classes of the mirror-pair index (over a half turn of normal
+/// direction, in "diamond" angle: 2 per half turn, monotonic in the angle).
 const N_FACING_BINS: usize = 32;
-/// Slack of the orientation test (rad): far above rounding, far below a bin.
-const FACING_TOL_RAD: f64 = 1e-6;
+/// Slack of the orientation test (diamond units, ≤ rad): far above rounding, far below a class.
+const FACING_TOL: f64 = 1e-6;
 
 /// The index of one scene's wall pieces.
 pub(crate) struct WallIndex {
@@ -94,14 +97,30 @@ fn clip_box(o: Vec2, d: Vec2, mut t0: f64, mut t1: f64, lo: Vec2, hi: Vec2) -> O
     Some((t0, t1))
 }
 
-/// Direction of a piece's normal, mod π, in [0, π).
-fn facing_angle(s: &Segment) -> f64 {
-    let d = s.dir();
-    (d.y.atan2(d.x) + std::f64::consts::FRAC_PI_2).rem_euclid(std::f64::consts::PI)
+/// "Diamond" angle of `v` in [0, 4): a cheap stand-in for the angle (no
+/// atan2), increasing with it, a quarter turn per unit, so a half turn adds 2.
+fn diamond(v: Vec2) -> f64 {
+    let (x, y) = (v.x, v.y);
+    let l1 = x.abs() + y.abs();
+    if l1 == 0.0 {
+        return 0.0;
+    }
+    match (x >= 0.0, y >= 0.0) {
+        (true, true) => y / l1,
+        (false, true) => 1.0 - x / l1,
+        (false, false) => 2.0 - y / l1,
+        (true, false) => 3.0 + x / l1,
+    }
 }
 
-fn facing_bin(angle: f64) -> usize {
-    ((angle / std::f64::consts::PI * N_FACING_BINS as f64).floor().max(0.0) as usize).min(N_FACING_BINS - 1)
+/// Direction of a piece's normal, mod a half turn, in diamond units [0, 2).
+fn facing_of(s: &Segment) -> f64 {
+    let d = s.dir();
+    diamond(Vec2::new(-d.y, d.x)).rem_euclid(2.0)
+}
+
+fn facing_bin(f: f64) -> usize {
+    ((f * 0.5 * N_FACING_BINS as f64).max(0.0) as usize).min(N_FACING_BINS - 1)
 }
 
 impl WallIndex {
@@ -113,15 +132,15 @@ impl WallIndex {
         if grid {
             let mut classes = vec![Vec::new(); N_FACING_BINS];
             for (i, s) in segs.iter().enumerate() {
-                classes[facing_bin(facing_angle(s))].push(i as u32);
+                classes[facing_bin(facing_of(s))].push(i as u32);
             }
-            facing = classes.iter().map(|c| (!c.is_empty()).then(|| Grid::new(segs, c))).collect();
+            facing = classes.iter().map(|c| (!c.is_empty()).then(|| Grid::new(segs, c, FACING_CELL_SCALE))).collect();
         }
         let all: Vec<u32> = (0..n as u32).collect();
         WallIndex {
             n,
             key: key_of(segs),
-            grid: grid.then(|| Grid::new(segs, &all)),
+            grid: grid.then(|| Grid::new(segs, &all, CELL_SCALE)),
             facing,
             seen: Cell::new(vec![0; n.div_ceil(64)]),
         }
@@ -130,9 +149,11 @@ impl WallIndex {
     /// Whether this is the index of exactly these pieces.
     pub(crate) fn matches(&self, segs: &[Segment]) -> bool {
         self.n == segs.len()
-            && self.key.iter().zip(segs).all(|(k, s)| {
-                *k == [s.a.x.to_bits(), s.a.y.to_bits(), s.b.x.to_bits(), s.b.y.to_bits()]
-            })
+            && self
+                .key
+                .iter()
+                .zip(segs)
+                .all(|(k, s)| *k == [s.a.x.to_bits(), s.a.y.to_bits(), s.b.x.to_bits(), s.b.y.to_bits()])
     }
 
     pub(crate) fn is_grid(&self) -> bool {
@@ -177,6 +198,20 @@ impl WallIndex {
         }
     }
 
+    /// Pieces that may meet the fan ±`half` about bearing `yaw` from `s`
+    /// within `max_r` of it (all pieces for a fan wider than ±80°).
+    pub(crate) fn fan(&self, s: Vec2, yaw: f64, half: f64, max_r: f64, out: &mut Vec<u32>) {
+        if self.grid.is_none() || half.abs() >= 80f64.to_radians() {
+            return self.all(out);
+        }
+        let (e0, e1) = (Vec2::from_angle(yaw - half), Vec2::from_angle(yaw + half));
+        // The sector of radius R lies inside the triangle with sides R/cos(half).
+        let far = (max_r + 1e-3) / half.cos();
+        let tri = [s, s.add(e0.scale(far)), s.add(e1.scale(far))];
+        let g = self.grid.as_ref().expect("checked above");
+        self.gather(out, |m| g.polygon(&tri, m));
+    }
+
     /// Pieces `w2` that may be seen perpendicularly from the image `s_img` of
     /// the sensor in `mirror` through the mirror, within `max_r` of the image:
     /// the foot on `w2` lies in the mirror's window ([`mirror_window`]) and
@@ -186,13 +221,13 @@ impl WallIndex {
             (Some(_), Some(w)) => w,
             _ => return self.all(out),
         };
-        // The window's directions, mod π: [lo, lo + span].
-        let (ta, tb) = (window[0].sub(s_img).angle(), window[1].sub(s_img).angle());
-        let turn = crate::geometry::wrap_angle(tb - ta);
-        let lo = if turn >= 0.0 { ta } else { tb }.rem_euclid(std::f64::consts::PI);
-        let width = std::f64::consts::PI / N_FACING_BINS as f64;
-        let k0 = ((lo - FACING_TOL_RAD) / width).floor() as i64;
-        let k1 = ((lo + turn.abs() + FACING_TOL_RAD) / width).floor() as i64;
+        // The window's directions mod a half turn (diamond units): [lo, lo + |turn|], |turn| < 2.
+        let (da, db) = (diamond(window[0].sub(s_img)), diamond(window[1].sub(s_img)));
+        let turn = (db - da + 2.0).rem_euclid(4.0) - 2.0;
+        let lo = if turn >= 0.0 { da } else { db }.rem_euclid(2.0);
+        let width = 2.0 / N_FACING_BINS as f64;
+        let k0 = ((lo - FACING_TOL) / width).floor() as i64;
+        let k1 = ((lo + turn.abs() + FACING_TOL) / width).floor() as i64;
         let nb = N_FACING_BINS as i64;
         self.gather(out, |m| {
             for k in k0..=k1.min(k0 + nb - 1) {
@@ -206,7 +241,7 @@ impl WallIndex {
 
 impl Grid {
     /// A grid over the pieces `members` of `segs`.
-    fn new(segs: &[Segment], members: &[u32]) -> Grid {
+    fn new(segs: &[Segment], members: &[u32], scale: f64) -> Grid {
         let (mut lo, mut hi) = (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(-f64::INFINITY, -f64::INFINITY));
         for &i in members {
             let s = &segs[i as usize];
@@ -219,7 +254,7 @@ impl Grid {
         lo = lo.sub(Vec2::new(pad, pad));
         hi = hi.add(Vec2::new(pad, pad));
         let (w, h) = (hi.x - lo.x, hi.y - lo.y);
-        let mut cell = CELL_SCALE * (w * h / members.len() as f64).sqrt();
+        let mut cell = scale * (w * h / members.len() as f64).sqrt();
         cell = cell.max(w.max(h) / 4096.0).max(1e-3);
         while ((w / cell).ceil() * (h / cell).ceil()) as usize > MAX_CELLS {
             cell *= 1.5;
@@ -245,7 +280,8 @@ impl Grid {
         let (ix1, iy1) = self.cell_of(Vec2::new(s.a.x.max(s.b.x) + m, s.a.y.max(s.b.y) + m));
         for iy in iy0..=iy1 {
             for ix in ix0..=ix1 {
-                let lo = Vec2::new(self.origin.x + ix as f64 * self.cell - m, self.origin.y + iy as f64 * self.cell - m);
+                let lo =
+                    Vec2::new(self.origin.x + ix as f64 * self.cell - m, self.origin.y + iy as f64 * self.cell - m);
                 let hi = Vec2::new(lo.x + self.cell + 2.0 * m, lo.y + self.cell + 2.0 * m);
                 if clip_box(s.a, s.dir(), 0.0, 1.0, lo, hi).is_some() {
                     f(iy * self.nx + ix);
@@ -256,9 +292,16 @@ impl Grid {
 
     /// The cell of `p`, clamped to the grid.
     fn cell_of(&self, p: Vec2) -> (usize, usize) {
-        let fx = ((p.x - self.origin.x) * self.inv).floor();
-        let fy = ((p.y - self.origin.y) * self.inv).floor();
-        (fx.clamp(0.0, (self.nx - 1) as f64) as usize, fy.clamp(0.0, (self.ny - 1) as f64) as usize)
+        (self.column(p.x), self.row(p.y))
+    }
+
+    /// Truncation is the floor here: negative values clamp to 0 (and NaN casts to 0).
+    fn column(&self, x: f64) -> usize {
+        (((x - self.origin.x) * self.inv).max(0.0) as usize).min(self.nx - 1)
+    }
+
+    fn row(&self, y: f64) -> usize {
+        (((y - self.origin.y) * self.inv).max(0.0) as usize).min(self.ny - 1)
     }
 
     fn mark_cell(&self, c: usize, m: &mut Marks) {
@@ -311,16 +354,21 @@ impl Grid {
     /// The cells under the convex polygon `pts`, row by row.
     fn polygon(&self, pts: &[Vec2], marks: &mut Marks) {
         let m = MARGIN_M;
-        let (ylo, yhi) = pts.iter().fold((f64::INFINITY, -f64::INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
-        let (_, iy0) = self.cell_of(Vec2::new(0.0, ylo - m));
-        let (_, iy1) = self.cell_of(Vec2::new(0.0, yhi + m));
+        let (mut lo, mut hi) = (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(-f64::INFINITY, -f64::INFINITY));
+        for p in pts {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        let top = Vec2::new(self.origin.x + self.nx as f64 * self.cell, self.origin.y + self.ny as f64 * self.cell);
+        if hi.x + m < self.origin.x || hi.y + m < self.origin.y || lo.x - m > top.x || lo.y - m > top.y {
+            return;
+        }
+        let (iy0, iy1) = (self.row(lo.y - m), self.row(hi.y + m));
         for iy in iy0..=iy1 {
             let b0 = self.origin.y + iy as f64 * self.cell - m;
             let b1 = b0 + self.cell + 2.0 * m;
             let Some((x0, x1)) = band_extent(pts, b0, b1) else { continue };
-            let (ix0, _) = self.cell_of(Vec2::new(x0 - m, 0.0));
-            let (ix1, _) = self.cell_of(Vec2::new(x1 + m, 0.0));
-            for ix in ix0..=ix1 {
+            for ix in self.column(x0 - m)..=self.column(x1 + m) {
                 self.mark_cell(iy * self.nx + ix, marks);
             }
         }
@@ -354,7 +402,7 @@ fn band_extent(pts: &[Vec2], b0: f64, b1: f64) -> Option<(f64, f64)> {
 /// (the image nearly on the mirror's line: the window is a half-plane).
 pub(crate) fn mirror_window(mirror: &Segment, s_img: Vec2, max_r: f64) -> Option<[Vec2; 4]> {
     let e = mirror.dir();
-    let len = e.norm();
+    let len = e.dot(e).sqrt();
     if len < 1e-12 {
         return None;
     }
@@ -362,7 +410,7 @@ pub(crate) fn mirror_window(mirror: &Segment, s_img: Vec2, max_r: f64) -> Option
     let grow = e.scale((1e-9 * (1.0 + len)) / len);
     let (qa, qb) = (mirror.a.sub(grow), mirror.b.add(grow));
     let (va, vb) = (qa.sub(s_img), qb.sub(s_img));
-    let (la, lb) = (va.norm(), vb.norm());
+    let (la, lb) = (va.dot(va).sqrt(), vb.dot(vb).sqrt());
     // Distance of the image from the mirror's line.
     if (va.cross(e) / len).abs() < 1e-3 || la < 1e-9 || lb < 1e-9 {
         return None;

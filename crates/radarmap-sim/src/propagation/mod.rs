@@ -126,6 +126,8 @@ pub struct Propagator {
     use_grid: bool,
     /// Scratch: candidate walls of a ray (`collect_hits`) and of a mirror pair.
     ray_walls: Vec<u32>,
+    /// Walls that may reach into the fan within range (specular points, mirrors).
+    fan_walls: Vec<u32>,
     pair_walls: Vec<u32>,
     /// Scratch of `transmission` (a `Cell` so the `&self` paths can use it).
     path_walls: Cell<Vec<u32>>,
@@ -205,6 +207,7 @@ impl Propagator {
             index: WallIndex::new(&scene.segments, grid),
             use_grid: grid,
             ray_walls: Vec::with_capacity(64),
+            fan_walls: Vec::with_capacity(64),
             pair_walls: Vec::with_capacity(64),
             path_walls: Cell::new(Vec::with_capacity(64)),
         }
@@ -278,6 +281,7 @@ impl Propagator {
         };
         // The order of the paths is the order of `out`, which the IF synthesis sums in.
         if shot.v_wall > 0.0 {
+            self.index.fan(shot.s, pose.yaw_rad, shot.half, self.max_range_m, &mut self.fan_walls);
             self.wall_specular(&shot, out);
             self.wall_diffuse(&shot, out);
             if self.multipath_walls {

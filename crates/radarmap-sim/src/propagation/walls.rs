@@ -8,7 +8,9 @@ impl Propagator {
     /// The specular point of each wall: the foot of the perpendicular, if on the wall and in the fan.
     pub(super) fn wall_specular(&self, shot: &Shot, out: &mut Vec<Return>) {
         let (s, segs) = (shot.s, &shot.scene.segments);
-        for (si, seg) in segs.iter().enumerate() {
+        // A specular point in the fan within range lies on a wall of `fan_walls`.
+        for &si in &self.fan_walls {
+            let (si, seg) = (si as usize, &segs[si as usize]);
             let mp = &self.mats[seg.material];
             if mp.echo <= 0.0 {
                 continue;
@@ -72,12 +74,12 @@ impl Propagator {
     /// Walls seen in a mirror: one specular bounce off another wall.
     pub(super) fn wall_mirror(&mut self, shot: &Shot, out: &mut Vec<Return>) {
         let (s, segs) = (shot.s, &shot.scene.segments);
-        // The bounce point lies on the mirror and must be inside the fan, so
-        // only mirrors that reach into the fan can act (O(fan × all) pairs
-        // instead of O(all²): a CARMEN building has ~1000 segments).
+        // The bounce point lies on the mirror, inside the fan and within range
+        // (as far from the sensor as from its image), so only mirrors that
+        // reach into the fan within range can act (`fan_walls`).
         let mut mirrors = std::mem::take(&mut self.fan_segments);
         mirrors.clear();
-        mirrors.extend((0..segs.len()).filter(|&i| {
+        mirrors.extend(self.fan_walls.iter().map(|&i| i as usize).filter(|&i| {
             self.mats[segs[i].material].mirror >= self.min_mirror
                 && segment_reaches_fan(&segs[i], s, shot.pose.yaw_rad, shot.half)
         }));
