@@ -15,6 +15,8 @@
 mod index;
 mod planes;
 mod targets;
+#[cfg(test)]
+mod tests;
 mod walls;
 
 use crate::antenna::Antenna;
