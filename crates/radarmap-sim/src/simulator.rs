@@ -234,6 +234,7 @@ impl Simulator {
 
 #[allow(dead_code)]
 fn assert_send() {
-    fn is_send<T: Send>() {}
+    fn is_send<T: Send + Sync>() {}
+    // Sync too: the Python binding's pyclass needs it.
     is_send::<Simulator>();
 }

@@ -10,7 +10,7 @@
 //! grid: every query returns all pieces.
 
 use crate::geometry::{Segment, Vec2};
-use std::cell::Cell;
+use std::sync::Mutex;
 
 /// Cells and queries are grown by this much (m): far more than any rounding
 /// of the DDA walk or of the exact tests, far less than a wall's size.
@@ -42,7 +42,8 @@ pub(crate) struct WallIndex {
     facing: Vec<Option<Grid>>,
     /// Scratch: one bit per piece, to gather a query's pieces sorted and
     /// unique without sorting (all clear between queries).
-    seen: Cell<Vec<u64>>,
+    /// (A mutex, never contended, so the propagator stays `Sync` for Python.)
+    seen: Mutex<Vec<u64>>,
 }
 
 struct Grid {
@@ -142,7 +143,7 @@ impl WallIndex {
             key: key_of(segs),
             grid: grid.then(|| Grid::new(segs, &all, CELL_SCALE)),
             facing,
-            seen: Cell::new(vec![0; n.div_ceil(64)]),
+            seen: Mutex::new(vec![0; n.div_ceil(64)]),
         }
     }
 
@@ -168,7 +169,8 @@ impl WallIndex {
     /// Runs `f` on fresh marks, then writes the marked pieces in increasing order into `out`.
     fn gather(&self, out: &mut Vec<u32>, f: impl FnOnce(&mut Marks)) {
         out.clear();
-        let mut m = Marks { seen: self.seen.take(), span: (usize::MAX, 0) };
+        let mut guard = self.seen.lock().unwrap_or_else(|e| e.into_inner());
+        let mut m = Marks { seen: std::mem::take(&mut *guard), span: (usize::MAX, 0) };
         f(&mut m);
         if m.span.0 < m.span.1 {
             for (w, word) in m.seen.iter_mut().enumerate().take(m.span.1).skip(m.span.0) {
@@ -179,7 +181,7 @@ impl WallIndex {
                 }
             }
         }
-        self.seen.set(m.seen);
+        *guard = m.seen;
     }
 
     /// Pieces that may meet the segment a→b (sorted, unique) into `out`.

@@ -24,7 +24,7 @@ use crate::geometry::{ray_segment, wrap_angle, Segment, Vec2};
 use crate::scene::{Scene, TargetKind};
 use index::WallIndex;
 use radarmap_core::{Mount, Pose2};
-use std::cell::Cell;
+use std::sync::Mutex;
 
 /// World pose of the radar itself (not the robot): the propagation needs its
 /// height and tilt too, which a planar [`Pose2`] has not.
@@ -131,8 +131,9 @@ pub struct Propagator {
     /// Walls that may reach into the fan within range (specular points, mirrors).
     fan_walls: Vec<u32>,
     pair_walls: Vec<u32>,
-    /// Scratch of `transmission` (a `Cell` so the `&self` paths can use it).
-    path_walls: Cell<Vec<u32>>,
+    /// Scratch of `transmission` (a mutex, never contended, so the `&self`
+    /// paths can use it and the propagator stays `Sync`).
+    path_walls: Mutex<Vec<u32>>,
 }
 
 fn dbsm_to_m2(dbsm: f64) -> f64 {
@@ -211,7 +212,7 @@ impl Propagator {
             ray_walls: Vec::with_capacity(64),
             fan_walls: Vec::with_capacity(64),
             pair_walls: Vec::with_capacity(64),
-            path_walls: Cell::new(Vec::with_capacity(64)),
+            path_walls: Mutex::new(Vec::with_capacity(64)),
         }
     }
 
@@ -233,10 +234,11 @@ impl Propagator {
             return 1.0;
         }
         let u = d.scale(1.0 / len);
-        let mut cands = self.path_walls.take();
-        self.index.along(a, b, &mut cands);
+        let mut guard = self.path_walls.lock().unwrap_or_else(|e| e.into_inner());
+        let cands = &mut *guard;
+        self.index.along(a, b, cands);
         let mut t = 1.0;
-        for &i in &cands {
+        for &i in cands.iter() {
             let (i, s) = (i as usize, &segs[i as usize]);
             if i == skip[0] || i == skip[1] {
                 continue;
@@ -250,7 +252,6 @@ impl Propagator {
                 }
             }
         }
-        self.path_walls.set(cands);
         t
     }
 
