@@ -27,9 +27,17 @@ def _run(*args):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _has_building() -> bool:
+    from conftest import shared_data_dir
+
+    return (shared_data_dir() / "carmen" / "intel-corrected.log.gz").is_file()
+
+
 def test_bench_json_has_the_keys_and_positive_numbers():
     result = _run() if _has_sim() else _run("--only", "processing")
     keys = PROCESSING_KEYS | (SIM_KEYS if _has_sim() else set())
+    # The real building is benched only when ../shared/data has it (else a note on stderr).
+    keys |= {"sim_measurements_per_s_building"} if _has_sim() and _has_building() else set()
     assert keys <= set(result)
     for k, v in result.items():
         assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)

@@ -22,6 +22,7 @@ def register(app: typer.Typer) -> None:
         no_raw: bool = typer.Option(False, "--no-raw", help="Do not log raw IF samples (profiles only)."),
         sweep: Optional[float] = typer.Option(None, "--sweep", help="Sweep the radar ±DEG about its mount yaw (0 = fixed)."),
         mount_yaw: Optional[float] = typer.Option(None, "--mount-yaw", help="Radar mount yaw in degrees (90 = facing left; CARMEN default 90)."),
+        rate: Optional[float] = typer.Option(None, "--rate", help="Measurements per second of simulated time (default: the scene's; the sensor does up to 256)."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
         foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a live Foxglove WebSocket (port 8765)."),
@@ -36,5 +37,5 @@ def register(app: typer.Typer) -> None:
         with timebase_options(speed_m_per_s=speed, scan_period_s=scan_period), \
                 attach_viewers(rerun, rerun_save, foxglove, build_map=True) as viewer:
             line = simulate(scene, output, duration_s=duration, seed=seed, config_path=config, write_raw=not no_raw,
-                            viewer=viewer, sweep_deg=sweep, mount_yaw_deg=mount_yaw)
+                            viewer=viewer, sweep_deg=sweep, mount_yaw_deg=mount_yaw, rate_hz=rate)
         typer.echo(line)

@@ -58,11 +58,22 @@ def load_sensor_config(path: Path):
         raise InputError(f"{path}: {prefix}{exc}") from None
 
 
-def _mount_overrides(scene_dict: dict, sweep_deg: float | None, mount_yaw_deg: float | None) -> dict:
-    """The scene with the radar's mount yaw and sweep amplitude replaced (degrees)."""
+def check_rate(rate_hz: float | None) -> None:
+    """`--rate`: a positive, finite number of measurements per second (or None)."""
+    if rate_hz is not None and not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise InputError(f"--rate: {rate_hz} is invalid (expected a positive, finite number of measurements/s)")
+
+
+def _mount_overrides(scene_dict: dict, sweep_deg: float | None, mount_yaw_deg: float | None,
+                     rate_hz: float | None = None) -> dict:
+    """The scene with the radar's mount yaw and sweep amplitude (degrees) and
+    measurement rate (Hz) replaced."""
     from radarmap.sim import DEFAULT_SWEEP_PERIOD_S
 
     sensor = dict(scene_dict.get("sensor") or {})
+    if rate_hz is not None:
+        check_rate(rate_hz)
+        sensor["rate_hz"] = float(rate_hz)
     if mount_yaw_deg is not None:
         if not math.isfinite(mount_yaw_deg):
             raise InputError(f"--mount-yaw: {mount_yaw_deg} is invalid (expected a finite angle in degrees)")
@@ -78,14 +89,15 @@ def _mount_overrides(scene_dict: dict, sweep_deg: float | None, mount_yaw_deg: f
     return {**scene_dict, "sensor": sensor}
 
 
-def _carmen_input(path: Path, sweep_deg: float | None, mount_yaw_deg: float | None) -> tuple[dict, list]:
+def _carmen_input(path: Path, sweep_deg: float | None, mount_yaw_deg: float | None,
+                  rate_hz: float | None = None) -> tuple[dict, list]:
     """Scene dict for the radar riding a CARMEN log's corrected trajectory through
     the walls of its lidar map, and the log's own laser scans on the same clock."""
     from radarmap.measurement import LaserScan
     from radarmap.pipeline.carmen_scene import carmen_scene
     from radarmap.sources import open_source
 
-    scene = carmen_scene(path, sweep_deg=sweep_deg or None,
+    scene = carmen_scene(path, sweep_deg=sweep_deg or None, rate_hz=rate_hz,
                          mount_yaw_deg=90.0 if mount_yaw_deg is None else float(mount_yaw_deg))
     scene.pop("laser", None)  # the log's real scans replace a simulated scanner
     scans = [r for r in open_source(path).measurements() if isinstance(r, LaserScan)]
@@ -95,19 +107,20 @@ def _carmen_input(path: Path, sweep_deg: float | None, mount_yaw_deg: float | No
     return scene, scans
 
 
-def _carmen_scene(path: Path, sweep_deg: float | None, mount_yaw_deg: float | None):
+def _carmen_scene(path: Path, sweep_deg: float | None, mount_yaw_deg: float | None, rate_hz: float | None = None):
     """(scene, YAML text, name, the log's own records) of a CARMEN log."""
     import yaml
 
     from radarmap import sim as sim_mod
 
-    scene_dict, log_records = _carmen_input(path, sweep_deg, mount_yaw_deg)
+    scene_dict, log_records = _carmen_input(path, sweep_deg, mount_yaw_deg, rate_hz)
     text = yaml.safe_dump(scene_dict, sort_keys=False)
     return sim_mod.load_scene(scene_dict), text, path.name.split(".")[0], log_records
 
 
-def _file_or_builtin_scene(spec: str, sweep_deg: float | None, mount_yaw_deg: float | None):
-    """(scene, YAML text) of a scene file or built-in name, mount overrides applied."""
+def _file_or_builtin_scene(spec: str, sweep_deg: float | None, mount_yaw_deg: float | None,
+                           rate_hz: float | None = None):
+    """(scene, YAML text) of a scene file or built-in name, mount and rate overrides applied."""
     import yaml
 
     from radarmap import sim as sim_mod
@@ -117,26 +130,28 @@ def _file_or_builtin_scene(spec: str, sweep_deg: float | None, mount_yaw_deg: fl
     text = path.read_text()
     # Relative trajectory files stay relative to the scene's folder.
     scene = sim_mod.load_scene_text(text, path.parent, spec)  # a bad scene is reported here, by file and field
-    if sweep_deg is not None or mount_yaw_deg is not None:
-        text = yaml.safe_dump(_mount_overrides(yaml.safe_load(text), sweep_deg, mount_yaw_deg), sort_keys=False)
+    if sweep_deg is not None or mount_yaw_deg is not None or rate_hz is not None:
+        text = yaml.safe_dump(_mount_overrides(yaml.safe_load(text), sweep_deg, mount_yaw_deg, rate_hz),
+                              sort_keys=False)
         scene = sim_mod.load_scene_text(text, path.parent, spec)
     return scene, text
 
 
-def open_input(spec: str, config=None, seed: Optional[int] = None, *,
-               sweep_deg: float | None = None, mount_yaw_deg: float | None = None) -> SimInput:
+def open_input(spec: str, config=None, seed: Optional[int] = None, *, sweep_deg: float | None = None,
+               mount_yaw_deg: float | None = None, rate_hz: float | None = None) -> SimInput:
     """The one place that turns the SCENE argument into a simulator: a scene
-    file, a built-in name, or a CARMEN log. `sweep_deg` and `mount_yaw_deg`
-    override the radar's sweep amplitude and mount yaw."""
+    file, a built-in name, or a CARMEN log. `sweep_deg`, `mount_yaw_deg` and
+    `rate_hz` override the radar's sweep amplitude, mount yaw and measurement rate."""
     from radarmap import sim as sim_mod
 
+    check_rate(rate_hz)
     path = Path(spec)
     log_records: list = []
     name = None
     if path.exists() and path.name.endswith(CARMEN_SUFFIXES):
-        scene, text, name, log_records = _carmen_scene(path, sweep_deg, mount_yaw_deg)
+        scene, text, name, log_records = _carmen_scene(path, sweep_deg, mount_yaw_deg, rate_hz)
     else:
-        scene, text = _file_or_builtin_scene(spec, sweep_deg, mount_yaw_deg)
+        scene, text = _file_or_builtin_scene(spec, sweep_deg, mount_yaw_deg, rate_hz)
     simulator = sim_mod.Simulator(scene, config=config, seed=seed)
     name = name or getattr(simulator, "scene_name", None) or path.stem
     run_seed = seed if seed is not None else int(getattr(simulator, "seed", 0) or 0)
