@@ -8,7 +8,9 @@ impl Propagator {
     /// The specular point of each wall: the foot of the perpendicular, if on the wall and in the fan.
     pub(super) fn wall_specular(&self, shot: &Shot, out: &mut Vec<Return>) {
         let (s, segs) = (shot.s, &shot.scene.segments);
-        for (si, seg) in segs.iter().enumerate() {
+        // A specular point in the fan within range lies on a wall of `fan_walls`.
+        for &si in &self.fan_walls {
+            let (si, seg) = (si as usize, &segs[si as usize]);
             let mp = &self.mats[seg.material];
             if mp.echo <= 0.0 {
                 continue;
@@ -72,20 +74,24 @@ impl Propagator {
     /// Walls seen in a mirror: one specular bounce off another wall.
     pub(super) fn wall_mirror(&mut self, shot: &Shot, out: &mut Vec<Return>) {
         let (s, segs) = (shot.s, &shot.scene.segments);
-        // The bounce point lies on the mirror and must be inside the fan, so
-        // only mirrors that reach into the fan can act (O(fan × all) pairs
-        // instead of O(all²): a CARMEN building has ~1000 segments).
+        // The bounce point lies on the mirror, inside the fan and within range
+        // (as far from the sensor as from its image), so only mirrors that
+        // reach into the fan within range can act (`fan_walls`).
         let mut mirrors = std::mem::take(&mut self.fan_segments);
         mirrors.clear();
-        mirrors.extend((0..segs.len()).filter(|&i| {
+        mirrors.extend(self.fan_walls.iter().map(|&i| i as usize).filter(|&i| {
             self.mats[segs[i].material].mirror >= self.min_mirror
                 && segment_reaches_fan(&segs[i], s, shot.pose.yaw_rad, shot.half)
         }));
+        let mut cands = std::mem::take(&mut self.pair_walls);
         for &i1 in &mirrors {
             let w1 = &segs[i1];
             let g1 = self.mats[w1.material].mirror;
             let s_img = w1.mirror(s);
-            for (i2, w2) in segs.iter().enumerate() {
+            // Only walls seen through the mirror's window can be its pair.
+            self.index.mirror_pairs(w1, s_img, self.max_range_m, &mut cands);
+            for &i2 in &cands {
+                let (i2, w2) = (i2 as usize, &segs[i2 as usize]);
                 if i1 == i2 || self.mats[w2.material].echo <= 0.0 {
                     continue;
                 }
@@ -120,6 +126,7 @@ impl Propagator {
             }
         }
         self.fan_segments = mirrors;
+        self.pair_walls = cands;
     }
 }
 
