@@ -7,9 +7,8 @@ Keys:
 - stream_frames_per_s_8: frames/s received by 8 clients together (threads of one
   process, so the Python side is usually the limit);
 - latency_p50_ms / latency_p99_ms: host-clock delay from the start of a frame's
-  acquisition (FrameHeader.acquired_unix_ns) to its receipt by one client that
-  keeps up (queue of 4 frames, so the numbers are pipeline + transport, not
-  queueing behind a slow reader).
+  acquisition (FrameHeader.acquired_unix_ns) to its receipt by one Python client
+  (queue of 4 frames) while the server paces at the sensor's full rate.
 - latency_p50_ms_8 / latency_p99_ms_8 / latency_p999_ms_8: the same delay with 8
   clients streaming at once while the server paces at the sensor's full rate
   (the Lambda's maximum measurement rate at Table 4.1), measured by the Rust
@@ -76,23 +75,15 @@ def _probe_binary() -> Path | None:
     return exe if exe.is_file() else None
 
 
-def _latency_8(quick: bool) -> dict[str, float]:
-    from radarmap import SensorConfig
-    from radarmap.pipeline.server import start_server
-
+def _latency_8(address: str, rate_hz: float, quick: bool) -> dict[str, float]:
     probe = _probe_binary()
     if probe is None:
         print("bench server: 8-client latency skipped (build the probe: cargo build --release -p "
               "radarmap-server --example latency_probe)", file=sys.stderr)
         return {}
-    rate_hz = SensorConfig().max_measurement_rate_hz
-    srv = start_server("indoor", "127.0.0.1:0", extra=["--rate-hz", f"{rate_hz:.3f}"])
-    try:
-        frames = 300 if quick else 2500
-        out = subprocess.run([str(probe), srv.address, "8", str(frames), "50"], capture_output=True, text=True,
-                             timeout=120 + 2 * frames / rate_hz)
-    finally:
-        srv.stop()
+    frames = 300 if quick else 2500
+    out = subprocess.run([str(probe), address, "8", str(frames), "50"], capture_output=True, text=True,
+                         timeout=120 + 2 * frames / rate_hz)
     if out.returncode != 0:
         print(f"bench server: latency probe failed: {out.stderr.strip()}", file=sys.stderr)
         return {}
@@ -111,12 +102,22 @@ def bench(quick: bool = False) -> dict[str, float]:
     except Exception as exc:  # noqa: BLE001
         print(f"bench server: skipped ({exc})", file=sys.stderr)
         return {}
+    from radarmap import SensorConfig
+
     duration = 0.5 if quick else 3.0
     srv = start_server("indoor", "127.0.0.1:0", as_fast_as_possible=True)
     try:
         r1 = _stream_rate(srv.address, 1, duration)
         r8 = _stream_rate(srv.address, 8, duration)
+    finally:
+        srv.stop()
+    # Latency at the sensor's own full rate: a server running as fast as possible outpaces any client, and its
+    # frames would wait in the queue and the socket buffers rather than in the server.
+    rate_hz = SensorConfig().max_measurement_rate_hz
+    srv = start_server("indoor", "127.0.0.1:0", extra=["--rate-hz", f"{rate_hz:.3f}"])
+    try:
         p50, p99 = _latency(srv.address, 200 if quick else 2000)
+        many = _latency_8(srv.address, rate_hz, quick)
     finally:
         srv.stop()
     return {
@@ -124,5 +125,5 @@ def bench(quick: bool = False) -> dict[str, float]:
         "stream_frames_per_s_8": r8,
         "latency_p50_ms": max(p50, 1e-6),
         "latency_p99_ms": max(p99, 1e-6),
-        **_latency_8(quick),
+        **many,
     }
