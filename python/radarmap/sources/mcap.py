@@ -40,6 +40,7 @@ from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
 from radarmap.recording.run_info import RunInfo
 from radarmap.sources.base import Source, Trajectory, read_head, register_source
+from radarmap.sources.timebase import StampOrder
 
 MAGIC = b"\x89MCAP0\r\n"
 MCAP_MAGIC = MAGIC  # the name the rosbag source and tests use
@@ -206,6 +207,7 @@ class McapSource(Source):
         if not self.path.is_file():
             raise LogError(f"{self.path}: no such log file")
         self._scan = _scan(self.path, strict=bool(self.options.get("strict", False)))
+        self._check_stamp_order()
         self._scan.messages.sort(key=lambda m: (m[0], m[1]))  # time order, file order on ties
         self.complete = self._scan.complete
         self.configs: dict[int, Any] = {}
@@ -263,6 +265,15 @@ class McapSource(Source):
                 "run_source": self.run_info.source,
             }
         )
+
+    def _check_stamp_order(self) -> None:
+        """The measurement and scan topics' log times in file order: going back is an error, repeats are counted."""
+        orders = {t: StampOrder(self.path, t) for t in (T.PROFILE, T.RAW, T.LASER)}
+        for i, (log_time, _, topic, _data) in enumerate(self._scan.messages):
+            if topic in orders:
+                orders[topic].add(log_time, f"message #{i + 1} ({topic}, log time {log_time} ns)")
+        for order in orders.values():
+            order.report(self.metadata)
 
     @classmethod
     def can_open(cls, path: Path) -> bool:

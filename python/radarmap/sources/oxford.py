@@ -55,6 +55,7 @@ import numpy as np
 from radarmap.errors import LogError
 from radarmap.measurement import Measurement, Pose2D, SensorMount
 from radarmap.sources.base import Source, Trajectory, register_source
+from radarmap.sources.timebase import StampOrder
 
 ENCODER_SIZE = 5600
 BIN_M = 0.0438
@@ -98,6 +99,9 @@ def _read_timestamps(path: Path) -> np.ndarray:
                 ) from None
     if not stamps:
         raise LogError(f"{path}: no scan timestamps; expected one '<timestamp_us> 1' line per scan")
+    order = StampOrder(path, "radar.timestamps")
+    for i, t in enumerate(stamps):
+        order.add(t, f"scan {i + 1}")
     return np.array(stamps, dtype=np.int64)
 
 

@@ -40,6 +40,7 @@ from radarmap.errors import InputError, LogError
 from radarmap.measurement import LaserScan, Measurement, Pose2D, SensorMount
 from radarmap.sources.base import Source, Trajectory, has_suffix, read_head, register_source
 from radarmap.sources.mcap import mcap_profile
+from radarmap.sources.timebase import StampOrder
 
 LASER_TYPE = "sensor_msgs/msg/LaserScan"
 IMAGE_TYPE = "sensor_msgs/msg/Image"
@@ -282,15 +283,19 @@ class RosbagSource(Source):
         seq = 0
         with AnyReader(self._paths, **self._reader_args) as reader:
             conns = [c for c in reader.connections if c.topic in wanted]
+            orders = {c.topic: StampOrder(self.path, c.topic) for c in conns}
             for index, (conn, bag_ns, raw) in enumerate(reader.messages(connections=conns)):
                 msg = reader.deserialize(raw, conn.msgtype)
                 t_ns = _stamp_ns(msg, bag_ns)
+                orders[conn.topic].add(t_ns, f"message #{index + 1} ({conn.topic}, header stamp {t_ns} ns)")
                 if conn.msgtype == LASER_TYPE:
                     yield self._laser(msg, t_ns)
                 else:
                     for m in self._radar_rows(msg, t_ns, seq, conn.topic, index):
                         seq += 1
                         yield m
+            for order in orders.values():
+                order.report(self.metadata)
 
     def _laser(self, msg: Any, t_ns: int) -> LaserScan:
         ranges = np.asarray(msg.ranges, dtype=np.float64)

@@ -18,7 +18,7 @@ from typing import Iterator
 
 import numpy as np
 
-from radarmap.errors import InputError, InputWarning
+from radarmap.errors import InputError, InputWarning, LogError
 
 DEFAULT_SPEED_M_PER_S = 0.5
 """Nominal speed of an indoor robot (Pioneer-class robots of the Radish logs drive 0.3–0.7 m/s)."""
@@ -121,3 +121,29 @@ def recovered_timebase(metadata: dict) -> str | None:
     """'recovered: <method>' when the source re-timed its scans, else None (for descriptions and metadata)."""
     tb = metadata.get("timebase") or {}
     return f"recovered: {tb.get('method')}" if tb.get("recovered") else None
+
+
+class StampOrder:
+    """The stamps of one stream (a topic, a list of scans) in the order the file holds them. Time going back is
+    an error naming the record (a mapper given such a log would mix the past into the present); a stamp
+    repeated is counted, and `report` says so once."""
+
+    def __init__(self, path: object, stream: str) -> None:
+        self.path, self.stream = path, stream
+        self.last: float | None = None
+        self.repeated = 0
+
+    def add(self, t: float, where: str) -> None:
+        if self.last is not None:
+            if t < self.last:
+                raise LogError(f"{self.path}: {where}: time goes back on {self.stream} from {self.last!r} to "
+                                 f"{t!r} (expected stamps that never decrease in file order)")
+            self.repeated += t == self.last
+        self.last = t
+
+    def report(self, metadata: dict) -> None:
+        """Counts repeats into metadata['repeated_stamps'][stream]; warns once when there are any."""
+        metadata.setdefault("repeated_stamps", {})[self.stream] = self.repeated
+        if self.repeated:
+            warnings.warn(f"{self.path}: {self.repeated} records of {self.stream} repeat the previous time stamp",
+                          InputWarning, stacklevel=3)
