@@ -192,3 +192,21 @@ def test_broken_log_simulates_along_its_path_with_one_warning(tmp_path):
     # each measurement sits where the logged path is at that recovered time
     want = np.column_stack([np.interp(t, path.t_s, path.x_m), np.interp(t, path.t_s, path.y_m)])
     assert np.abs(xy - want).max() < 0.05
+
+
+def test_truth_of_a_broken_log_warns_once_and_keeps_every_pose(tmp_path):
+    """`radarmap truth` opens its log in several places (lidar map, scene, trajectory): still one warning."""
+    import subprocess
+    import sys
+
+    log = _write(tmp_path, _with_stamps(_good_lines(), lambda t: 1234567000.0), name="broken.log")
+    done = subprocess.run([sys.executable, "-m", "radarmap.cli", "truth", str(log), "-o", str(tmp_path / "truth")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert sum("broken time stamps" in ln for ln in done.stderr.splitlines()) == 1, done.stderr
+    rows = (tmp_path / "truth" / "trajectory.csv").read_text().splitlines()[1:]
+    assert len(rows) == 120  # every scan's pose, not one
+    import yaml
+
+    description = yaml.safe_load((tmp_path / "truth" / "scene.yaml").read_text())["description"]
+    assert "time base recovered: path at 0.5 m/s" in description

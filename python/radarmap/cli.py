@@ -40,9 +40,17 @@ for _name in COMMAND_MODULES:
     importlib.import_module(f"radarmap.commands.{_name}").register(app)
 
 
+_SAID: set[str] = set()
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    # A repaired input is said in one line, like an error, not with the warning machinery's source line.
-    print(f"radarmap: warning: {message}", file=sys.stderr if file is None else file)
+    # A repaired input is said in one line, like an error, not with the warning machinery's source line; and
+    # once: a command opens its log in several places, and the warnings registry forgets when filters change.
+    text = str(message)
+    if text in _SAID:
+        return
+    _SAID.add(text)
+    print(f"radarmap: warning: {text}", file=sys.stderr if file is None else file)
 
 
 def main() -> None:
