@@ -62,3 +62,17 @@ def test_rosbag_header_stamp_going_back_is_refused(tmp_path, monkeypatch):
     bag = rb._write_ros1(tmp_path / "back.bag")
     with pytest.raises(LogError, match=r"back\.bag: message #\d+ \(/scan, header stamp \d+ ns\): time goes back"):
         list(RosbagSource(bag, scan_topic="/scan").measurements())
+
+
+def test_oxford_repeated_scan_stamp_is_counted_and_said(tmp_path):
+    from radarmap.sources import OxfordRadarSource
+    from test_sources_oxford import _tiny_dir
+
+    d, stamps, _ = _tiny_dir(tmp_path, n_scans=3)
+    (d / "radar.timestamps").write_text(f"{stamps[0]} 1\n{stamps[1]} 1\n{stamps[1]} 1\n")
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        src = OxfordRadarSource(d)
+    assert [str(w.message) for w in said if "repeat" in str(w.message)] == \
+        [f"{d / 'radar.timestamps'}: 1 records of radar.timestamps repeat the previous time stamp"]
+    assert src.metadata["repeated_stamps"]["radar.timestamps"] == 1

@@ -84,7 +84,8 @@ def load_polar_png(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     return t_us, azimuth_rad, valid, power
 
 
-def _read_timestamps(path: Path) -> np.ndarray:
+def _read_timestamps(path: Path, metadata: dict) -> np.ndarray:
+    """The scans' stamps in file order; repeats are counted into `metadata` and said once."""
     stamps = []
     with open(path, "rt", encoding="ascii", errors="replace") as f:
         for lineno, line in enumerate(f, start=1):
@@ -102,6 +103,7 @@ def _read_timestamps(path: Path) -> np.ndarray:
     order = StampOrder(path, "radar.timestamps")
     for i, t in enumerate(stamps):
         order.add(t, f"scan {i + 1}")
+    order.report(metadata)
     return np.array(stamps, dtype=np.int64)
 
 
@@ -188,7 +190,7 @@ class OxfordRadarSource(Source):
         self.beamwidth_rad = float(beamwidth_rad)
         self.include_invalid = include_invalid
         self.mount = SensorMount(x_m=0.0, y_m=0.0, z_m=mount_z_m, yaw_rad=0.0)
-        self.scan_stamps_us = _read_timestamps(self.path / "radar.timestamps")
+        self.scan_stamps_us = _read_timestamps(self.path / "radar.timestamps", self.metadata)
         self.scan_paths = [self.path / "radar" / f"{t}.png" for t in self.scan_stamps_us]
         missing = [p for p in self.scan_paths if not p.is_file()]
         if missing:
