@@ -27,6 +27,8 @@ def register(app: typer.Typer) -> None:
         paused: bool = typer.Option(False, "--paused", help="Start a replay paused."),
         resolution: float = typer.Option(0.05, "--resolution", help="Map cell size in metres."),
         algorithm: str = typer.Option("arc-carving", "--algorithm", help="Mapper: arc-carving (default) | thesis | bayes | octomap."),
+        poses: str = typer.Option("truth", "--poses", help="Robot poses of the live map: truth (the source's poses) | "
+                                  "slam (estimated online from the radar and the odometry, docs/slam.md)."),
         rerun: bool = typer.Option(False, "--rerun", help="Also stream to a Rerun viewer (spawned)."),
         rerun_save: Optional[Path] = typer.Option(None, "--rerun-save", help="Also write a Rerun .rrd file."),
         foxglove: bool = typer.Option(False, "--foxglove", help="Also serve a Foxglove WebSocket (port 8765)."),
@@ -38,15 +40,17 @@ def register(app: typer.Typer) -> None:
 
         if (log is None) == (server is None):
             raise InputError("gui: give either a LOG to replay or --server HOST:PORT (not both)")
+        if poses not in ("truth", "slam"):
+            raise InputError(f"--poses: {poses!r} is invalid (expected truth or slam)")
         if not 0 <= port <= 65535:
             raise InputError(f"--port: {port} is invalid (expected 0 … 65535)")
         if log is not None:
             if not log.exists():
                 raise InputError(f"LOG: {log} does not exist")
-            source = ReplaySource(log, speed=speed, loop=loop, autoplay=not paused)
+            source = ReplaySource(log, speed=speed, loop=loop, autoplay=not paused, poses=poses)
         else:
             source = LiveSource(server, token=token)
         viewer = attach_viewers(rerun=rerun, rerun_save=rerun_save, foxglove=foxglove)
         gui = GuiApp(source, output_dir=output_dir, viewer=viewer,
-                     mapper_options={"resolution_m": resolution, "algorithm": algorithm})
+                     mapper_options={"resolution_m": resolution, "algorithm": algorithm, "poses": poses})
         serve(gui, port, open_browser=not no_browser)

@@ -103,7 +103,7 @@ class LiveSource:
                             pass
                     if f.profile is None:
                         continue
-                    self.state.ingest(f.to_measurement(), dropped_total=f.client_dropped_total)
+                    self.state.ingest(f.to_measurement(), dropped_total=f.client_dropped_total, odometry=f.odometry)
                 self.state.error = ""
             except RadarmapError as exc:
                 self.state.error = str(exc)
@@ -158,11 +158,25 @@ class ReplaySource:
     kind = "replay"
     SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 
-    def __init__(self, path: str | Path, *, speed: float = 1.0, loop: bool = False, autoplay: bool = True) -> None:
+    def __init__(self, path: str | Path, *, speed: float = 1.0, loop: bool = False, autoplay: bool = True,
+                 poses: str = "truth") -> None:
+        from radarmap.errors import LogError
         from radarmap.sources.mcap import McapSource
 
+        if poses not in ("truth", "slam"):
+            raise InputError(f"--poses: {poses!r} is invalid (expected truth or slam)")
         self.path = Path(path)
-        self.log = McapSource(self.path)
+        # --poses slam: the records carry the log's odometry, which the SLAM reads (radar alone without it).
+        self.odometry = False
+        if poses == "slam":
+            try:
+                self.log = McapSource(self.path, poses="odometry")
+                self.odometry = True
+            except LogError as e:
+                if "odometry" not in str(e):
+                    raise
+        if not self.odometry:
+            self.log = McapSource(self.path)
         self.records = list(self.log.measurements())
         self.times = [r.t_s for r in self.records]
         if not self.records:
@@ -202,6 +216,11 @@ class ReplaySource:
             if cfg is not None:
                 self.state.set_config(cfg, rec.config_revision, rec.t_s)
 
+    def _feed(self, rec, quiet: bool = False) -> None:
+        self._config_for(rec)
+        odometry = rec.robot if self.odometry and isinstance(rec, Measurement) else None
+        self.state.ingest(rec, quiet=quiet, odometry=odometry)
+
     def _run(self) -> None:
         while not self._stop.is_set():
             batch = []
@@ -219,8 +238,7 @@ class ReplaySource:
                             self.playing = False
                             self._position = self.t_end
             for rec in batch:
-                self._config_for(rec)
-                self.state.ingest(rec)
+                self._feed(rec)
             self.state.source_info = self.info()
             self._stop.wait(0.005)
 
@@ -229,8 +247,7 @@ class ReplaySource:
         j = bisect.bisect_left(self.times, t)
         self.state.reset()
         for rec in self.records[:j]:
-            self._config_for(rec)
-            self.state.ingest(rec, quiet=True)
+            self._feed(rec, quiet=True)
         self._index = j
         self._position = t
         self._t0 = t

@@ -18,12 +18,14 @@ import math
 import threading
 import time
 from collections import deque
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from radarmap._core import SensorConfig
-from radarmap.measurement import LaserScan, Measurement
+from radarmap.gui.slam_map import SlamMap
+from radarmap.measurement import LaserScan, Measurement, Pose2D
 
 log = logging.getLogger(__name__)
 
@@ -88,7 +90,18 @@ class GuiState:
                 # The live map is redrawn every second: arc-carving's second pass would replay
                 # every look so far each time, so the GUI maps online unless told otherwise.
                 params.setdefault("passes", LIVE_CARVING_PASSES)
-            self.mapper = Mapper(resolution_m=o.get("resolution_m") or 0.05, algorithm=algorithm, **params)
+            resolution_m = o.get("resolution_m") or 0.05
+
+            def make_mapper() -> Any:
+                return Mapper(resolution_m=resolution_m, algorithm=algorithm, **params)
+
+            self._mapper = make_mapper()
+            self._map_version = 0
+            old = getattr(self, "slam_map", None)
+            if old is not None:
+                old.close()
+            # --poses slam: the map is built on the SLAM's estimate (gui/slam_map.py).
+            self.slam_map = SlamMap(make_mapper, self.lock) if o.get("poses") == "slam" else None
             self.ring: deque[tuple[int, np.ndarray]] = deque(maxlen=RING_ROWS)
             self.row_seq = 0
             self.latest: Measurement | None = None
@@ -96,7 +109,6 @@ class GuiState:
             self.trajectory: list[tuple[float, float]] = []
             self.laser_xy: np.ndarray | None = None
             self.laser_version = 0
-            self.map_version = 0
             self._map_cache: tuple[int, dict] | None = None
             self.frames = 0
             self.laser_scans = 0
@@ -107,6 +119,14 @@ class GuiState:
             self.t_s = 0.0
             self.detector_failures = 0            # profiles whose target detection raised
             self.detector_error: str | None = None  # the last such failure
+
+    @property
+    def mapper(self) -> Any:
+        return self.slam_map.mapper if self.slam_map is not None else self._mapper
+
+    @property
+    def map_version(self) -> int:
+        return self.slam_map.version if self.slam_map is not None else self._map_version
 
     def set_config(self, config: SensorConfig, revision: int, t_s: float | None = None) -> None:
         with self.lock:
@@ -123,9 +143,11 @@ class GuiState:
                     self.viewer.write_config(config, revision, t)
 
     # -- input (source threads) ----------------------------------------------
-    def ingest(self, rec: Measurement | LaserScan, *, dropped_total: int | None = None, quiet: bool = False) -> None:
+    def ingest(self, rec: Measurement | LaserScan, *, dropped_total: int | None = None, quiet: bool = False,
+               odometry: Pose2D | None = None) -> None:
         """One record from the source. `quiet` (replay seeks) feeds the map and
-        the trajectory but not the waterfall, recorder or viewers."""
+        the trajectory but not the waterfall, recorder or viewers. `odometry`:
+        the robot's odometry pose at a measurement (--poses slam)."""
         with self.lock:
             if isinstance(rec, LaserScan):
                 self.laser_scans += 1
@@ -143,14 +165,21 @@ class GuiState:
                 if dropped_total is not None:
                     self.server_dropped = int(dropped_total)
                 self._arrivals.append(time.monotonic())
-                self.mapper.integrate(rec)
-                self.map_version += 1
-                p = rec.robot
+                shown = rec
+                if self.slam_map is not None:
+                    self.slam_map.add(rec, odometry)
+                    now = self.slam_map.pose_now()
+                    p = Pose2D(*map(float, now)) if now is not None else rec.robot
+                    shown = replace(rec, robot=p)
+                else:
+                    self._mapper.integrate(rec)
+                    self._map_version += 1
+                    p = rec.robot
                 if math.isfinite(p.x_m) and math.isfinite(p.y_m) and len(self.trajectory) < MAX_TRAJECTORY:
                     last = self.trajectory[-1] if self.trajectory else None
                     if last is None or math.hypot(p.x_m - last[0], p.y_m - last[1]) >= 0.02:
                         self.trajectory.append((p.x_m, p.y_m))
-                self.latest = rec
+                self.latest = shown
                 if not quiet:
                     db = amplitude_db(rec.profile)
                     self.latest_db = db
@@ -255,6 +284,8 @@ class GuiState:
                 "revision": self.revision,
                 "t_s": self.t_s,
                 "integrated": st.get("integrated", 0),
+                "poses": "slam" if self.slam_map is not None else "source",
+                "slam": self.slam_map.summary() if self.slam_map is not None else None,
                 "recording": self.recorder.info() if self.recorder is not None else None,
                 "source": dict(self.source_info),
                 "server": dict(self.server_status),
@@ -271,14 +302,28 @@ class GuiState:
     def overlay_message(self, laser_version: int) -> tuple[int, dict | None]:
         """Trajectory (and the laser scan when it changed since `laser_version`)."""
         with self.lock:
-            msg: dict[str, Any] = {"type": "overlay", "trajectory": [[round(x, 3), round(y, 3)] for x, y in self.trajectory[-4000:]]}
+            traj = self._trajectory_xy()
+            msg: dict[str, Any] = {"type": "overlay", "trajectory": np.round(traj[-4000:], 3).tolist()}
             if self.laser_xy is not None and self.laser_version != laser_version:
                 msg["laser"] = np.round(self.laser_xy, 3).tolist()
             return self.laser_version, msg
 
+    def _trajectory_xy(self) -> np.ndarray:
+        """(n, 2) the robot's path as shown: the SLAM's estimate with --poses slam (thinned to 2 cm steps)."""
+        if self.slam_map is None:
+            return np.asarray(self.trajectory, dtype=np.float64).reshape(-1, 2)
+        xy = self.slam_map.trajectory_xy()
+        if len(xy) < 2:
+            return xy
+        step = np.floor(np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))]) / 0.02)
+        keep = np.concatenate([[True], step[1:] != step[:-1]])
+        keep[-1] = True
+        return xy[keep]
+
     def map_data(self, overlays: bool = True):
         with self.lock:
-            ov = {"trajectory_xy_m": np.asarray(self.trajectory)} if overlays and self.trajectory else {}
+            traj = self._trajectory_xy() if overlays else np.zeros((0, 2))
+            ov = {"trajectory_xy_m": traj} if len(traj) else {}
             if overlays and self.laser_xy is not None and len(self.laser_xy):
                 ov["laser_xy_m"] = self.laser_xy
             return self.mapper.map(overlays=ov) if self.mapper.stats.get("integrated", 0) else None

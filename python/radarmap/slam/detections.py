@@ -39,6 +39,21 @@ class Detections:
         return np.diff(self.offsets)
 
 
+def empty_detections(arc: int = 1) -> Detections:
+    return Detections(np.zeros(1, dtype=np.int64), np.zeros((0, 2)), np.zeros(0), arc, np.zeros(0))
+
+
+def append_detections(a: Detections, b: Detections) -> Detections:
+    """The detections of a's measurements followed by b's (the same arc size)."""
+    if len(a.offsets) > 1 and len(b.offsets) > 1 and a.arc != b.arc:
+        raise ValueError(f"arc: {b.arc} points per detection cannot follow {a.arc}")
+    arc = b.arc if len(b.offsets) > 1 else a.arc
+    ea = a.echo_w if a.echo_w is not None else np.zeros(0)
+    eb = b.echo_w if b.echo_w is not None else np.zeros(0)
+    return Detections(np.concatenate([a.offsets, a.offsets[-1] + b.offsets[1:]]), np.concatenate([a.xy_m, b.xy_m]),
+                      np.concatenate([a.w, b.w]), arc, np.concatenate([ea, eb]))
+
+
 def _chunks(ms: Sequence[Measurement]):
     """Runs of consecutive measurements the front end can take as one batch."""
     start = 0
@@ -73,12 +88,13 @@ def _strongest(offsets: np.ndarray, snr: np.ndarray, k: int, min_rel: float) -> 
 
 
 def detect(ms: Sequence[Measurement], carving_params: dict[str, Any] | None = None, arc_points: int = 5,
-           max_range_m: float = 15.0, strongest: int = 2, min_rel_power: float = 0.1) -> Detections:
+           max_range_m: float = 15.0, strongest: int = 2, min_rel_power: float = 0.1,
+           backend: CarvingBackend | None = None) -> Detections:
     """Points of every measurement (robot frame): its `strongest` echoes within
     `min_rel_power` of its strongest (the rest are mostly multipath and
     side-lobe echoes that trace circles about the sensor as it sweeps), up to
-    `max_range_m`."""
-    backend = CarvingBackend(0.05, dict(carving_params or {}))
+    `max_range_m`. `backend`: the front end to reuse (else one made from `carving_params`)."""
+    backend = backend or CarvingBackend(0.05, dict(carving_params or {}))
     counts = np.zeros(len(ms), dtype=np.int64)
     xy_parts: list[np.ndarray] = []
     w_parts: list[np.ndarray] = []

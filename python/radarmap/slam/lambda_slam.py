@@ -36,7 +36,7 @@ import numpy as np
 from radarmap.errors import InputError
 from radarmap.measurement import Measurement
 from radarmap.slam import poses as P
-from radarmap.slam.detections import Detections, detect
+from radarmap.slam.detections import Detections, append_detections, detect
 from radarmap.slam.graph import Constraint, PoseGraph
 from radarmap.slam.matcher import LikelihoodGrid, MatcherParams, MatchResult, grids, match
 
@@ -104,22 +104,38 @@ class SlamResult:
                 "loops_rejected_by_kernel": self.loops_rejected, "gaps": self.gaps}
 
 
+class SubmapCutter:
+    """Where submaps end, one measurement at a time: a submap closes before the
+    measurement that completes `submap_m` driven, `submap_rad` turned or its
+    time span since the submap's first measurement, whichever comes first."""
+
+    def __init__(self, p: SlamParams, odometry: bool) -> None:
+        self.p = p
+        self.span_s = p.submap_s if odometry else p.motion_submap_s
+        self.dist_m = self.turn_rad = 0.0
+
+    def closes(self, step_m: float, step_rad: float, dt_since_start_s: float) -> bool:
+        self.dist_m += step_m
+        self.turn_rad += step_rad
+        if self.dist_m >= self.p.submap_m or self.turn_rad >= self.p.submap_rad or dt_since_start_s >= self.span_s:
+            self.dist_m = self.turn_rad = 0.0
+            return True
+        return False
+
+
 def _segments(t: np.ndarray, odo: np.ndarray | None, p: SlamParams) -> list[tuple[int, int]]:
     """Submaps as [start, end) measurement ranges."""
     out, start = [], 0
-    dist = rot = 0.0
-    span_s = p.submap_s if odo is not None else p.motion_submap_s
+    cutter = SubmapCutter(p, odo is not None)
     if odo is not None and len(t) > 1:
         d = P.between(odo[:-1], odo[1:])
         step_m, step_rad = np.hypot(d[:, 0], d[:, 1]), np.abs(d[:, 2])
     else:
         step_m = step_rad = np.zeros(max(len(t) - 1, 0))
     for k in range(1, len(t)):
-        dist += step_m[k - 1]
-        rot += step_rad[k - 1]
-        if dist >= p.submap_m or rot >= p.submap_rad or t[k] - t[start] >= span_s:
+        if cutter.closes(float(step_m[k - 1]), float(step_rad[k - 1]), float(t[k] - t[start])):
             out.append((start, k))
-            start, dist, rot = k, 0.0, 0.0
+            start = k
     out.append((start, len(t)))
     return out
 
@@ -156,6 +172,14 @@ class _Slam:
         self.sparse: list[int] = []
         self.links: list[str] = ["start"]
         self.twists: list[np.ndarray] = []    # per submap: the motion model's twist its offsets were made with
+        self.reoptimized = 0                  # loop closures that re-optimised the graph (earlier estimates moved)
+
+    def extend(self, t: np.ndarray, odo: np.ndarray | None, det: Detections) -> None:
+        """Append measurements (online use): their times, odometry poses and detections."""
+        self.t = np.concatenate([self.t, t])
+        if self.odo is not None:
+            self.odo = np.concatenate([self.odo, np.asarray(odo, dtype=np.float64).reshape(-1, 3)])
+        self.det = append_detections(self.det, det)
 
     # -- one submap ------------------------------------------------------------
     def _relative(self, a: int, b: int) -> np.ndarray:
@@ -334,6 +358,7 @@ class _Slam:
         self.graph.add(c)
         self.loop_constraints.append(c)
         self.graph.optimize()
+        self.reoptimized += 1
 
     # -- results -----------------------------------------------------------------
     def gaps(self) -> list[dict[str, Any]]:
@@ -379,7 +404,8 @@ class _Slam:
 def run_slam(ms: Sequence[Measurement], odometry: np.ndarray | None = None, params: SlamParams | None = None,
              carving_params: dict[str, Any] | None = None, detections: Detections | None = None) -> SlamResult:
     """The trajectory of `ms` from their radar data and, when given, the
-    odometry poses (n, 3) at each measurement (their `robot` poses are not read)."""
+    odometry poses (n, 3) at each measurement (their `robot` poses are not read).
+    radarmap.slam.online does the same one measurement at a time."""
     p = params or SlamParams()
     t = _check(ms, odometry)
     odo = None if odometry is None else np.asarray(odometry, dtype=np.float64)
@@ -388,12 +414,17 @@ def run_slam(ms: Sequence[Measurement], odometry: np.ndarray | None = None, para
     s = _Slam(t, odo, det, p)
     for a, b in _segments(t, odo, p):
         s.add_submap(a, b)
+    return finish(s)
+
+
+def finish(s: _Slam) -> SlamResult:
+    """The final optimisation and the result of the submaps added so far."""
     s.graph.optimize()
     rejected = sum(1 for c in s.loop_constraints if s.graph.whitened_error(c) > 3.0)
-    anchors = np.array([s.graph.estimate[i] for i in range(len(s.segs))])
-    return SlamResult(t, s.trajectory(), anchors, np.array([a for a, _ in s.segs]), odo is not None, s.gaps(),
-                      matches=s.matches, loops_accepted=len(s.loop_constraints) - rejected, loops_rejected=rejected,
-                      loop_attempts=s.loop_attempts, params=_plain_params(p), links=s.links)
+    anchors = np.array([s.graph.estimate[i] for i in range(len(s.segs))]).reshape(-1, 3)
+    return SlamResult(s.t, s.trajectory(), anchors, np.array([a for a, _ in s.segs], dtype=np.int64),
+                      s.odo is not None, s.gaps(), matches=s.matches, loops_accepted=len(s.loop_constraints) - rejected,
+                      loops_rejected=rejected, loop_attempts=s.loop_attempts, params=_plain_params(s.p), links=s.links)
 
 
 def _plain_params(p: SlamParams) -> dict[str, Any]:

@@ -30,7 +30,16 @@ function onStatus(s) {
   $('st-server').textContent = s.source.kind === 'live'
     ? `${s.source.address} · ${srv.frontend || ''} ${srv.healthy === false ? '· ' + srv.health : ''}`
     : s.source.name || '';
-  $('st-error').textContent = s.error || '';
+  // --poses slam: the online SLAM's progress (gui/slam_map.py)
+  const slam = s.slam;
+  $('st-slam-row').hidden = !slam;
+  if (slam) {
+    $('st-slam').textContent = `slam (${slam.odometry ? 'odometry + radar' : 'radar alone'}): ${slam.submaps} submaps, `
+      + `${slam.loop_closures || 0} loop closures${slam.rebuilding ? ' · rebuilding map' : ''}`
+      + `${(slam.gaps || []).length ? ` · ${slam.gaps.length} gaps` : ''}`;
+    $('st-slam').dataset.submaps = slam.submaps;
+  }
+  $('st-error').textContent = s.error || slam?.error || '';
   $('source-label').textContent = s.source.kind === 'live' ? `live: ${s.source.address}` : `replay: ${s.source.name}`;
   $('status').dataset.frames = s.frames; $('status').dataset.rate = s.rate_hz;
   // replay
