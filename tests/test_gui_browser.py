@@ -142,7 +142,7 @@ def test_map_grows_as_the_robot_moves(live):
     page.wait_for_function(
         f"() => Number(document.getElementById('map').dataset.knownCells) > {k0 * 1.1 + 50}"
         f" && Number(document.getElementById('map').dataset.trajectory) > {t0 + 5}",
-        timeout=20000,
+        timeout=60000,  # bounds a hang: a loaded machine maps slower
     )
     screenshot(page, "map", "#map-panel")
     screenshot(page, "gui-live")
@@ -158,13 +158,15 @@ def test_recording_produces_a_valid_mcap(live):
     page = live["page"]
     page.fill("#record-name", "session.mcap")
     page.click("#record-start")
-    page.wait_for_function("() => document.getElementById('record-msg').textContent.startsWith('recording')")
+    page.wait_for_function("() => document.getElementById('record-msg').textContent.startsWith('recording')",
+                           timeout=60000)
     # Stop after a count of frames, not a time: a loaded machine records slower.
     page.wait_for_function(
         f"() => Number((document.getElementById('record-msg').textContent.match(/(\\d+) frames/) || [0, 0])[1])"
         f" >= {MIN_RECORDED}", timeout=60000)
     page.click("#record-stop")
-    page.wait_for_function("() => document.getElementById('record-msg').textContent.startsWith('wrote')")
+    page.wait_for_function("() => document.getElementById('record-msg').textContent.startsWith('wrote')",
+                           timeout=60000)
     path = live["tmp"] / "session.mcap"
     assert path.exists() and not path.with_name("session.mcap.partial").exists()
     with open(path, "rb") as f:

@@ -92,6 +92,23 @@ def test_bad_parameters_name_the_field() -> None:
         Mapper(echo_weight="loud")
     with pytest.raises(InputError, match="unknown"):
         Mapper(sharpen_bins=4)  # a thesis parameter
+    with pytest.raises(InputError, match=r"echo_floor_db: 3 is invalid \(expected a number of dB −200 … 0"):
+        Mapper(echo_floor_db=3)
+
+
+def test_the_echo_floor_drops_echoes_below_it_relative_to_their_measurements_strongest() -> None:
+    from radarmap.mapping.carving import strong_echoes
+
+    # Two measurements: echoes at 0, −15 and −25 dB of the first's strongest; one echo; none.
+    snr = np.array([100.0, 100.0 * 10 ** -1.5, 100.0 * 10 ** -2.5, 7.0])
+    t = {"offsets": np.array([0, 3, 4, 4]), "range_m": np.array([2.0, 4.0, 6.0, 3.0]), "snr": snr,
+         "sigma_m": np.full(4, 0.01), "amplitude": np.sqrt(snr), "min_range_m": 0.5, "max_range_m": 25.0}
+    at_20 = strong_echoes(t, -20.0)
+    assert at_20["offsets"].tolist() == [0, 2, 3, 3] and at_20["range_m"].tolist() == [2.0, 4.0, 3.0]
+    assert at_20["amplitude"].tolist() == np.sqrt(snr[[0, 1, 3]]).tolist() and at_20["max_range_m"] == 25.0
+    at_10 = strong_echoes(t, -10.0)
+    assert at_10["offsets"].tolist() == [0, 1, 2, 2] and at_10["range_m"].tolist() == [2.0, 3.0]
+    assert strong_echoes(t, -200.0) is t  # off: every echo, untouched
 
 
 # -- maps --------------------------------------------------------------------------

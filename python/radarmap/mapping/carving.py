@@ -32,11 +32,13 @@ FRONT_END_DEFAULTS: dict[str, Any] = {
 INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
                                       "lam": 0.3, "lam_other": 0.05, "thin": True}
 # Profiles that come without raw IF (a server's block profile, a ROS bag's, a
-# Navtech azimuth): their noise model; and each echo's weight relative to the
-# strongest of its measurement.
+# Navtech azimuth): their noise model; each echo's weight relative to the
+# strongest of its measurement, and the floor below which an echo is dropped
+# (off by default: −10 dB maps 2.3× faster at the same mean F1 but with more
+# wall holes, docs/mapper.md "Speed").
 ECHO_WEIGHTS = ("power", "amplitude", "flat")
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0,
-                                    "echo_weight": "power"}
+                                    "echo_weight": "power", "echo_floor_db": -200.0}
 
 
 def default_params() -> dict[str, Any]:
@@ -80,6 +82,9 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
         raise InputError(f"echo_weight: {prof['echo_weight']!r} is invalid (expected one of {', '.join(ECHO_WEIGHTS)})")
     if not isinstance(p["thin"], bool):
         raise InputError(f"thin: {p['thin']!r} is invalid (expected true or false)")
+    floor = prof["echo_floor_db"]
+    if isinstance(floor, bool) or not isinstance(floor, (int, float)) or not -200.0 <= floor <= 0.0:
+        raise InputError(f"echo_floor_db: {floor!r} is invalid (expected a number of dB −200 … 0; −200 keeps every echo)")
     if prof["profile_noise"] not in ("amplitude", "log-power"):
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
@@ -156,6 +161,26 @@ def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0,
     }
 
 
+def strong_echoes(targets: dict[str, Any], floor_db: float) -> dict[str, Any]:
+    """The targets without the echoes more than `floor_db` below the strongest of
+    their measurement (power): they neither add reflector evidence nor end the
+    free space in front of the echoes behind them."""
+    offsets = np.asarray(targets["offsets"], dtype=np.int64)
+    snr = np.asarray(targets["snr"], dtype=np.float64)
+    if snr.size == 0 or floor_db <= -200.0:
+        return targets
+    counts = np.diff(offsets)
+    owner = np.repeat(np.arange(counts.size), counts)
+    peak = np.zeros(counts.size)
+    np.maximum.at(peak, owner, snr)
+    keep = snr >= peak[owner] * 10.0 ** (floor_db / 10.0)
+    if keep.all():
+        return targets
+    out = {k: (np.asarray(v)[keep] if np.ndim(v) == 1 and k != "offsets" else v) for k, v in targets.items()}
+    out["offsets"] = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=counts.size))])
+    return out
+
+
 def echo_weights(offsets: np.ndarray, snr: np.ndarray, mode: str) -> np.ndarray:
     """Reflector weight per echo: 1 for the strongest of its measurement, else
     its amplitude relative to the strongest (`amplitude`), or 1 (`flat`)."""
@@ -220,6 +245,7 @@ class CarvingBackend:
         n = xy.shape[0]
         vec = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))  # noqa: E731
         self._dirty = True
+        targets = strong_echoes(targets, float(self.prof["echo_floor_db"]))
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
         return self.grid.integrate_batch(
