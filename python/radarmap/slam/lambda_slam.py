@@ -63,6 +63,7 @@ class SlamParams:
     loop_min_fit: float = 0.55            # a loop closure needs this fraction of its points on the old map
     loop_query_submaps: int = 3           # submaps (this one and those before) matched as one loop query
     loop_every: int = 2                   # try loop closures every this many submaps
+    loop_sigma_rad_min: float = math.radians(45)  # a loop constraint's heading σ is at least this (rad): docs/slam.md
     odo_sigma_m: float = 0.02             # odometry σ per step: a + b·distance (m)
     odo_sigma_frac: float = 0.02          # (m per m)
     odo_sigma_rad: float = math.radians(0.5)         # odometry heading σ: a + b·distance + c·|turn|
@@ -353,8 +354,10 @@ class _Slam:
         if r is None or r.fit < p.loop_min_fit:
             return
         x = np.asarray(r.pose)
+        cov = np.array(r.cov, dtype=np.float64)
+        cov[2, 2] = max(cov[2, 2], p.loop_sigma_rad_min ** 2)
         c = Constraint(j, i, tuple(P.between(np.asarray(self.graph.estimate[j]), x)),
-                       P.rotate_cov_xy(r.cov, x[2]), "loop", robust=True)
+                       P.rotate_cov_xy(cov, x[2]), "loop", robust=True)
         self.graph.add(c)
         self.loop_constraints.append(c)
         self.graph.optimize()
