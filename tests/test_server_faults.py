@@ -190,8 +190,19 @@ def test_record_keeps_what_it_got_when_the_server_dies(tmp_path):
     out = tmp_path / "r.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "radarmap.cli", "record", "--server", srv.address,
                              "-o", str(out), "--duration", "30"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    from radarmap.client import RadarClient
+
     try:
-        time.sleep(3.0)
+        # Until the server has sent the recorder 40 frames (a count, not a time: the
+        # recorder's start-up is slow on a loaded machine); the deadline bounds a hang.
+        deadline, sent = time.monotonic() + 60.0, 0
+        with RadarClient(srv.address) as c:
+            while time.monotonic() < deadline and proc.poll() is None:
+                sent = int(c.status().get("sent_total", 0))
+                if sent >= 40:
+                    break
+                time.sleep(0.1)
+        assert sent >= 40, f"the server sent the recorder {sent} frames in 60 s"
     finally:
         srv.stop()
     _, err = proc.communicate(timeout=120)
