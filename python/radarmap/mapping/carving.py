@@ -169,16 +169,22 @@ def strong_echoes(targets: dict[str, Any], floor_db: float) -> dict[str, Any]:
     snr = np.asarray(targets["snr"], dtype=np.float64)
     if snr.size == 0 or floor_db <= -200.0:
         return targets
-    counts = np.diff(offsets)
-    owner = np.repeat(np.arange(counts.size), counts)
-    peak = np.zeros(counts.size)
-    np.maximum.at(peak, owner, snr)
+    owner, peak = peak_per_measurement(offsets, snr)
     keep = snr >= peak[owner] * 10.0 ** (floor_db / 10.0)
     if keep.all():
         return targets
     out = {k: (np.asarray(v)[keep] if np.ndim(v) == 1 and k != "offsets" else v) for k, v in targets.items()}
-    out["offsets"] = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=counts.size))])
+    out["offsets"] = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=peak.size))])
     return out
+
+
+def peak_per_measurement(offsets: np.ndarray, snr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the measurement of each echo, the strongest SNR of each measurement; 0 without echoes)."""
+    counts = np.diff(offsets)
+    owner = np.repeat(np.arange(counts.size), counts)
+    peak = np.zeros(counts.size)
+    np.maximum.at(peak, owner, snr)
+    return owner, peak
 
 
 def echo_weights(offsets: np.ndarray, snr: np.ndarray, mode: str) -> np.ndarray:
@@ -187,10 +193,7 @@ def echo_weights(offsets: np.ndarray, snr: np.ndarray, mode: str) -> np.ndarray:
     w = np.ones(snr.shape, dtype=np.float64)
     if mode == "flat" or snr.size == 0:
         return w
-    counts = np.diff(offsets)
-    owner = np.repeat(np.arange(counts.size), counts)
-    peak = np.zeros(counts.size)
-    np.maximum.at(peak, owner, snr)
+    owner, peak = peak_per_measurement(offsets, snr)
     w = np.sqrt(snr / peak[owner])
     if mode == "amplitude":
         return w

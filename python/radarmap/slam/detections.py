@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from radarmap.mapping.carving import CarvingBackend, echo_weights
+from radarmap.mapping.carving import CarvingBackend, echo_weights, peak_per_measurement
 from radarmap.measurement import Measurement
 
 CHUNK = 512
@@ -78,9 +78,7 @@ def _targets(backend: CarvingBackend, ms: Sequence[Measurement]) -> dict[str, An
 def _strongest(offsets: np.ndarray, snr: np.ndarray, k: int, min_rel: float) -> np.ndarray:
     """Mask of the k strongest echoes of each measurement, each within min_rel (power) of its strongest."""
     counts = np.diff(offsets)
-    owner = np.repeat(np.arange(counts.size), counts)
-    peak = np.zeros(counts.size)
-    np.maximum.at(peak, owner, snr)
+    owner, peak = peak_per_measurement(offsets, snr)
     order = np.lexsort((-snr, owner))               # by measurement, strongest first
     rank = np.empty(snr.size, dtype=np.int64)
     rank[order] = np.arange(snr.size) - np.repeat(offsets[:-1], counts)
