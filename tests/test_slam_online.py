@@ -5,12 +5,10 @@ and a loop closure re-optimises the graph."""
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 from radarmap.errors import InputError
-from radarmap.measurement import Measurement, OdometryPose, Pose2D
+from radarmap.measurement import Measurement, OdometryPose, Pose2D, reposed
 from radarmap.slam.lambda_slam import run_slam
 from radarmap.slam.online import OnlineSlam
 
@@ -102,8 +100,8 @@ def test_the_gui_maps_on_the_slam_estimate_and_rebuilds_on_a_loop_closure(drive)
     n = sm.mapped
     assert 0 < n <= len(ms) and n == sm.slam.closed
     ref = Mapper(resolution_m=0.1, algorithm="arc-carving", passes=1)
-    for m, p in zip(ms[:n], sm.slam.poses()):
-        ref.integrate(replace(m, robot=Pose2D(*map(float, p))))
+    for m in reposed(ms[:n], sm.slam.poses()):
+        ref.integrate(m)
     live, want = st.map_data(overlays=False), ref.map()
     assert live.shape == want.shape
     assert np.max(np.abs(live.layers["occupancy"] - want.layers["occupancy"])) < 1e-6

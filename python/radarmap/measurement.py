@@ -7,7 +7,7 @@ z up; angles in radians, counter-clockwise positive; ranges in metres.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -91,3 +91,8 @@ class OdometryPose:
 
     t_s: float
     pose: Pose2D
+
+
+def reposed(ms: list[Measurement], poses: np.ndarray) -> list[Measurement]:
+    """The measurements with robot poses (n, 3) x_m, y_m, theta_rad in their place."""
+    return [replace(m, robot=Pose2D(float(p[0]), float(p[1]), float(p[2]))) for m, p in zip(ms, poses)]

@@ -16,19 +16,14 @@ Memory: every measurement is kept for the rebuilds (its profile and raw IF,
 from __future__ import annotations
 
 import threading
-from dataclasses import replace
 from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from radarmap.measurement import Measurement, Pose2D
+from radarmap.measurement import Measurement, Pose2D, reposed
 
 if TYPE_CHECKING:
     from radarmap.slam.online import OnlineSlam
-
-
-def _at(ms: list[Measurement], poses: np.ndarray) -> list[Measurement]:
-    return [replace(m, robot=Pose2D(float(p[0]), float(p[1]), float(p[2]))) for m, p in zip(ms, poses)]
 
 
 class SlamMap:
@@ -64,7 +59,7 @@ class SlamMap:
             self._start_rebuild()
             return False
         a, b = closed
-        for rec in _at(self.records[a:b], self.slam.poses()[a:b]):
+        for rec in reposed(self.records[a:b], self.slam.poses()[a:b]):
             self.mapper.integrate(rec)
         self.mapped = b
         self.version += 1
@@ -87,7 +82,7 @@ class SlamMap:
     def _rebuild(self, ms: list[Measurement], poses: np.ndarray, rev: int) -> None:
         try:
             mapper = self._make_mapper()
-            for rec in _at(ms, poses):
+            for rec in reposed(ms, poses):
                 if self._closed:
                     return
                 mapper.integrate(rec)
@@ -103,7 +98,7 @@ class SlamMap:
                 return
             n = len(ms)
             done = self.slam.closed
-            for rec in _at(self.records[n:done], self.slam.poses()[n:done]):
+            for rec in reposed(self.records[n:done], self.slam.poses()[n:done]):
                 mapper.integrate(rec)
             self.mapper, self.mapped, self.map_revision = mapper, done, rev
             self.version += 1

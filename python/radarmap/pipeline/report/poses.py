@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -18,18 +17,13 @@ import numpy as np
 
 from radarmap.atomic import write_text
 from radarmap.mapping.mapper import DEFAULT_ALGORITHM
-from radarmap.measurement import Measurement, Pose2D
+from radarmap.measurement import reposed
 from radarmap.pipeline.report.cases import Case
 
 POSES_CASES = ("intel", "aces")
 """The CARMEN buildings mapped on odometry and SLAM poses too (the issue's two)."""
 ODOMETRY_PROFILE = "indoor"
 ODOMETRY_SEED = 1
-
-
-def reposed(ms: list[Measurement], poses: np.ndarray) -> list[Measurement]:
-    """The measurements with robot poses (n, 3) x, y, θ in their place."""
-    return [replace(m, robot=Pose2D(float(p[0]), float(p[1]), float(p[2]))) for m, p in zip(ms, poses)]
 
 
 def _trajectories(case: Case) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, Any]]:
