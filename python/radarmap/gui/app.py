@@ -45,6 +45,10 @@ LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 FRAME_PERIOD_S = 1 / 30
 STATUS_PERIOD_S = 0.5
 MAP_PERIOD_S = 0.5
+# A map render holds the state's lock (the mapper is not thread-safe) and grows
+# with the map: the next one waits at least this many times as long as the last
+# took, so rendering never holds the stream up more than a fifth of the time.
+MAP_RENDER_DUTY = 5.0
 _DIR_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,120}$")
 
 
@@ -133,7 +137,7 @@ class GuiApp:
         return JSONResponse({"error": msg, "field": error_field(msg)}, status_code=status)
 
     async def get_config(self, request: Request) -> Response:
-        return JSONResponse(self.state.config_message())
+        return JSONResponse(await asyncio.to_thread(self.state.config_message))
 
     async def post_config(self, request: Request) -> Response:
         try:
@@ -143,10 +147,10 @@ class GuiApp:
             return self._error(exc)
         except RadarmapError as exc:
             return self._error(exc, 502)
-        return JSONResponse(self.state.config_message())
+        return JSONResponse(await asyncio.to_thread(self.state.config_message))
 
     async def get_status(self, request: Request) -> Response:
-        return JSONResponse(self.state.status())
+        return JSONResponse(await asyncio.to_thread(self.state.status))
 
     async def post_replay(self, request: Request) -> Response:
         try:
@@ -207,8 +211,10 @@ class GuiApp:
             while True:
                 now = loop.time()
                 msgs: list[dict] = []
+                # Everything that takes the state's lock runs in a thread: the event loop
+                # (and every HTTP request) must not wait while a map render holds it.
                 if st.config_version != config_version:
-                    cm = st.config_message()
+                    cm = await asyncio.to_thread(st.config_message)
                     config_version = cm["version"]
                     msgs.append(cm)
                 cursor, fm = await asyncio.to_thread(st.tick, cursor)
@@ -216,13 +222,14 @@ class GuiApp:
                     msgs.append(fm)
                 if now >= next_status:
                     next_status = now + STATUS_PERIOD_S
-                    msgs.append(st.status())
-                    laser_version, om = st.overlay_message(laser_version)
+                    msgs.append(await asyncio.to_thread(st.status))
+                    laser_version, om = await asyncio.to_thread(st.overlay_message, laser_version)
                     if om is not None:
                         msgs.append(om)
                 if now >= next_map and st.map_version != map_version:
-                    next_map = now + MAP_PERIOD_S
+                    t_render = loop.time()
                     mm = await asyncio.to_thread(st.map_image)
+                    next_map = now + max(MAP_PERIOD_S, MAP_RENDER_DUTY * (loop.time() - t_render))
                     if mm is not None:
                         map_version = mm["version"]
                         msgs.append(mm)
