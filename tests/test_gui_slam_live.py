@@ -10,6 +10,7 @@ import time
 import urllib.request
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -54,8 +55,12 @@ def test_live_map_on_slam_poses_from_a_server_stream(tmp_path):
         assert 0 < slam["mapped"] <= slam["measurements"] <= st["frames"]
         assert st["integrated"] == slam["mapped"]
         saved = _post(base + "/api/map/save", {"name": "slam-map"})
-        assert "map.npz" in saved["files"]
+        assert "map.npz" in saved["files"] and "trajectory.csv" in saved["files"]
         assert read_map(tmp_path / "slam-map").known.any()
+        from radarmap.trajectory_csv import read_trajectory_csv
+
+        rows = read_trajectory_csv(tmp_path / "slam-map" / "trajectory.csv")  # the SLAM's estimate, in time order
+        assert len(rows) >= slam["mapped"] and np.isfinite(rows).all() and (np.diff(rows[:, 0]) > 0).all()
     finally:
         if gui is not None:
             gui.stop()

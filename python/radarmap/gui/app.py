@@ -193,6 +193,11 @@ class GuiApp:
 
             outdir = self.output_dir / name
             paths = await asyncio.to_thread(write_map, outdir, m)
+            rows = await asyncio.to_thread(self.state.slam_rows)
+            if rows is not None and len(rows):  # --poses slam: the trajectory the map was built on
+                from radarmap.trajectory_csv import write_trajectory_csv
+
+                paths["trajectory"] = await asyncio.to_thread(write_trajectory_csv, rows, outdir / "trajectory.csv")
         except InputError as exc:
             return self._error(exc)
         return JSONResponse({"dir": str(outdir), "files": sorted(p.name for p in paths.values())})

@@ -320,6 +320,13 @@ class GuiState:
         keep[-1] = True
         return xy[keep]
 
+    def slam_rows(self) -> np.ndarray | None:
+        """--poses slam: the estimated trajectory so far, (n, 4) t, x, y, θ (None otherwise)."""
+        with self.lock:
+            if self.slam_map is None or self.slam_map.slam is None:
+                return None
+            return self.slam_map.slam.rows()
+
     def map_data(self, overlays: bool = True):
         with self.lock:
             traj = self._trajectory_xy() if overlays else np.zeros((0, 2))

@@ -112,6 +112,10 @@ class OnlineSlam:
             return np.zeros((0, 3))
         return self._slam.trajectory()
 
+    def rows(self) -> np.ndarray:
+        """(closed, 4) t_s, x_m, y_m, theta_rad of the closed submaps' measurements (trajectory.csv)."""
+        return np.column_stack([self._slam.t, self.poses()]).reshape(-1, 4)
+
     def pose_now(self) -> np.ndarray | None:
         """The latest measurement's pose: the last anchor composed with its offset
         (odometry, or the motion model's velocity since the anchor)."""
