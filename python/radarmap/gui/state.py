@@ -167,18 +167,19 @@ class GuiState:
                 self._arrivals.append(time.monotonic())
                 shown = rec
                 if self.slam_map is not None:
+                    # The path shown is the SLAM's estimate (_trajectory_xy), not a list kept here.
                     self.slam_map.add(rec, odometry)
                     now = self.slam_map.pose_now()
-                    p = Pose2D(*map(float, now)) if now is not None else rec.robot
-                    shown = replace(rec, robot=p)
+                    if now is not None:
+                        shown = replace(rec, robot=Pose2D(*map(float, now)))
                 else:
                     self._mapper.integrate(rec)
                     self._map_version += 1
                     p = rec.robot
-                if math.isfinite(p.x_m) and math.isfinite(p.y_m) and len(self.trajectory) < MAX_TRAJECTORY:
-                    last = self.trajectory[-1] if self.trajectory else None
-                    if last is None or math.hypot(p.x_m - last[0], p.y_m - last[1]) >= 0.02:
-                        self.trajectory.append((p.x_m, p.y_m))
+                    if math.isfinite(p.x_m) and math.isfinite(p.y_m) and len(self.trajectory) < MAX_TRAJECTORY:
+                        last = self.trajectory[-1] if self.trajectory else None
+                        if last is None or math.hypot(p.x_m - last[0], p.y_m - last[1]) >= 0.02:
+                            self.trajectory.append((p.x_m, p.y_m))
                 self.latest = shown
                 if not quiet:
                     db = amplitude_db(rec.profile)

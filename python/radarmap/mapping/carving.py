@@ -165,9 +165,11 @@ def strong_echoes(targets: dict[str, Any], floor_db: float) -> dict[str, Any]:
     """The targets without the echoes more than `floor_db` below the strongest of
     their measurement (power): they neither add reflector evidence nor end the
     free space in front of the echoes behind them."""
+    if floor_db <= -200.0:  # off (the default): nothing to compute on the mapping's hot path
+        return targets
     offsets = np.asarray(targets["offsets"], dtype=np.int64)
     snr = np.asarray(targets["snr"], dtype=np.float64)
-    if snr.size == 0 or floor_db <= -200.0:
+    if snr.size == 0:
         return targets
     owner, peak = peak_per_measurement(offsets, snr)
     keep = snr >= peak[owner] * 10.0 ** (floor_db / 10.0)
