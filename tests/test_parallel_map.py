@@ -186,3 +186,23 @@ def test_footprint_contains_every_cell_a_beam_updates():
             for b0, b1, b2, b3 in bands[0]:
                 inside |= (cc >= b0) & (cc <= b2) & (rr >= b1) & (rr <= b3)
             assert inside.all()
+
+
+def test_route_sends_each_measurement_once_to_every_unit_one_of_its_boxes_meets():
+    """Against the plain definition: unit (c, r) gets measurement i when one of i's
+    boxes overlaps the unit's cells, negative cells and invalid rows included."""
+    rng = np.random.default_rng(5)
+    n, unit = 300, 64
+    lo = rng.integers(-400, 400, size=(n, 3, 2))
+    boxes = np.concatenate([lo, lo + rng.integers(0, 150, size=(n, 3, 2))], axis=2)
+    valid = rng.random(n) > 0.1
+    expected: dict[tuple[int, int], set[int]] = {}
+    for i in np.flatnonzero(valid):
+        for c0, r0, c1, r1 in boxes[i]:
+            for uc in range(c0 // unit, c1 // unit + 1):
+                for ur in range(r0 // unit, r1 // unit + 1):
+                    expected.setdefault((uc, ur), set()).add(int(i))
+    routes = tl.route(valid, boxes, unit)
+    assert set(routes) == set(expected)
+    for key, rows in routes.items():
+        assert rows.tolist() == sorted(expected[key]), key  # ascending, once each

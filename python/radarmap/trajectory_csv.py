@@ -15,9 +15,11 @@ HEADER = "t,x,y,theta\n"
 
 def write_trajectory_csv(rows: np.ndarray, path: Path) -> Path:
     """(N, 4) rows t,x,y,theta → CSV, written whole or not at all."""
+    values = np.asarray(rows, dtype=np.float64)
+    values = values.reshape(len(values), 4)
     with atomic_path(path) as tmp, open(tmp, "w") as f:
         f.write(HEADER)
-        f.writelines(f"{t:.6f},{x:.6f},{y:.6f},{th:.6f}\n" for t, x, y, th in rows)
+        f.write(("%.6f,%.6f,%.6f,%.6f\n" * len(values)) % tuple(values.ravel().tolist()))  # one C-level format
     return Path(path)
 
 

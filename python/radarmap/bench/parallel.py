@@ -14,7 +14,8 @@ write every output file:
 Keys:
 - map_parallel_efficiency_2 = (one-process seconds ÷ 2-worker seconds) ÷ 2;
   map_parallel_efficiency_2_with_start counts the cluster's start-up too.
-- map_parallel_single_s, map_parallel_2_workers_s: the two wall times (best of 2).
+- map_parallel_single_s, map_parallel_2_workers_s: the two wall times (best of 3, the
+  two sides alternating; the idle cluster waits during the one-process runs).
 - map_parallel_measurements: the drive's measurements;
   map_parallel_replication: mean units a measurement is replayed in;
   map_parallel_route_s / map_parallel_units_s: the 2-worker run's reading-and-routing
@@ -60,16 +61,15 @@ def bench(quick: bool = False) -> dict[str, float]:
         log = _drive(folder, quick)
         if log is None:
             return {}
-        single = []
-        for i in range(1 if quick else 2):
-            t0 = time.perf_counter()
-            s1 = run_map(open_map_source(log), folder / f"one{i}", "thesis", 0.05, progress=False)
-            single.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         with dask_client(workers=2) as client:
             start_s = time.perf_counter() - t0
-            par, runs = [], []
-            for i in range(1 if quick else 2):
+            # Alternating, so that a machine whose speed drifts (shared cores) slows both sides alike.
+            single, par, runs = [], [], []
+            for i in range(1 if quick else 3):
+                t0 = time.perf_counter()
+                s1 = run_map(open_map_source(log), folder / f"one{i}", "thesis", 0.05, progress=False)
+                single.append(time.perf_counter() - t0)
                 t0 = time.perf_counter()
                 runs.append(run_map_parallel(log, folder / f"two{i}", client, "thesis", 0.05, progress=False))
                 par.append(time.perf_counter() - t0)

@@ -141,9 +141,15 @@ def route(valid: np.ndarray, boxes: np.ndarray, unit_cells: int) -> dict[tuple[i
     ncols = np.repeat(u[:, 2] - u[:, 0] + 1, spans)
     ucol = np.repeat(u[:, 0], spans) + k % ncols
     urow = np.repeat(u[:, 1], spans) + k // ncols
-    triples = np.unique(np.stack([ucol, urow, rows], axis=1), axis=0)  # sorted by unit, then measurement
-    cut = np.flatnonzero(np.any(np.diff(triples[:, :2], axis=0) != 0, axis=1)) + 1
-    return {(int(part[0, 0]), int(part[0, 1])): part[:, 2] for part in np.split(triples, cut)}
+    # One int64 key per (unit, measurement), unit-major: a 1-D sort instead of a row-wise unique.
+    c0, r0 = int(ucol.min()), int(urow.min())
+    n_rows_u, n_meas = int(urow.max()) - r0 + 1, int(valid.size)
+    key = np.unique(((ucol - c0) * n_rows_u + (urow - r0)) * n_meas + rows)
+    unit, meas_of = np.divmod(key, n_meas)
+    cut = np.flatnonzero(np.diff(unit)) + 1
+    starts = np.r_[0, cut]
+    cols, rws = np.divmod(unit[starts], n_rows_u)
+    return {(int(c) + c0, int(r) + r0): part for c, r, part in zip(cols, rws, np.split(meas_of, cut))}
 
 
 def unit_bounds(key: tuple[int, int], unit_cells: int) -> tuple[int, int, int, int]:

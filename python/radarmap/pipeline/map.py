@@ -54,7 +54,8 @@ class _Overlays:
     """Trajectory, a few beams and laser points for the PNG, subsampled."""
 
     def __init__(self) -> None:
-        self.trajectory_rows: list[tuple[float, float, float, float]] = []  # t, x, y, θ
+        self._traj: list[tuple[float, float, float, float]] = []  # t, x, y, θ of the rows added one by one
+        self._traj_blocks: list[np.ndarray] = []  # every row before them, as (n, 4) blocks
         self.beams: list[tuple[float, float, float, float, float]] = []
         self.laser: list[np.ndarray] = []
         self.n_laser = 0
@@ -80,11 +81,30 @@ class _Overlays:
         if math.isfinite(x_m) and math.isfinite(y_m):
             # Every pose into trajectory.csv (trajectory metrics score all of them); the map's
             # overlay gets at most MAX_TRAJECTORY_POINTS of them, evenly spread (as_dict).
-            self.trajectory_rows.append((t_s, x_m, y_m, theta_rad))
+            self._traj.append((t_s, x_m, y_m, theta_rad))
         if self.n_meas % 50 == 1 and len(self.beams) < 10 * MAX_BEAMS and peak is not None:
             rng = peak() if callable(peak) else peak
             if not (isinstance(rng, float) and math.isnan(rng)):
                 self.beams.append((sx, sy, bearing_rad, beamwidth_rad, rng))
+
+    def add_measurement_rows(self, rows: np.ndarray) -> None:
+        """`add_measurement` of every row (t, x, y, θ, sx, sy, bearing, width, range at the
+        peak; nan: an empty profile) at once, as tile-parallel parts hand them over."""
+        rows = np.asarray(rows, dtype=np.float64).reshape(-1, 9)
+        n0, self.n_meas = self.n_meas, self.n_meas + len(rows)
+        if self._traj:
+            self._traj_blocks.append(np.asarray(self._traj, dtype=np.float64).reshape(-1, 4))
+            self._traj = []
+        self._traj_blocks.append(rows[np.isfinite(rows[:, 1]) & np.isfinite(rows[:, 2]), :4])
+        beam = np.flatnonzero((np.arange(n0 + 1, self.n_meas + 1) % 50 == 1) & ~np.isnan(rows[:, 8]))
+        room = max(0, 10 * MAX_BEAMS - len(self.beams))
+        self.beams.extend(tuple(r) for r in rows[beam[:room]][:, 4:9].tolist())
+
+    @property
+    def trajectory_rows(self) -> np.ndarray:
+        """(n, 4) t, x, y, θ of every measurement with a finite pose, in order."""
+        blocks = [*self._traj_blocks, np.asarray(self._traj, dtype=np.float64).reshape(-1, 4)]
+        return np.concatenate(blocks)
 
     def add_laser_points(self, pts: np.ndarray) -> None:
         if self.n_laser >= MAX_LASER_POINTS:
@@ -94,8 +114,9 @@ class _Overlays:
 
     def as_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {}
-        if self.trajectory_rows:
-            xy = np.asarray(self.trajectory_rows)[:, 1:3]
+        traj = self.trajectory_rows
+        if len(traj):
+            xy = traj[:, 1:3]
             step = -(-len(xy) // MAX_TRAJECTORY_POINTS)
             d["trajectory_xy_m"] = np.vstack([xy[::step], xy[-1:]]) if step > 1 else xy
         if self.beams:
@@ -179,10 +200,12 @@ def run_map(
 
 
 def write_map_outputs(outdir: Path, m: Any, overlays: _Overlays, input_name: str, poses: str,
-                      est_rows: np.ndarray | None = None, metadata: dict | None = None) -> dict[str, Path]:
+                      est_rows: np.ndarray | None = None, metadata: dict | None = None,
+                      png: bool = True) -> dict[str, Path]:
     """map.yaml/pgm/png/npz, config.yaml and trajectory.csv of a finished map (a MapData);
-    `est_rows` / `metadata`: the estimated trajectory and summary of `--poses slam`."""
-    paths = write_map(outdir, m)
+    `est_rows` / `metadata`: the estimated trajectory and summary of `--poses slam`;
+    `png` False: map.png is the caller's (tile-parallel mapping draws it on a worker)."""
+    paths = write_map(outdir, m, png=png)
     config = {
         "mapper": {"algorithm": m.algorithm, "resolution_m": m.resolution_m, "params": _plain(m.params)},
         "input": input_name,
@@ -193,10 +216,10 @@ def write_map_outputs(outdir: Path, m: Any, overlays: _Overlays, input_name: str
     paths["config"] = write_text(outdir / "config.yaml", yaml.safe_dump(config, sort_keys=False))
     if est_rows is not None:
         paths["trajectory"] = write_trajectory_csv(est_rows, outdir / "trajectory.csv")
-    elif overlays.trajectory_rows:
+    elif len(traj := overlays.trajectory_rows):
         # Beside map.yaml so `radarmap eval map.yaml` scores near the same
         # trajectory as `radarmap eval map.npz` (which carries it inside).
-        paths["trajectory"] = write_trajectory_csv(np.asarray(overlays.trajectory_rows), outdir / "trajectory.csv")
+        paths["trajectory"] = write_trajectory_csv(traj, outdir / "trajectory.csv")
     return paths
 
 
@@ -257,10 +280,13 @@ def _open_slam(log: Path, options: dict[str, Any], kind: str | None) -> Any:
     return open_slam_source(source, log)
 
 
-def open_map_source(log: Path, poses: str = "truth", strict: bool = False, kind: str | None = None) -> Any:
+def open_map_source(log: Path, poses: str = "truth", strict: bool = False, kind: str | None = None,
+                    part: tuple[int, int] | None = None) -> Any:
     """The log as a source whose records carry the `poses` track. `strict`: refuse a
     log cut off mid-write instead of mapping what came before the cut. `kind`:
-    force a reader where the layout is ambiguous."""
+    force a reader where the layout is ambiguous. `part=(k, n)`: only
+    `measurements_slice(k, n)` will be read (an MCAP source then reads only the
+    chunks that part needs)."""
     from radarmap.sources import open_source
 
     if poses not in MAP_POSES:
@@ -270,6 +296,8 @@ def open_map_source(log: Path, poses: str = "truth", strict: bool = False, kind:
         return _open_slam(log, options, kind)
     if poses != "truth":
         options["poses"] = poses
+    if part is not None:
+        options["part"] = part
     source = open_source(log, kind=kind, **options)
     src_kind = getattr(source, "kind", "unknown")
     # A source that ignores the option would map at its usual poses without a word: refuse instead.

@@ -28,6 +28,7 @@ from radarmap.mapping import tiling as tl
 from radarmap.mapping.mapdata import MapData
 from radarmap.pipeline.map import _Overlays, write_map_outputs
 from radarmap.pipeline.tile_tasks import add_stats, map_unit, route_part
+from radarmap.sinks.mapfiles import write_map_png
 
 
 def check_workers(workers: int | None, scheduler: str | None) -> None:
@@ -93,8 +94,7 @@ def _overlays(parts: list[dict[str, Any]]) -> _Overlays:
     """run_map's overlays, replayed from the parts' first rows in record order."""
     ov = _Overlays()
     for p in parts:
-        for row in p["overlay_meas"]:
-            ov.add_measurement(*(float(v) for v in row[:8]), float(row[8]) if math.isfinite(row[8]) else None)
+        ov.add_measurement_rows(p["overlay_meas"])
         ov.n_meas += p["measurements"] - len(p["overlay_meas"])
         for pts in p["overlay_laser"]:
             ov.add_laser_points(pts)
@@ -175,7 +175,10 @@ def run_map_parallel(log: Path, outdir: Path, client: Any, algorithm: str = "the
     m = MapData(resolution_m=float(resolution_m), origin_xy_m=origin, layers=layers, algorithm=algorithm,
                 params=Mapper(resolution_m=resolution_m, algorithm=algorithm, **params).params,
                 overlays=overlays.as_dict())
-    paths = write_map_outputs(outdir, m, overlays, input_name=input_name, poses=poses)
+    # The picture is drawn on a worker while this process writes the other files.
+    png = client.submit(write_map_png, outdir, m, pure=False)
+    paths = write_map_outputs(outdir, m, overlays, input_name=input_name, poses=poses, png=False)
+    paths["png"] = png.result()
     st = _summary(part_res, unit_res)
     h, w = m.shape
     rows = sum(u["rows"] for u in unit_res)

@@ -43,6 +43,7 @@ class _Block:
 
     def __init__(self) -> None:
         self.order: list[int] = []
+        self.pose: list[tuple[float, float, float, float]] = []  # t, robot x, y, θ
         self.xyz: list[tuple[float, float, float]] = []
         self.bearing: list[float] = []
         self.width: list[float] = []
@@ -52,11 +53,24 @@ class _Block:
     def add(self, order: int, m: Measurement) -> None:
         sx, sy = m.sensor_xy_m
         self.order.append(order)
+        self.pose.append((m.t_s, m.robot.x_m, m.robot.y_m, m.robot.theta_rad))
         self.xyz.append((sx, sy, m.mount.z_m))
         self.bearing.append(m.bearing_rad)
         self.width.append(m.beamwidth_rad)
         self.range.append(np.asarray(m.range_m))
         self.profile.append(np.asarray(m.profile))
+
+    def overlay_rows(self, bins: np.ndarray, groups: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]) -> np.ndarray:
+        """run_map's overlay values of every measurement (see _Overlays there): t, x, y, θ,
+        sensor x, y, bearing, beamwidth and the range at the profile's maximum (nan: none)."""
+        peak = np.full(len(self.order), np.nan)
+        for nb, (rows, rng, prof) in groups.items():
+            if nb:
+                at = np.argmax(prof, axis=1)
+                peak[rows] = rng[0, at] if rng.shape[0] == 1 else rng[np.arange(rows.size), at]
+        xyz = np.asarray(self.xyz, dtype=np.float64).reshape(-1, 3)
+        return np.column_stack([np.asarray(self.pose, dtype=np.float64).reshape(-1, 4), xyz[:, :2],
+                                self.bearing, self.width, peak])
 
     def __len__(self) -> int:
         return len(self.order)
@@ -93,19 +107,22 @@ def _flush(job: dict[str, Any], k: int, j: int, block: _Block, scratch: Mapper, 
     valid, boxes = tl.footprint_boxes(xyz, bearing, width, radius, res, pieces=FOOTPRINT_PIECES)
     for i in np.flatnonzero(~valid):  # the mapper skips these: count them as it does
         scratch.integrate_arrays(xyz[i], block.bearing[i], width[i], block.range[i], block.profile[i])
+    bins = np.array([len(pr) for pr in block.profile], dtype=np.int64)
+    groups = {}
+    for nb in np.unique(bins).tolist():
+        rows = np.flatnonzero(bins == nb)
+        rng = np.stack([block.range[i] for i in rows])
+        groups[nb] = (rows, rng[:1] if bool(np.all(rng == rng[0])) else rng,
+                      np.stack([block.profile[i] for i in rows]))
+    out["overlay_meas"].append(block.overlay_rows(bins, groups))
     routes = tl.route(valid, boxes, unit_cells)
     if not routes:
         return
     home = np.floor_divide(boxes[:, 0, :2], unit_cells)  # a corner of the sensor's band: one of its units
-    bins = np.array([len(pr) for pr in block.profile])
     arrays: dict[str, np.ndarray] = {"order": np.asarray(block.order, dtype=np.int64), "xyz": xyz,
                                      "bearing": bearing, "width": width, "bins": bins}
-    for nb in np.unique(bins):
-        rows = np.flatnonzero(bins == nb)
-        rng = np.stack([block.range[i] for i in rows])
-        arrays[f"rows_{nb}"] = rows
-        arrays[f"range_{nb}"] = rng[:1] if bool(np.all(rng == rng[0])) else rng
-        arrays[f"profile_{nb}"] = np.stack([block.profile[i] for i in rows])
+    for nb, (rows, rng, prof) in groups.items():
+        arrays[f"rows_{nb}"], arrays[f"range_{nb}"], arrays[f"profile_{nb}"] = rows, rng, prof
     keys = list(routes)
     arrays["unit_keys"] = np.asarray(keys, dtype=np.int64).reshape(-1, 2)
     arrays["unit_ptr"] = np.r_[0, np.cumsum([routes[key].size for key in keys])].astype(np.int64)
@@ -118,31 +135,21 @@ def _flush(job: dict[str, Any], k: int, j: int, block: _Block, scratch: Mapper, 
     out["routed_rows"] += int(arrays["unit_rows"].size)
 
 
-class _PartOverlays:
-    """The rows a part contributes to run_map's overlays (see _Overlays there):
-    every measurement's pose (trajectory.csv keeps them all) and beam values."""
+class _PartLaser:
+    """The laser points a part contributes to run_map's overlay (see _Overlays there)."""
 
     def __init__(self) -> None:
-        self.meas: list[tuple[float, ...]] = []  # t, x, y, θ, sx, sy, bearing, width, range at the peak (nan: none)
         self.laser: list[np.ndarray] = []
         self.n_laser = 0
 
-    def add(self, rec: Measurement | LaserScan) -> None:
-        if isinstance(rec, LaserScan):
-            if self.n_laser < LASER_POINTS:
-                r = np.asarray(rec.ranges_m, dtype=np.float64)
-                a = (rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad
-                     + rec.angle_increment_rad * np.arange(r.size))
-                ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
-                pts = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
-                self.laser.append(pts)
-                self.n_laser += len(pts)
-            return
-        # Every row (72 bytes a measurement): trajectory.csv keeps every pose.
-        sx, sy = rec.sensor_xy_m
-        peak = float(np.asarray(rec.range_m)[int(np.argmax(rec.profile))]) if len(rec.profile) else math.nan
-        self.meas.append((rec.t_s, rec.robot.x_m, rec.robot.y_m, rec.robot.theta_rad, sx, sy, rec.bearing_rad,
-                          rec.beamwidth_rad, peak))
+    def add(self, rec: LaserScan) -> None:
+        if self.n_laser < LASER_POINTS:
+            r = np.asarray(rec.ranges_m, dtype=np.float64)
+            a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
+            ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
+            pts = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
+            self.laser.append(pts)
+            self.n_laser += len(pts)
 
 
 def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
@@ -150,11 +157,12 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
     from radarmap.pipeline.map import open_map_source
 
     cpu0 = time.process_time()
-    source = open_map_source(Path(job["log"]), job["poses"], job["strict"], job["kind"])
+    source = open_map_source(Path(job["log"]), job["poses"], job["strict"], job["kind"], part=(k, int(job["parts"])))
     scratch = Mapper(resolution_m=job["resolution_m"], algorithm=job["algorithm"], **job["params"])
+    # overlay_meas: every measurement's overlay row (72 bytes each: trajectory.csv keeps every pose).
     out: dict[str, Any] = {"part": k, "records": 0, "measurements": 0, "not_radar": 0, "shards": {},
-                           "routed_rows": 0, "t_first": None, "t_last": None}
-    ov = _PartOverlays()
+                           "routed_rows": 0, "t_first": None, "t_last": None, "overlay_meas": []}
+    ov = _PartLaser()
     block, j, last_t = _Block(), 0, -math.inf
     for pos, rec in enumerate(source.measurements_slice(k, int(job["parts"]))):
         out["records"] += 1
@@ -170,7 +178,6 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
         if out["t_first"] is None:
             out["t_first"] = rec.t_s
         out["measurements"] += 1
-        ov.add(rec)
         block.add(k * PART_STRIDE + pos, rec)
         if len(block) >= BLOCK_MEASUREMENTS:
             _flush(job, k, j, block, scratch, out)
@@ -184,7 +191,7 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
                            "(the footprint is not conservative)")
     out["scratch"] = {"integrated": st["integrated"], "no_information": st.get("no_information", 0),
                       "skipped": dict(st["skipped"])}
-    out["overlay_meas"] = np.asarray(ov.meas, dtype=np.float64).reshape(-1, 9)
+    out["overlay_meas"] = np.concatenate([np.empty((0, 9)), *out["overlay_meas"]])
     out["overlay_laser"] = ov.laser
     out["pid"] = os.getpid()
     out["cpu_s"] = time.process_time() - cpu0

@@ -200,15 +200,26 @@ def write_map(outdir: str | Path, m: MapData, png: bool = True) -> dict[str, Pat
     paths["npz"] = write_npz(outdir / "map.npz", m)
     walls = None
     if m.algorithm in WALL_ALGORITHMS:
-        from radarmap.mapping.walls import extract_walls, write_walls_geojson
+        from radarmap.mapping.walls import write_walls_geojson
 
-        walls = extract_walls(m)
+        walls = _walls(m)
         paths["walls"] = write_walls_geojson(outdir / "walls.geojson", walls)
     if png:
-        from radarmap.sinks.mappng import write_png
-
-        paths["png"] = write_png(outdir / "map.png", m, walls=walls)
+        paths["png"] = write_map_png(outdir, m, walls)
     return paths
+
+
+def _walls(m: MapData) -> list[Any] | None:
+    from radarmap.mapping.walls import extract_walls
+
+    return extract_walls(m) if m.algorithm in WALL_ALGORITHMS else None
+
+
+def write_map_png(outdir: str | Path, m: MapData, walls: list[Any] | None = None) -> Path:
+    """`outdir`/map.png, the map's picture (with its fitted walls where the algorithm makes them)."""
+    from radarmap.sinks.mappng import write_png
+
+    return write_png(Path(outdir) / "map.png", m, walls=walls if walls is not None else _walls(m))
 
 
 def read_map(path: str | Path) -> MapData:

@@ -33,13 +33,14 @@ from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, DataEnd, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, get_chunk_data_stream
 
-from radarmap.errors import InputWarning, LogError
+from radarmap.errors import InputError, InputWarning, LogError
 from radarmap.measurement import LaserScan, Measurement, Pose2D
 from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb
 from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
 from radarmap.recording.run_info import RunInfo
 from radarmap.sources.base import Source, Trajectory, read_head, register_source, slice_bounds
+from radarmap.sources.mcap_parts import plan_part
 from radarmap.sources.timebase import StampOrder
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -71,7 +72,9 @@ class _Scan:
         self.messages: list[tuple[int, int, str, bytes]] = []  # (log_time, order, topic, data)
         self.metadata: dict[str, dict[str, str]] = {}
         self.complete = False
-        self.chunks = 0
+        self.chunks = 0  # chunks read (with a chunk plan: the loaded ones)
+        self.chunks_seen = 0  # every chunk record, read or skipped
+        self.message_chunk: list[int] = []  # by message order: the ordinal of its chunk, -1 outside chunks
         self.end_offset = 0
         self.cut: str | None = None  # where a cut-off file ends, and what was lost there
 
@@ -90,7 +93,8 @@ def _cut_off(path: Path, out: _Scan, what: str, strict: bool) -> _Scan:
 _MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
 
 
-def _chunk_records(chunk: Chunk, out: _Scan, take: Any, where: str, path: Path) -> None:
+def _chunk_records(chunk: Chunk, out: _Scan, take: Any, where: str, path: Path,
+                   skip: frozenset[int] = frozenset()) -> None:
     """The records of one chunk, as mcap's `breakup_chunk` reads them (the chunk's CRC
     checked), but Messages parsed with one struct call each: a log holds tens of
     thousands of them, and opening it was most of `radarmap map`'s time."""
@@ -109,10 +113,14 @@ def _chunk_records(chunk: Chunk, out: _Scan, take: Any, where: str, path: Path) 
             if length < _MESSAGE_HEAD.size:
                 raise ValueError(f"Message at chunk offset {off} is {length} bytes (expected >= {_MESSAGE_HEAD.size})")
             channel_id, _seq, log_time, _pub = _MESSAGE_HEAD.unpack_from(data, body)
+            if channel_id in skip:
+                off = end
+                continue
             ch = out.channels.get(channel_id)
             if ch is None:
                 raise LogError(f"{path}: Message {where} cites unknown channel {channel_id}")
             out.messages.append((log_time, len(out.messages), ch.topic, data[body + _MESSAGE_HEAD.size:end]))
+            out.message_chunk.append(out.chunks_seen)
         elif op == Opcode.CHANNEL:
             take(Channel.read(ReadDataStream(io.BytesIO(data[body:end]))), where)
         elif op == Opcode.SCHEMA:
@@ -120,7 +128,12 @@ def _chunk_records(chunk: Chunk, out: _Scan, take: Any, where: str, path: Path) 
         off = end  # other record types inside a chunk are skipped, as breakup_chunk does
 
 
-def _scan(path: Path, strict: bool = False) -> _Scan:
+def _scan(path: Path, strict: bool = False, load: frozenset[int] | None = None,
+          channels: dict[int, Channel] | None = None, skip: frozenset[int] = frozenset()) -> _Scan:
+    """Every record of the data section; with `load`, only the chunks of those
+    ordinals are decompressed (the others are skipped unread) and `channels` (the
+    summary's) stand in for the Channel records the skipped chunks hold; messages
+    of the `skip` channels inside chunks are left out."""
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -128,6 +141,7 @@ def _scan(path: Path, strict: bool = False) -> _Scan:
     if not data.startswith(MAGIC):
         raise LogError(f"{path}: not an MCAP file (bad magic at offset 0)")
     out = _Scan()
+    out.channels.update(channels or {})
     off, n_rec = len(MAGIC), 0
 
     def take(rec: Any, where: str) -> None:
@@ -140,6 +154,7 @@ def _scan(path: Path, strict: bool = False) -> _Scan:
             if ch is None:
                 raise LogError(f"{path}: Message {where} cites unknown channel {rec.channel_id}")
             out.messages.append((rec.log_time, len(out.messages), ch.topic, rec.data))
+            out.message_chunk.append(-1)
 
     while off < len(data):
         n_rec += 1
@@ -153,15 +168,19 @@ def _scan(path: Path, strict: bool = False) -> _Scan:
         name = _opname(op)
         if body_end > len(data):
             out.end_offset = off
-            return _cut_off(path, out, f"inside {name} {where} ({len(data) - body_start} of {length} bytes)",
-                            strict)
+            return _cut_off(path, out, f"inside {name} {where} ({len(data) - body_start} of {length} bytes)", strict)
         if op == Opcode.HEADER and n_rec != 1 or op != Opcode.HEADER and n_rec == 1:
             raise LogError(f"{path}: malformed: {name} {where} (expected Header first)")
+        if op == Opcode.CHUNK and load is not None and out.chunks_seen not in load:
+            out.chunks_seen += 1  # another part's: not even its CRC is read here
+            off = body_end
+            continue
         stream = ReadDataStream(io.BytesIO(data[body_start:body_end]))
         try:
             if op == Opcode.CHUNK:
-                _chunk_records(Chunk.read(stream), out, take, f"in Chunk {where}", path)
+                _chunk_records(Chunk.read(stream), out, take, f"in Chunk {where}", path, skip)
                 out.chunks += 1
+                out.chunks_seen += 1
             elif op == Opcode.SCHEMA:
                 take(Schema.read(stream), where)
             elif op == Opcode.CHANNEL:
@@ -238,16 +257,10 @@ class McapSource(Source):
         super().__init__(path, **options)
         if not self.path.is_file():
             raise LogError(f"{self.path}: no such log file")
-        self._scan = _scan(self.path, strict=bool(self.options.get("strict", False)))
-        self._check_stamp_order()
-        self._scan.messages.sort(key=lambda m: (m[0], m[1]))  # time order, file order on ties
+        self._open_scan()
         self.complete = self._scan.complete
         self.configs: dict[int, Any] = {}
         self.run_info: RunInfo | None = None
-        self._pose_msgs: list[tuple[float, Pose2D]] = []
-        self._odom_msgs: list[tuple[float, Pose2D]] = []
-        fox_poses: list[tuple[float, Pose2D]] = []
-        fox_msgs: list[tuple[int, bytes]] = []
         for log_time, _, topic, data in self._scan.messages:
             if topic == T.CONFIG:
                 m = self._decode(pb.SensorConfig, data, topic, log_time)
@@ -262,31 +275,7 @@ class McapSource(Source):
                     config=self._config(m.config, topic, log_time),
                     radarmap_version=m.radarmap_version,
                 )
-            elif topic in (T.POSE_2D, T.POSE_ODOM_2D):
-                m = self._decode(pb.RobotPose, data, topic, log_time)
-                dst = self._pose_msgs if topic == T.POSE_2D else self._odom_msgs
-                dst.append((m.t_s, Pose2D(m.x_m, m.y_m, m.theta_rad)))
-            elif topic == T.POSE:
-                fox_msgs.append((log_time, data))
-        # Logs from other writers may carry only the Foxglove poses (decoded only then).
-        if not self._pose_msgs:
-            for log_time, data in fox_msgs:
-                p = self._decode(PoseInFrame, data, T.POSE, log_time).pose
-                fox_poses.append((log_time * 1e-9, Pose2D(p.position.x, p.position.y, cv.quaternion_yaw(p.orientation))))
-        self._poses = _PoseTrack(self._pose_msgs or fox_poses)
-        self._odometry = _PoseTrack(self._odom_msgs)
-        # `poses="odometry"`: measurements and scans carry the dead-reckoned
-        # pose instead of the true one (to see what odometry drift does to a map).
-        poses = self.options.get("poses", "truth")
-        if poses not in POSE_TRACKS:
-            raise LogError(f"{self.path}: poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
-        if poses == "odometry":
-            if not self._odom_msgs:
-                raise LogError(
-                    f"{self.path}: poses: 'odometry' is invalid for this log: it has no {T.POSE_ODOM_2D} "
-                    "(expected a log simulated from a scene with robot.odometry_noise, or recorded from a server)"
-                )
-            self._poses = self._odometry
+        self._read_tracks(self._scan.messages)
         if self.run_info is None:
             self.run_info = RunInfo(source="unknown", config=self.configs.get(0) or next(iter(self.configs.values()), None))
         self.config = self.configs.get(0, self.run_info.config)
@@ -300,6 +289,88 @@ class McapSource(Source):
                 "run_source": self.run_info.source,
             }
         )
+
+    def _open_scan(self) -> None:
+        """The scan, in time order. Option `part=(k, n)` (tile-parallel mapping): only
+        the chunks part k of n needs are read (radarmap.sources.mcap_parts), where the
+        chunk index allows it; `measurements_slice(k, n)` then yields that part."""
+        strict = bool(self.options.get("strict", False))
+        part = self.options.get("part")
+        self._plan = plan_part(self.path, *part) if part is not None else None
+        self._own: tuple[int, int] | None = None
+        if self._plan is not None:
+            self._scan = _scan(self.path, strict, self._plan.load, self._plan.channels, self._plan.skip)
+            self._check_stamp_order()
+            self._own = self._own_span()
+        if self._own is None:  # no plan, or the index does not describe the file: read it whole
+            self._plan = None
+            self._scan = _scan(self.path, strict)
+            self._check_stamp_order()
+            self._scan.messages.sort(key=lambda m: (m[0], m[1]))  # time order, file order on ties
+        self._whole_track = self._plan is None
+
+    def _own_span(self) -> tuple[int, int] | None:
+        """[i0, i1) of the part's own messages in time order; None when the file
+        disagrees with its chunk index (the part then reads the file whole)."""
+        sc, plan = self._scan, self._plan
+        if plan is None or sc.chunks_seen != plan.n_chunks or sc.cut is not None or -1 in sc.message_chunk:
+            return None
+        sc.messages.sort(key=lambda m: (m[0], m[1]))
+        lo, hi = plan.own
+        own = [i for i, m in enumerate(sc.messages) if lo <= sc.message_chunk[m[1]] < hi]
+        if not own:
+            return (0, 0)
+        if own[-1] + 1 - own[0] != len(own):  # chunks that overlap in time after all
+            return None
+        return (own[0], own[-1] + 1)
+
+    def _read_tracks(self, messages: list[tuple[int, int, str, bytes]]) -> None:
+        """The pose tracks from these messages (time order); `_poses` is the one
+        records carry (option `poses`)."""
+        self._pose_msgs: list[tuple[float, Pose2D]] = []
+        self._odom_msgs: list[tuple[float, Pose2D]] = []
+        fox_msgs: list[tuple[int, bytes]] = []
+        for log_time, _, topic, data in messages:
+            if topic in (T.POSE_2D, T.POSE_ODOM_2D):
+                m = self._decode(pb.RobotPose, data, topic, log_time)
+                dst = self._pose_msgs if topic == T.POSE_2D else self._odom_msgs
+                dst.append((m.t_s, Pose2D(m.x_m, m.y_m, m.theta_rad)))
+            elif topic == T.POSE:
+                fox_msgs.append((log_time, data))
+        # Logs from other writers may carry only the Foxglove poses (decoded only then).
+        fox_poses: list[tuple[float, Pose2D]] = []
+        if not self._pose_msgs:
+            for log_time, data in fox_msgs:
+                p = self._decode(PoseInFrame, data, T.POSE, log_time).pose
+                fox_poses.append((log_time * 1e-9, Pose2D(p.position.x, p.position.y, cv.quaternion_yaw(p.orientation))))
+        self._poses = _PoseTrack(self._pose_msgs or fox_poses)
+        self._odometry = _PoseTrack(self._odom_msgs)
+        track_topic = T.POSE_2D if self._pose_msgs else T.POSE
+        # `poses="odometry"`: measurements and scans carry the dead-reckoned
+        # pose instead of the true one (to see what odometry drift does to a map).
+        poses = self.options.get("poses", "truth")
+        if poses not in POSE_TRACKS:
+            raise LogError(f"{self.path}: poses: {poses!r} is invalid (expected one of {', '.join(POSE_TRACKS)})")
+        if poses == "odometry":
+            if not self._odom_msgs:
+                raise LogError(
+                    f"{self.path}: poses: 'odometry' is invalid for this log: it has no {T.POSE_ODOM_2D} "
+                    "(expected a log simulated from a scene with robot.odometry_noise, or recorded from a server)"
+                )
+            self._poses, track_topic = self._odometry, T.POSE_ODOM_2D
+        # A part's records must lie strictly inside the poses it read where the log has more beyond them.
+        below, above = self._plan.pose_bound[track_topic] if self._plan is not None else (False, False)
+        self._pose_limits = (self._poses.t[0] if below and len(self._poses) else -math.inf,
+                             self._poses.t[-1] if above and len(self._poses) else math.inf)
+
+    def _pose_at(self, t_s: float) -> Pose2D | None:
+        lo, hi = self._pose_limits
+        if not self._whole_track and not lo < t_s < hi:
+            # Outside the poses this part read (a long stretch without poses): the whole track, once.
+            self._whole_track = True
+            self._read_tracks(sorted(_scan(self.path, bool(self.options.get("strict", False))).messages,
+                                     key=lambda m: (m[0], m[1])))
+        return self._poses.at(t_s)
 
     def _check_stamp_order(self) -> None:
         """The measurement and scan topics' log times in file order: going back is an error, repeats are counted."""
@@ -362,10 +433,15 @@ class McapSource(Source):
         return self._records(0, len(self._scan.messages), None)
 
     def measurements_slice(self, k: int, n: int) -> Iterator[Measurement | LaserScan]:
-        """The records of messages [k·N/n, (k+1)·N/n) in time order; only those are
-        decoded. A profile whose raw IF frame lies in the part before carries none
-        (the tile-parallel mappers read profiles only)."""
-        lo, hi = slice_bounds(len(self._scan.messages), k, n)
+        """Part k of n in time order; only its messages are decoded. Opened with
+        `part=(k, n)` and a usable chunk index, the part is a run of whole chunks
+        (and only those were read); otherwise messages [k·N/n, (k+1)·N/n). A profile
+        whose raw IF frame lies in the part before carries none (the tile-parallel
+        mappers read profiles only)."""
+        part = self.options.get("part")
+        if part is not None and tuple(part) != (k, n):
+            raise InputError(f"slice: part {k} of {n} is invalid for a source opened for part {part[0]} of {part[1]}")
+        lo, hi = self._own if self._own is not None else slice_bounds(len(self._scan.messages), k, n)
         laser = None
         for j in range(lo - 1, -1, -1):  # the laser parameters in force at the part's start
             log_time, _, topic, data = self._scan.messages[j]
@@ -403,7 +479,7 @@ class McapSource(Source):
             raise LogError(
                 f"{self.path}: {topic} seq {h.seq}: {prof.size} bins is invalid (expected n_bins = {m.n_bins})"
             )
-        robot = self._poses.at(h.t_s)
+        robot = self._pose_at(h.t_s)
         if robot is None:
             raise LogError(f"{self.path}: {topic} seq {h.seq} at {h.t_s} s has no robot pose (no {T.POSE_2D} or {T.POSE})")
         return Measurement(
@@ -431,7 +507,7 @@ class McapSource(Source):
             max_r, yaw = float(finite.max()) if finite.size else 0.0, 0.0
         if params is not None and cv.time_ns(params.t_s) == log_time:
             t_s = params.t_s  # exact float time
-        robot = self._poses.at(t_s)
+        robot = self._pose_at(t_s)
         if robot is None:
             raise LogError(f"{self.path}: {T.LASER} at log time {log_time} ns has no robot pose")
         return LaserScan(

@@ -1,0 +1,112 @@
+"""A part of an MCAP log read through its chunk index (tile-parallel mapping,
+radarmap.sources.mcap_parts): parts 0 … n−1 together are exactly the records of
+the whole log, poses included, while each part decompresses only a share of the
+chunks; logs the index cannot describe are split by messages instead."""
+
+import sys
+from pathlib import Path
+
+import pytest
+from radarmap.measurement import OdometryPose, Pose2D
+from radarmap.recording import McapRecorder, RunInfo
+from radarmap.recording import convert as cv
+from radarmap.recording import topics as T
+from radarmap.sources.mcap import McapSource
+from radarmap.sources.mcap_parts import plan_part
+
+sys.path.insert(0, str(Path(__file__).parent))
+from recording_helpers import assert_same_records, synthetic_records  # noqa: E402
+
+N_MEAS = 400
+
+
+def _write(path, odometry=None):
+    """Profiles, poses and laser scans in 8 KiB chunks (≈ 40 chunks); `odometry(rec)`
+    writes extra odometry messages after each measurement."""
+    recs = synthetic_records(n=N_MEAS, laser_every=7, raw=False)
+    with McapRecorder(path, RunInfo(source="parts-test"), chunk_size=8 * 1024, write_raw=False) as rec:
+        for r in recs:
+            rec.write(r)
+            if odometry is not None and hasattr(r, "seq"):
+                odometry(rec, r)
+    return recs
+
+
+def _parts(path, n, **options):
+    out, sources = [], []
+    for k in range(n):
+        src = McapSource(path, part=(k, n), **options)
+        out.extend(src.measurements_slice(k, n))
+        sources.append(src)
+    return out, sources
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 7])
+def test_parts_are_the_whole_log_and_each_reads_a_share_of_its_chunks(tmp_path, n):
+    path = tmp_path / "log.mcap"
+    _write(path)
+    whole = McapSource(path)
+    records, sources = _parts(path, n)
+    assert_same_records(list(whole.measurements()), records)
+    total = whole.metadata["chunks"]
+    assert total >= 20
+    plans = [plan_part(path, k, n) for k in range(n)]
+    assert all(p is not None for p in plans)
+    assert [p.own for p in plans] == [(total * k // n, total * (k + 1) // n) for k in range(n)]
+    if n > 1:
+        # A part decodes its own chunks and a few for context (configuration, poses either side).
+        for src, plan in zip(sources, plans):
+            own = plan.own[1] - plan.own[0]
+            assert own <= src.metadata["chunks"] <= own + 4 < total
+
+
+def test_a_part_whose_poses_lie_outside_the_chunks_it_read_reads_the_whole_track(tmp_path):
+    """Odometry stamped 2 s behind its log time (a clock offset): the poses that bracket
+    a part's last records sit in chunks the part did not read."""
+    path = tmp_path / "lag.mcap"
+
+    def odometry(rec, m):
+        if m.seq % 10 == 0:
+            pose = Pose2D(m.robot.x_m + 0.01, m.robot.y_m, m.robot.theta_rad)
+            rec._writer.write_message(T.POSE_ODOM_2D, cv.robot_pose(m.t_s - 2.0, pose, ground_truth=False),
+                                      log_time=cv.time_ns(m.t_s), publish_time=cv.time_ns(m.t_s))
+
+    _write(path, odometry)
+    whole = list(McapSource(path, poses="odometry").measurements())
+    records, sources = _parts(path, 3, poses="odometry")
+    assert_same_records(whole, records)
+    assert any(s._whole_track for s in sources)  # the fallback really ran
+
+
+def test_with_odometry_records_between_poses_get_the_same_interpolation(tmp_path):
+    path = tmp_path / "odo.mcap"
+    _write(path, lambda rec, m: rec.write(OdometryPose(m.t_s + 0.004, Pose2D(m.robot.x_m, 0.2, 0.1)))
+           if m.seq % 3 == 0 else None)
+    whole = list(McapSource(path, poses="odometry").measurements())
+    records, sources = _parts(path, 4, poses="odometry")
+    assert_same_records(whole, records)
+    assert not any(s._whole_track for s in sources)
+
+
+def test_a_log_without_its_index_is_split_by_messages(tmp_path):
+    """Cut off (no summary, no footer): no plan, every part reads the file whole and
+    keeps its share of the messages; together they are still every record once."""
+    path = tmp_path / "cut.mcap"
+    _write(path)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) * 2 // 3])
+    assert plan_part(path, 0, 2) is None
+    with pytest.warns(Warning, match="cut off"):
+        whole = list(McapSource(path).measurements())
+    with pytest.warns(Warning, match="cut off"):
+        records, _ = _parts(path, 3)
+    assert len(whole) > 100
+    assert_same_records(whole, records)
+
+
+def test_a_source_opened_for_one_part_refuses_another(tmp_path):
+    path = tmp_path / "log.mcap"
+    _write(path)
+    src = McapSource(path, part=(0, 2))
+    with pytest.raises(Exception, match="part 1 of 2 is invalid for a source opened for part 0 of 2"):
+        list(src.measurements_slice(1, 2))
