@@ -110,3 +110,27 @@ def test_a_source_opened_for_one_part_refuses_another(tmp_path):
     src = McapSource(path, part=(0, 2))
     with pytest.raises(Exception, match="part 1 of 2 is invalid for a source opened for part 0 of 2"):
         list(src.measurements_slice(1, 2))
+
+
+def test_beam_rows_are_the_measurements_the_mapper_reads(tmp_path):
+    """The light rows tile-parallel parts route carry a measurement's values exactly,
+    and give its sensor position and bearing bit for bit."""
+    import numpy as np
+    from radarmap.measurement import BeamRow, Measurement
+
+    path = tmp_path / "log.mcap"
+    _write(path)
+    for k in range(3):
+        src = McapSource(path, part=(k, 3))
+        meas = list(src.measurements_slice(k, 3))
+        rows = list(src.beam_rows_slice(k, 3))
+        assert len(rows) == len(meas) > 50
+        for m, r in zip(meas, rows):
+            if not isinstance(m, Measurement):
+                assert type(r) is type(m)
+                continue
+            want = BeamRow.of(m)
+            for name in BeamRow._fields:
+                a, b = getattr(want, name), getattr(r, name)
+                assert np.array_equal(a, b) and np.asarray(a).dtype == np.asarray(b).dtype, name
+            assert r.sensor_xy_m == m.sensor_xy_m and r.bearing_rad == m.bearing_rad

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -67,6 +67,42 @@ class Measurement:
     def bearing_rad(self) -> float:
         """World-frame direction of the beam's boresight."""
         return self.robot.theta_rad + self.mount.yaw_rad + self.pan_rad
+
+
+class BeamRow(NamedTuple):
+    """What a grid mapper reads of one measurement, as tile-parallel mapping routes it
+    (radarmap.pipeline.tile_tasks): lighter than a Measurement, for sources that can
+    hand it over without building one (`McapSource.beam_rows_slice`)."""
+
+    t_s: float
+    robot_x_m: float
+    robot_y_m: float
+    robot_theta_rad: float
+    mount_x_m: float
+    mount_y_m: float
+    mount_z_m: float
+    mount_yaw_rad: float
+    pan_rad: float
+    beamwidth_rad: float
+    range_m: np.ndarray
+    profile: np.ndarray
+
+    @classmethod
+    def of(cls, m: Measurement) -> "BeamRow":
+        r, mt = m.robot, m.mount
+        return cls(m.t_s, r.x_m, r.y_m, r.theta_rad, mt.x_m, mt.y_m, mt.z_m, mt.yaw_rad, m.pan_rad, m.beamwidth_rad,
+                   np.asarray(m.range_m), np.asarray(m.profile))
+
+    @property
+    def sensor_xy_m(self) -> tuple[float, float]:
+        """Measurement.sensor_xy_m, computed the same way (bit for bit)."""
+        c, s = math.cos(self.robot_theta_rad), math.sin(self.robot_theta_rad)
+        return (self.robot_x_m + c * self.mount_x_m - s * self.mount_y_m,
+                self.robot_y_m + s * self.mount_x_m + c * self.mount_y_m)
+
+    @property
+    def bearing_rad(self) -> float:
+        return self.robot_theta_rad + self.mount_yaw_rad + self.pan_rad
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ import math
 import os
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from radarmap.atomic import atomic_path
 from radarmap.errors import InputError
 from radarmap.mapping import Mapper
 from radarmap.mapping import tiling as tl
-from radarmap.measurement import LaserScan, Measurement
+from radarmap.measurement import BeamRow, LaserScan, Measurement
 
 BLOCK_MEASUREMENTS = 8192  # rows routed at a time: bounds a part task's memory
 LASER_POINTS = 200000
@@ -50,15 +50,15 @@ class _Block:
         self.range: list[np.ndarray] = []
         self.profile: list[np.ndarray] = []
 
-    def add(self, order: int, m: Measurement) -> None:
+    def add(self, order: int, m: BeamRow) -> None:
         sx, sy = m.sensor_xy_m
         self.order.append(order)
-        self.pose.append((m.t_s, m.robot.x_m, m.robot.y_m, m.robot.theta_rad))
-        self.xyz.append((sx, sy, m.mount.z_m))
+        self.pose.append((m.t_s, m.robot_x_m, m.robot_y_m, m.robot_theta_rad))
+        self.xyz.append((sx, sy, m.mount_z_m))
         self.bearing.append(m.bearing_rad)
         self.width.append(m.beamwidth_rad)
-        self.range.append(np.asarray(m.range_m))
-        self.profile.append(np.asarray(m.profile))
+        self.range.append(m.range_m)
+        self.profile.append(m.profile)
 
     def overlay_rows(self, bins: np.ndarray, groups: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]) -> np.ndarray:
         """run_map's overlay values of every measurement (see _Overlays there): t, x, y, θ,
@@ -152,6 +152,15 @@ class _PartLaser:
             self.n_laser += len(pts)
 
 
+def _beam_rows(source: Any, k: int, n: int) -> Iterator[Any]:
+    """Part k of n of the source's records, every measurement as a BeamRow."""
+    if hasattr(source, "beam_rows_slice"):
+        yield from source.beam_rows_slice(k, n)
+        return
+    for rec in source.measurements_slice(k, n):
+        yield BeamRow.of(rec) if isinstance(rec, Measurement) else rec
+
+
 def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
     """Read part k of job["parts"] of the log and write its routed shards."""
     from radarmap.pipeline.map import open_map_source
@@ -164,9 +173,9 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
                            "routed_rows": 0, "t_first": None, "t_last": None, "overlay_meas": []}
     ov = _PartLaser()
     block, j, last_t = _Block(), 0, -math.inf
-    for pos, rec in enumerate(source.measurements_slice(k, int(job["parts"]))):
+    for pos, rec in enumerate(_beam_rows(source, k, int(job["parts"]))):
         out["records"] += 1
-        if not isinstance(rec, Measurement):
+        if not isinstance(rec, BeamRow):
             out["not_radar"] += not isinstance(rec, LaserScan)
             if isinstance(rec, LaserScan):
                 ov.add(rec)

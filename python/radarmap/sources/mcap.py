@@ -34,7 +34,7 @@ from mcap.records import Channel, Chunk, DataEnd, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, get_chunk_data_stream
 
 from radarmap.errors import InputError, InputWarning, LogError
-from radarmap.measurement import LaserScan, Measurement, Pose2D
+from radarmap.measurement import BeamRow, LaserScan, Measurement, Pose2D
 from radarmap.proto_gen.radarmap.v1 import messages_pb2 as pb
 from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
@@ -235,6 +235,10 @@ class _PoseTrack:
         w = (t_s - t0) / (t1 - t0)
         dth = math.remainder(b.theta_rad - a.theta_rad, math.tau)
         return Pose2D(a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m), a.theta_rad + w * dth)
+
+
+def _range_axis(start_m: float, bin_m: float, n_bins: int) -> np.ndarray:
+    return (start_m + np.arange(n_bins) * bin_m).astype(np.float32)
 
 
 POSE_TRACKS = ("truth", "odometry")
@@ -438,23 +442,32 @@ class McapSource(Source):
         (and only those were read); otherwise messages [k·N/n, (k+1)·N/n). A profile
         whose raw IF frame lies in the part before carries none (the tile-parallel
         mappers read profiles only)."""
+        return self._records(*self._part_start(k, n))
+
+    def beam_rows_slice(self, k: int, n: int) -> Iterator[BeamRow | LaserScan]:
+        """`measurements_slice(k, n)` with every measurement as a BeamRow (no raw IF
+        decoded): what tile-parallel mapping routes, at a third of the cost."""
+        return self._records(*self._part_start(k, n), rows=True)
+
+    def _part_start(self, k: int, n: int) -> tuple[int, int, pb.LaserScanParams | None]:
+        """[lo, hi) of part k of n in the time-ordered messages, and the laser parameters in force at lo."""
         part = self.options.get("part")
         if part is not None and tuple(part) != (k, n):
             raise InputError(f"slice: part {k} of {n} is invalid for a source opened for part {part[0]} of {part[1]}")
         lo, hi = self._own if self._own is not None else slice_bounds(len(self._scan.messages), k, n)
-        laser = None
-        for j in range(lo - 1, -1, -1):  # the laser parameters in force at the part's start
+        for j in range(lo - 1, -1, -1):
             log_time, _, topic, data = self._scan.messages[j]
             if topic == T.LASER_PARAMS:
-                laser = self._decode(pb.LaserScanParams, data, topic, log_time)
-                break
-        return self._records(lo, hi, laser)
+                return lo, hi, self._decode(pb.LaserScanParams, data, topic, log_time)
+        return lo, hi, None
 
-    def _records(self, lo: int, hi: int, laser: pb.LaserScanParams | None) -> Iterator[Measurement | LaserScan]:
+    def _records(self, lo: int, hi: int, laser: pb.LaserScanParams | None,
+                 rows: bool = False) -> Iterator[Measurement | BeamRow | LaserScan]:
         raw_by_seq: dict[int, np.ndarray] = {}
+        axes: dict[tuple[float, float, int], np.ndarray] = {}  # range axes, shared by equal headers
         for i in range(lo, hi):
             log_time, _, topic, data = self._scan.messages[i]
-            if topic == T.RAW:
+            if topic == T.RAW and not rows:
                 m = self._decode(pb.RawFrame, data, topic, log_time)
                 raw = np.frombuffer(m.samples_le_i16, dtype="<i2").astype(np.int16)
                 if raw.size != m.n_samples:
@@ -465,14 +478,18 @@ class McapSource(Source):
                 raw_by_seq[m.header.seq] = raw
             elif topic == T.PROFILE:
                 m = self._decode(pb.RangeProfile, data, topic, log_time)
-                yield self._measurement(m, raw_by_seq.pop(m.header.seq, None), topic, log_time)
+                if rows:
+                    yield self._beam_row(m, axes, topic)
+                else:
+                    yield self._measurement(m, raw_by_seq.pop(m.header.seq, None), topic, log_time)
             elif topic == T.LASER_PARAMS:
                 laser = self._decode(pb.LaserScanParams, data, topic, log_time)
             elif topic == T.LASER:
                 m = self._decode(FoxLaserScan, data, topic, log_time)
                 yield self._laser_scan(m, laser, log_time)
 
-    def _measurement(self, m: pb.RangeProfile, raw: np.ndarray | None, topic: str, log_time: int) -> Measurement:
+    def _profile_values(self, m: pb.RangeProfile, topic: str) -> tuple[np.ndarray, Pose2D]:
+        """The amplitudes and the robot pose of a profile message; bad ones raise LogError."""
         h = m.header
         prof = np.frombuffer(m.amplitude_le_f32, dtype="<f4").astype(np.float32)
         if prof.size != m.n_bins:
@@ -482,6 +499,21 @@ class McapSource(Source):
         robot = self._pose_at(h.t_s)
         if robot is None:
             raise LogError(f"{self.path}: {topic} seq {h.seq} at {h.t_s} s has no robot pose (no {T.POSE_2D} or {T.POSE})")
+        return prof, robot
+
+    def _beam_row(self, m: pb.RangeProfile, axes: dict[tuple[float, float, int], np.ndarray], topic: str) -> BeamRow:
+        prof, r = self._profile_values(m, topic)
+        h, mt = m.header, m.header.mount
+        key = (m.range_start_m, m.range_bin_m, m.n_bins)
+        rng = axes.get(key)
+        if rng is None:
+            rng = axes[key] = _range_axis(*key)
+        return BeamRow(h.t_s, r.x_m, r.y_m, r.theta_rad, mt.x_m, mt.y_m, mt.z_m, mt.yaw_rad, h.pan_rad, h.beamwidth_rad,
+                       rng, prof)
+
+    def _measurement(self, m: pb.RangeProfile, raw: np.ndarray | None, topic: str, log_time: int) -> Measurement:
+        h = m.header
+        prof, robot = self._profile_values(m, topic)
         return Measurement(
             seq=h.seq,
             t_s=h.t_s,
@@ -489,7 +521,7 @@ class McapSource(Source):
             mount=cv.mount_from_proto(h.mount),
             pan_rad=h.pan_rad,
             beamwidth_rad=h.beamwidth_rad,
-            range_m=(m.range_start_m + np.arange(m.n_bins) * m.range_bin_m).astype(np.float32),
+            range_m=_range_axis(m.range_start_m, m.range_bin_m, m.n_bins),
             profile=prof,
             raw_if=raw,
             config_revision=h.config_revision,
