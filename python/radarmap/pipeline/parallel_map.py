@@ -153,11 +153,13 @@ def run_map_parallel(log: Path, outdir: Path, client: Any, algorithm: str = "the
             _check_time_order(part_res, str(log))
             t_route = time.perf_counter() - t0
             shards: dict[tuple[int, int], list[str]] = {}
+            unit_rows: dict[tuple[int, int], int] = {}
             for p in part_res:
                 for key, paths in p["shards"].items():
                     shards.setdefault(key, []).extend(paths)
-            # Largest units first: the last task to start is then a small one.
-            keys = sorted(shards, key=lambda k: -len(shards[k]))
+                    unit_rows[key] = unit_rows.get(key, 0) + p["unit_rows"][key]
+            # Most rows (a unit's cost) first: the last task to start is then a small one.
+            keys = sorted(shards, key=lambda k: (-unit_rows[k], k))
             unit_res = _gather(client, [client.submit(map_unit, job, key, shards[key], pure=False) for key in keys],
                                bar, "mapping units")
     finally:

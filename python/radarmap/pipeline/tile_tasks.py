@@ -132,6 +132,7 @@ def _flush(job: dict[str, Any], k: int, j: int, block: _Block, scratch: Mapper, 
     _write_shard(path, arrays)
     for key in keys:
         out["shards"].setdefault(key, []).append(str(path))
+        out["unit_rows"][key] = out["unit_rows"].get(key, 0) + int(routes[key].size)
     out["routed_rows"] += int(arrays["unit_rows"].size)
 
 
@@ -170,7 +171,7 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
     scratch = Mapper(resolution_m=job["resolution_m"], algorithm=job["algorithm"], **job["params"])
     # overlay_meas: every measurement's overlay row (72 bytes each: trajectory.csv keeps every pose).
     out: dict[str, Any] = {"part": k, "records": 0, "measurements": 0, "not_radar": 0, "shards": {},
-                           "routed_rows": 0, "t_first": None, "t_last": None, "overlay_meas": []}
+                           "routed_rows": 0, "unit_rows": {}, "t_first": None, "t_last": None, "overlay_meas": []}
     ov = _PartLaser()
     block, j, last_t = _Block(), 0, -math.inf
     for pos, rec in enumerate(_beam_rows(source, k, int(job["parts"]))):
