@@ -134,3 +134,17 @@ def test_beam_rows_are_the_measurements_the_mapper_reads(tmp_path):
                 a, b = getattr(want, name), getattr(r, name)
                 assert np.array_equal(a, b) and np.asarray(a).dtype == np.asarray(b).dtype, name
             assert r.sensor_xy_m == m.sensor_xy_m and r.bearing_rad == m.bearing_rad
+
+
+def test_a_chunk_that_is_not_where_the_index_says_is_one_log_error(tmp_path):
+    from radarmap.errors import LogError
+
+    path = tmp_path / "log.mcap"
+    _write(path)
+    plan = plan_part(path, 1, 2)
+    offset, _ = plan.spans[plan.own[0]]
+    data = bytearray(path.read_bytes())
+    data[offset] = 0x05  # the opcode byte of the part's first chunk
+    path.write_bytes(bytes(data))
+    with pytest.raises(LogError, match=rf"no Chunk record .* at offset {offset} \(chunk index\)"):
+        McapSource(path, part=(1, 2))

@@ -40,7 +40,7 @@ from radarmap.recording import convert as cv
 from radarmap.recording import topics as T
 from radarmap.recording.run_info import RunInfo
 from radarmap.sources.base import Source, Trajectory, read_head, register_source, slice_bounds
-from radarmap.sources.mcap_parts import plan_part
+from radarmap.sources.mcap_parts import ChunkPlan, plan_part
 from radarmap.sources.timebase import StampOrder
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -72,9 +72,9 @@ class _Scan:
         self.messages: list[tuple[int, int, str, bytes]] = []  # (log_time, order, topic, data)
         self.metadata: dict[str, dict[str, str]] = {}
         self.complete = False
-        self.chunks = 0  # chunks read (with a chunk plan: the loaded ones)
-        self.chunks_seen = 0  # every chunk record, read or skipped
-        self.message_chunk: list[int] = []  # by message order: the ordinal of its chunk, -1 outside chunks
+        self.chunks = 0  # chunks read (with a chunk plan: the part's ones)
+        self.chunks_seen = 0  # chunk records so far: the ordinal of the chunk being read
+        self.message_chunk: list[int] = []  # by message order: the ordinal of its chunk (chunked messages only)
         self.end_offset = 0
         self.cut: str | None = None  # where a cut-off file ends, and what was lost there
 
@@ -128,12 +128,7 @@ def _chunk_records(chunk: Chunk, out: _Scan, take: Any, where: str, path: Path,
         off = end  # other record types inside a chunk are skipped, as breakup_chunk does
 
 
-def _scan(path: Path, strict: bool = False, load: frozenset[int] | None = None,
-          channels: dict[int, Channel] | None = None, skip: frozenset[int] = frozenset()) -> _Scan:
-    """Every record of the data section; with `load`, only the chunks of those
-    ordinals are decompressed (the others are skipped unread) and `channels` (the
-    summary's) stand in for the Channel records the skipped chunks hold; messages
-    of the `skip` channels inside chunks are left out."""
+def _scan(path: Path, strict: bool = False) -> _Scan:
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -141,7 +136,6 @@ def _scan(path: Path, strict: bool = False, load: frozenset[int] | None = None,
     if not data.startswith(MAGIC):
         raise LogError(f"{path}: not an MCAP file (bad magic at offset 0)")
     out = _Scan()
-    out.channels.update(channels or {})
     off, n_rec = len(MAGIC), 0
 
     def take(rec: Any, where: str) -> None:
@@ -154,7 +148,6 @@ def _scan(path: Path, strict: bool = False, load: frozenset[int] | None = None,
             if ch is None:
                 raise LogError(f"{path}: Message {where} cites unknown channel {rec.channel_id}")
             out.messages.append((rec.log_time, len(out.messages), ch.topic, rec.data))
-            out.message_chunk.append(-1)
 
     while off < len(data):
         n_rec += 1
@@ -171,14 +164,10 @@ def _scan(path: Path, strict: bool = False, load: frozenset[int] | None = None,
             return _cut_off(path, out, f"inside {name} {where} ({len(data) - body_start} of {length} bytes)", strict)
         if op == Opcode.HEADER and n_rec != 1 or op != Opcode.HEADER and n_rec == 1:
             raise LogError(f"{path}: malformed: {name} {where} (expected Header first)")
-        if op == Opcode.CHUNK and load is not None and out.chunks_seen not in load:
-            out.chunks_seen += 1  # another part's: not even its CRC is read here
-            off = body_end
-            continue
         stream = ReadDataStream(io.BytesIO(data[body_start:body_end]))
         try:
             if op == Opcode.CHUNK:
-                _chunk_records(Chunk.read(stream), out, take, f"in Chunk {where}", path, skip)
+                _chunk_records(Chunk.read(stream), out, take, f"in Chunk {where}", path)
                 out.chunks += 1
                 out.chunks_seen += 1
             elif op == Opcode.SCHEMA:
@@ -207,6 +196,41 @@ def _scan(path: Path, strict: bool = False, load: frozenset[int] | None = None,
             raise LogError(f"{path}: malformed {name} {where} ({type(exc).__name__}: {exc})") from None
         off = body_end
     out.end_offset = off
+    return out
+
+
+def _scan_chunks(path: Path, plan: ChunkPlan) -> _Scan:
+    """Only the chunks of a part's plan, each read at its offset in the chunk index
+    (a worker holds its share of a log, not the whole file); `chunks_seen` is then
+    the index's count. A chunk that is not where the index says raises LogError."""
+    out = _Scan()
+    out.channels.update(plan.channels)
+    out.complete = True  # an index is only written by a finished log
+
+    def take(rec: Any, _where: str) -> None:
+        (out.schemas if isinstance(rec, Schema) else out.channels)[rec.id] = rec
+    try:
+        with open(path, "rb") as f:
+            for ordinal, (offset, length) in plan.spans.items():
+                f.seek(offset)
+                data = f.read(length)
+                where = f"in Chunk #{ordinal + 1} at offset {offset} (chunk index)"
+                if len(data) != length or data[0] != Opcode.CHUNK:
+                    raise LogError(f"{path}: malformed: no Chunk record of {length} bytes {where}")
+                out.chunks_seen = ordinal
+                try:
+                    chunk = Chunk.read(ReadDataStream(io.BytesIO(data[9:])))
+                    _chunk_records(chunk, out, take, where, path, plan.skip)
+                except LogError:
+                    raise
+                except CRCValidationError:
+                    raise LogError(f"{path}: corrupt: CRC mismatch {where}") from None
+                except Exception as exc:  # any parse failure of a record is corruption
+                    raise LogError(f"{path}: malformed {where} ({type(exc).__name__}: {exc})") from None
+                out.chunks += 1
+    except OSError as exc:
+        raise LogError(f"{path}: cannot be read ({exc.strerror})") from None
+    out.chunks_seen = plan.n_chunks
     return out
 
 
@@ -303,7 +327,7 @@ class McapSource(Source):
         self._plan = plan_part(self.path, *part) if part is not None else None
         self._own: tuple[int, int] | None = None
         if self._plan is not None:
-            self._scan = _scan(self.path, strict, self._plan.load, self._plan.channels, self._plan.skip)
+            self._scan = _scan_chunks(self.path, self._plan)
             self._check_stamp_order()
             self._own = self._own_span()
         if self._own is None:  # no plan, or the index does not describe the file: read it whole
@@ -317,7 +341,7 @@ class McapSource(Source):
         """[i0, i1) of the part's own messages in time order; None when the file
         disagrees with its chunk index (the part then reads the file whole)."""
         sc, plan = self._scan, self._plan
-        if plan is None or sc.chunks_seen != plan.n_chunks or sc.cut is not None or -1 in sc.message_chunk:
+        if plan is None:
             return None
         sc.messages.sort(key=lambda m: (m[0], m[1]))
         lo, hi = plan.own

@@ -39,6 +39,7 @@ class ChunkPlan:
     schemas: dict[int, Any]
     pose_bound: dict[str, tuple[bool, bool]]
     skip: frozenset[int]  # channels no record of a part reads (transforms, Foxglove copies of the 2-D poses)
+    spans: dict[int, tuple[int, int]]  # loaded ordinal → (byte offset, length) of its Chunk record
 
 
 def _summary(path: Path) -> Any | None:
@@ -51,8 +52,19 @@ def _summary(path: Path) -> Any | None:
         return None
 
 
-def _usable(index: list[Any]) -> bool:
-    if not index or any(not c.message_index_offsets for c in index):
+MESSAGE_INDEX_HEAD = 15  # bytes of a MessageIndex record before its entries: opcode, length, channel id, entries length
+MESSAGE_INDEX_ENTRY = 16  # log time and offset of one message
+
+
+def _usable(summary: Any, index: list[Any]) -> bool:
+    """Every message is in an indexed chunk (the message indexes count the statistics'
+    messages), the chunks are in time order without overlap, and each says its channels."""
+    st = summary.statistics
+    if not index or st is None or st.chunk_count != len(index) or any(not c.message_index_offsets for c in index):
+        return False
+    indexed = sum((c.message_index_length - MESSAGE_INDEX_HEAD * len(c.message_index_offsets)) // MESSAGE_INDEX_ENTRY
+                  for c in index)
+    if indexed != st.message_count:  # messages outside chunks, or indexes missing
         return False
     return all(a.chunk_start_offset < b.chunk_start_offset and a.message_end_time <= b.message_start_time
                for a, b in zip(index, index[1:]))
@@ -64,7 +76,7 @@ def plan_part(path: Path, k: int, n: int) -> ChunkPlan | None:
     if summary is None:
         return None
     index = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
-    if not _usable(index):
+    if not _usable(summary, index):
         return None
     lo, hi = slice_bounds(len(index), k, n)
     ids_of: dict[str, set[int]] = {}
@@ -90,4 +102,5 @@ def plan_part(path: Path, k: int, n: int) -> ChunkPlan | None:
     unread = {T.TF, T.POSE_ODOM} | ({T.POSE} if holding(T.POSE_2D) else set())
     skip = frozenset(cid for topic in unread for cid in ids_of.get(topic, ()))
     return ChunkPlan(own=(lo, hi), load=frozenset(load), n_chunks=len(index), channels=dict(summary.channels),
-                     schemas=dict(summary.schemas), pose_bound=bound, skip=skip)
+                     schemas=dict(summary.schemas), pose_bound=bound, skip=skip,
+                     spans={i: (index[i].chunk_start_offset, index[i].chunk_length) for i in sorted(load)})
