@@ -78,6 +78,9 @@ def test_oxford_scans_map_identically_on_two_workers(client2, shared_data, tmp_p
                               parts=3, progress=False)
         _assert_same_map(tmp_path / f"one-{algorithm}", tmp_path / f"two-{algorithm}", s1, s2)
         assert s2["parallel"]["units"] >= 2 and s2["parallel"]["replication"] > 1.2
+    with dask_client(workers=1) as client1:  # --workers 1: one worker does every part and unit
+        s3 = run_map_parallel(log, tmp_path / "w1", client1, "bayes", 0.5, unit_tiles=2, progress=False)
+    _assert_same_map(tmp_path / "one-bayes", tmp_path / "w1", s1, s3)
 
 
 def test_cli_workers_1_and_2_write_the_single_process_map(carmen_drive, tmp_path):
