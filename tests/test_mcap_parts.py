@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from radarmap import SensorConfig
 from radarmap.measurement import OdometryPose, Pose2D
 from radarmap.recording import McapRecorder, RunInfo
 from radarmap.recording import convert as cv
@@ -20,16 +21,37 @@ from recording_helpers import assert_same_records, synthetic_records  # noqa: E4
 N_MEAS = 400
 
 
-def _write(path, odometry=None):
-    """Profiles, poses and laser scans in 8 KiB chunks (≈ 40 chunks); `odometry(rec)`
-    writes extra odometry messages after each measurement."""
+def _write(path, odometry=None, last=None, **recorder):
+    """Profiles, poses and laser scans in 8 KiB chunks (≈ 40 chunks); `odometry(rec, m)`
+    writes extra odometry messages after each measurement, `last(rec, recs)` more
+    messages at the end."""
     recs = synthetic_records(n=N_MEAS, laser_every=7, raw=False)
-    with McapRecorder(path, RunInfo(source="parts-test"), chunk_size=8 * 1024, write_raw=False) as rec:
+    with McapRecorder(path, RunInfo(source="parts-test"), chunk_size=8 * 1024, write_raw=False, **recorder) as rec:
         for r in recs:
             rec.write(r)
             if odometry is not None and hasattr(r, "seq"):
                 odometry(rec, r)
+        if last is not None:
+            last(rec, recs)
     return recs
+
+
+def _every_third_odometry(rec, m):
+    if m.seq % 3 == 0:
+        rec.write(OdometryPose(m.t_s + 0.004, Pose2D(m.robot.x_m, 0.2, 0.1)))
+
+
+def write_late_pose_log(path):
+    """Odometry at every third measurement, and one more stamped mid-drive but logged
+    after the last record (in the last chunk): the single process sorts it into the
+    track by its stamp, so records near that stamp interpolate towards it."""
+    def late(rec, recs):
+        meas = [r for r in recs if hasattr(r, "seq")]
+        t_late, ns = meas[200].t_s + 0.01, cv.time_ns(recs[-1].t_s + 1.0)
+        rec._writer.write_message(T.POSE_ODOM_2D, cv.robot_pose(t_late, Pose2D(9.0, 9.0, 1.0), ground_truth=False),
+                                  log_time=ns, publish_time=ns)
+
+    _write(path, _every_third_odometry, late)
 
 
 def _parts(path, n, **options):
@@ -71,17 +93,60 @@ def test_a_part_whose_poses_lie_outside_the_chunks_it_read_reads_the_whole_track
             rec._writer.write_message(T.POSE_ODOM_2D, cv.robot_pose(m.t_s - 2.0, pose, ground_truth=False),
                                       log_time=cv.time_ns(m.t_s), publish_time=cv.time_ns(m.t_s))
 
-    _write(path, odometry)
+    def revision(rec, recs):  # a late configuration revision: every part reads its chunk too
+        rec.write_config(SensorConfig(), revision=1, t_s=recs[-1].t_s)
+
+    _write(path, odometry, revision)
     whole = list(McapSource(path, poses="odometry").measurements())
-    records, sources = _parts(path, 3, poses="odometry")
+    for n in (2, 3):
+        records, sources = _parts(path, n, poses="odometry")
+        assert_same_records(whole, records)
+        assert any(s._whole_track for s in sources)  # the fallback really ran
+
+
+def test_a_part_holding_a_pose_stamped_far_from_its_log_time_says_so(tmp_path):
+    """A pose in one part's chunks that belongs elsewhere in time: the part that holds
+    it reports it (tile-parallel mapping then reads every part with the whole track),
+    and with `whole_track` the parts are the whole log again."""
+    path = tmp_path / "late.mcap"
+    write_late_pose_log(path)
+    whole = list(McapSource(path, poses="odometry").measurements())
+    n = 3
+    off = [McapSource(path, part=(k, n), poses="odometry").metadata["pose_stamps_off"] for k in range(n)]
+    assert off == [0, 0, 1]
+    records, _ = _parts(path, n, poses="odometry", whole_track=True)
     assert_same_records(whole, records)
-    assert any(s._whole_track for s in sources)  # the fallback really ran
+
+
+def test_channels_only_inside_chunks_give_no_plan(tmp_path):
+    """mcap's Writer with repeat_channels off: the summary lists no channels, so a plan
+    could not say which chunks hold what; the parts read the log whole instead."""
+    path = tmp_path / "log.mcap"
+    _write(path)
+    dst = tmp_path / "norepeat.mcap"
+    from mcap.reader import make_reader
+    from mcap.writer import Writer
+
+    with open(path, "rb") as f, open(dst, "wb") as g:
+        w = Writer(g, chunk_size=8 * 1024, repeat_channels=False, repeat_schemas=False)
+        w.start(profile="", library="test")
+        schemas, channels = {}, {}
+        for schema, channel, msg in make_reader(f).iter_messages(log_time_order=False):
+            if schema.id not in schemas:
+                schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
+            if channel.id not in channels:
+                channels[channel.id] = w.register_channel(channel.topic, channel.message_encoding,
+                                                          schemas[schema.id], channel.metadata)
+            w.add_message(channels[channel.id], msg.log_time, msg.data, msg.publish_time, msg.sequence)
+        w.finish()
+    assert plan_part(dst, 1, 3) is None
+    records, _ = _parts(dst, 3)
+    assert_same_records(list(McapSource(dst).measurements()), records)
 
 
 def test_with_odometry_records_between_poses_get_the_same_interpolation(tmp_path):
     path = tmp_path / "odo.mcap"
-    _write(path, lambda rec, m: rec.write(OdometryPose(m.t_s + 0.004, Pose2D(m.robot.x_m, 0.2, 0.1)))
-           if m.seq % 3 == 0 else None)
+    _write(path, _every_third_odometry)
     whole = list(McapSource(path, poses="odometry").measurements())
     records, sources = _parts(path, 4, poses="odometry")
     assert_same_records(whole, records)
@@ -148,3 +213,21 @@ def test_a_chunk_that_is_not_where_the_index_says_is_one_log_error(tmp_path):
     path.write_bytes(bytes(data))
     with pytest.raises(LogError, match=rf"no Chunk record .* at offset {offset} \(chunk index\)"):
         McapSource(path, part=(1, 2))
+
+
+def test_a_zero_length_chunk_in_the_index_is_one_log_error(tmp_path, monkeypatch):
+    from radarmap.errors import LogError
+    from radarmap.sources import mcap_parts
+
+    path = tmp_path / "log.mcap"
+    _write(path)
+    real = mcap_parts._summary
+
+    def zero_length(p):
+        s = real(p)
+        s.chunk_indexes[3].chunk_length = 0
+        return s
+
+    monkeypatch.setattr(mcap_parts, "_summary", zero_length)
+    with pytest.raises(LogError, match="no Chunk record of 0 bytes"):
+        McapSource(path, part=(0, 2))

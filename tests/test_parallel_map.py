@@ -83,6 +83,20 @@ def test_oxford_scans_map_identically_on_two_workers(client2, shared_data, tmp_p
     _assert_same_map(tmp_path / "one-bayes", tmp_path / "w1", s1, s3)
 
 
+def test_a_pose_the_chunk_index_cannot_place_sends_every_part_back_for_the_whole_track(client2, tmp_path):
+    """One odometry pose logged long after its stamp: the part holding it says so, the
+    parts run again on the whole pose track, and the map is still the single process's."""
+    from test_mcap_parts import write_late_pose_log
+
+    log = tmp_path / "late.mcap"
+    write_late_pose_log(log)
+    s1 = run_map(open_map_source(log, poses="odometry"), tmp_path / "one", "thesis", 0.05, progress=False)
+    s2 = run_map_parallel(log, tmp_path / "two", client2, "thesis", 0.05, poses="odometry", unit_tiles=1, parts=3,
+                          progress=False)
+    _assert_same_map(tmp_path / "one", tmp_path / "two", s1, s2)
+    assert (tmp_path / "one" / "trajectory.csv").read_bytes() == (tmp_path / "two" / "trajectory.csv").read_bytes()
+
+
 def test_cli_workers_1_and_2_write_the_single_process_map(carmen_drive, tmp_path):
     from radarmap.cli import app
     from typer.testing import CliRunner

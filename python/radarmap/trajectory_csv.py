@@ -11,6 +11,7 @@ from radarmap.atomic import atomic_path
 from radarmap.errors import InputError
 
 HEADER = "t,x,y,theta\n"
+CSV_BLOCK_ROWS = 65536
 
 
 def write_trajectory_csv(rows: np.ndarray, path: Path) -> Path:
@@ -19,7 +20,9 @@ def write_trajectory_csv(rows: np.ndarray, path: Path) -> Path:
     values = values.reshape(len(values), 4)
     with atomic_path(path) as tmp, open(tmp, "w") as f:
         f.write(HEADER)
-        f.write(("%.6f,%.6f,%.6f,%.6f\n" * len(values)) % tuple(values.ravel().tolist()))  # one C-level format
+        for i in range(0, len(values), CSV_BLOCK_ROWS):  # a C-level format per block of rows
+            block = values[i:i + CSV_BLOCK_ROWS]
+            f.write(("%.6f,%.6f,%.6f,%.6f\n" * len(block)) % tuple(block.ravel().tolist()))
     return Path(path)
 
 

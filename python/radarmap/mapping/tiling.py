@@ -144,6 +144,10 @@ def route(valid: np.ndarray, boxes: np.ndarray, unit_cells: int) -> dict[tuple[i
     # One int64 key per (unit, measurement), unit-major: a 1-D sort instead of a row-wise unique.
     c0, r0 = int(ucol.min()), int(urow.min())
     n_rows_u, n_meas = int(urow.max()) - r0 + 1, int(valid.size)
+    if (int(ucol.max()) - c0 + 1) * n_rows_u * n_meas >= 1 << 62:  # the key would not fit: rows as they are
+        triples = np.unique(np.stack([ucol, urow, rows], axis=1), axis=0)
+        cut = np.flatnonzero(np.any(np.diff(triples[:, :2], axis=0) != 0, axis=1)) + 1
+        return {(int(part[0, 0]), int(part[0, 1])): part[:, 2] for part in np.split(triples, cut)}
     key = np.unique(((ucol - c0) * n_rows_u + (urow - r0)) * n_meas + rows)
     unit, meas_of = np.divmod(key, n_meas)
     cut = np.flatnonzero(np.diff(unit)) + 1

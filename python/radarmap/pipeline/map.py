@@ -281,12 +281,12 @@ def _open_slam(log: Path, options: dict[str, Any], kind: str | None) -> Any:
 
 
 def open_map_source(log: Path, poses: str = "truth", strict: bool = False, kind: str | None = None,
-                    part: tuple[int, int] | None = None) -> Any:
+                    part: tuple[int, int] | None = None, whole_track: bool = False) -> Any:
     """The log as a source whose records carry the `poses` track. `strict`: refuse a
     log cut off mid-write instead of mapping what came before the cut. `kind`:
     force a reader where the layout is ambiguous. `part=(k, n)`: only
     `measurements_slice(k, n)` will be read (an MCAP source then reads only the
-    chunks that part needs)."""
+    chunks that part needs, and with `whole_track` every pose of the log)."""
     from radarmap.sources import open_source
 
     if poses not in MAP_POSES:
@@ -298,6 +298,8 @@ def open_map_source(log: Path, poses: str = "truth", strict: bool = False, kind:
         options["poses"] = poses
     if part is not None:
         options["part"] = part
+    if whole_track:
+        options["whole_track"] = True
     source = open_source(log, kind=kind, **options)
     src_kind = getattr(source, "kind", "unknown")
     # A source that ignores the option would map at its usual poses without a word: refuse instead.

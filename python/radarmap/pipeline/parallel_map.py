@@ -79,6 +79,19 @@ def _gather(client: Any, futures: list[Any], bar: Any, what: str) -> list[Any]:
     return [f.result() for f in futures]
 
 
+def _route(client: Any, job: dict[str, Any], bar: Any) -> list[dict[str, Any]]:
+    """The part round. Where a part found poses stamped other than their log time, the
+    chunk index cannot bound what the others' records need: again, every part reading
+    the whole pose track (its shards are rewritten whole)."""
+    parts = range(int(job["parts"]))
+    res = _gather(client, [client.submit(route_part, job, k, pure=False) for k in parts], bar, "reading and routing")
+    if any(p["pose_stamps_off"] for p in res):
+        job["whole_track"] = True
+        res = _gather(client, [client.submit(route_part, job, k, pure=False) for k in parts], bar,
+                      "reading and routing (whole pose track)")
+    return res
+
+
 def _check_time_order(parts: list[dict[str, Any]], log: str) -> None:
     last = -math.inf
     for p in parts:
@@ -117,6 +130,21 @@ def _summary(parts: list[dict[str, Any]], units: list[dict[str, Any]]) -> dict[s
     return total
 
 
+def _write_outputs(client: Any, outdir: Path, m: MapData, overlays: _Overlays, input_name: str,
+                   poses: str) -> dict[str, Path]:
+    """run_map's files. The picture is drawn on a worker while this process writes the
+    others; the map goes to that worker directly (not through the scheduler), the path
+    resolved for it (a worker may run in another directory)."""
+    [m_on_worker] = client.scatter([m], direct=True)
+    png = client.submit(write_map_png, outdir.resolve(), m_on_worker, pure=False)
+    try:
+        paths = write_map_outputs(outdir, m, overlays, input_name=input_name, poses=poses, png=False)
+        paths["png"] = outdir / Path(png.result()).name
+    finally:
+        client.cancel([png, m_on_worker])
+    return paths
+
+
 def run_map_parallel(log: Path, outdir: Path, client: Any, algorithm: str = "thesis", resolution_m: float = 0.05,
                      params: dict[str, Any] | None = None, input_name: str = "", poses: str = "truth",
                      strict: bool = False, kind: str | None = None, unit_tiles: int = tl.DEFAULT_UNIT_TILES,
@@ -148,8 +176,7 @@ def run_map_parallel(log: Path, outdir: Path, client: Any, algorithm: str = "the
     t0, cpu0 = time.perf_counter(), time.process_time()
     try:
         with _progress(console, progress) as bar:
-            part_res = _gather(client, [client.submit(route_part, job, k, pure=False) for k in range(n_parts)],
-                               bar, "reading and routing")
+            part_res = _route(client, job, bar)
             _check_time_order(part_res, str(log))
             t_route = time.perf_counter() - t0
             shards: dict[tuple[int, int], list[str]] = {}
@@ -177,10 +204,7 @@ def run_map_parallel(log: Path, outdir: Path, client: Any, algorithm: str = "the
     m = MapData(resolution_m=float(resolution_m), origin_xy_m=origin, layers=layers, algorithm=algorithm,
                 params=Mapper(resolution_m=resolution_m, algorithm=algorithm, **params).params,
                 overlays=overlays.as_dict())
-    # The picture is drawn on a worker while this process writes the other files.
-    png = client.submit(write_map_png, outdir, m, pure=False)
-    paths = write_map_outputs(outdir, m, overlays, input_name=input_name, poses=poses, png=False)
-    paths["png"] = png.result()
+    paths = _write_outputs(client, outdir, m, overlays, input_name, poses)
     st = _summary(part_res, unit_res)
     h, w = m.shape
     rows = sum(u["rows"] for u in unit_res)

@@ -167,7 +167,8 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
     from radarmap.pipeline.map import open_map_source
 
     cpu0 = time.process_time()
-    source = open_map_source(Path(job["log"]), job["poses"], job["strict"], job["kind"], part=(k, int(job["parts"])))
+    source = open_map_source(Path(job["log"]), job["poses"], job["strict"], job["kind"], part=(k, int(job["parts"])),
+                             whole_track=bool(job.get("whole_track")))
     scratch = Mapper(resolution_m=job["resolution_m"], algorithm=job["algorithm"], **job["params"])
     # overlay_meas: every measurement's overlay row (72 bytes each: trajectory.csv keeps every pose).
     out: dict[str, Any] = {"part": k, "records": 0, "measurements": 0, "not_radar": 0, "shards": {},
@@ -203,6 +204,7 @@ def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
                       "skipped": dict(st["skipped"])}
     out["overlay_meas"] = np.concatenate([np.empty((0, 9)), *out["overlay_meas"]])
     out["overlay_laser"] = ov.laser
+    out["pose_stamps_off"] = int(source.metadata.get("pose_stamps_off", 0))
     out["pid"] = os.getpid()
     out["cpu_s"] = time.process_time() - cpu0
     return out

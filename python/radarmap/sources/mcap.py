@@ -215,7 +215,7 @@ def _scan_chunks(path: Path, plan: ChunkPlan) -> _Scan:
                 f.seek(offset)
                 data = f.read(length)
                 where = f"in Chunk #{ordinal + 1} at offset {offset} (chunk index)"
-                if len(data) != length or data[0] != Opcode.CHUNK:
+                if length < 9 or len(data) != length or data[0] != Opcode.CHUNK:
                     raise LogError(f"{path}: malformed: no Chunk record of {length} bytes {where}")
                 out.chunks_seen = ordinal
                 try:
@@ -303,7 +303,10 @@ class McapSource(Source):
                     config=self._config(m.config, topic, log_time),
                     radarmap_version=m.radarmap_version,
                 )
-        self._read_tracks(self._scan.messages)
+        if self._plan is not None and self.options.get("whole_track"):
+            self._read_whole_track()  # option `whole_track`: a log whose poses the chunk index cannot bound
+        else:
+            self._read_tracks(self._scan.messages)
         if self.run_info is None:
             self.run_info = RunInfo(source="unknown", config=self.configs.get(0) or next(iter(self.configs.values()), None))
         self.config = self.configs.get(0, self.run_info.config)
@@ -358,13 +361,28 @@ class McapSource(Source):
         self._pose_msgs: list[tuple[float, Pose2D]] = []
         self._odom_msgs: list[tuple[float, Pose2D]] = []
         fox_msgs: list[tuple[int, bytes]] = []
-        for log_time, _, topic, data in messages:
+        plan = None if self._whole_track else self._plan
+        chunk_of = self._scan.message_chunk
+        own_lo, own_hi = plan.own if plan is not None else (0, 0)
+        off = 0
+        for log_time, order, topic, data in messages:
+            if plan is not None and topic in plan.pose_window:
+                c = chunk_of[order]
+                lo, hi = plan.pose_window[topic]
+                if not lo <= c <= hi:  # a context chunk's poses would widen the track past unread ones
+                    continue
             if topic in (T.POSE_2D, T.POSE_ODOM_2D):
                 m = self._decode(pb.RobotPose, data, topic, log_time)
                 dst = self._pose_msgs if topic == T.POSE_2D else self._odom_msgs
                 dst.append((m.t_s, Pose2D(m.x_m, m.y_m, m.theta_rad)))
+                if plan is not None and own_lo <= chunk_of[order] < own_hi and cv.time_ns(m.t_s) != log_time:
+                    off += 1
             elif topic == T.POSE:
                 fox_msgs.append((log_time, data))
+        if plan is not None:
+            # Poses of this part's own chunks stamped other than their log time: the chunk
+            # index cannot bound such a log's tracks; tile-parallel mapping then reads them whole.
+            self.metadata["pose_stamps_off"] = off
         # Logs from other writers may carry only the Foxglove poses (decoded only then).
         fox_poses: list[tuple[float, Pose2D]] = []
         if not self._pose_msgs:
@@ -391,13 +409,16 @@ class McapSource(Source):
         self._pose_limits = (self._poses.t[0] if below and len(self._poses) else -math.inf,
                              self._poses.t[-1] if above and len(self._poses) else math.inf)
 
+    def _read_whole_track(self) -> None:
+        """Every pose of the log (the whole file read once), for a part whose chunks do not bound its track."""
+        self._whole_track = True
+        self._read_tracks(sorted(_scan(self.path, bool(self.options.get("strict", False))).messages,
+                                 key=lambda m: (m[0], m[1])))
+
     def _pose_at(self, t_s: float) -> Pose2D | None:
         lo, hi = self._pose_limits
         if not self._whole_track and not lo < t_s < hi:
-            # Outside the poses this part read (a long stretch without poses): the whole track, once.
-            self._whole_track = True
-            self._read_tracks(sorted(_scan(self.path, bool(self.options.get("strict", False))).messages,
-                                     key=lambda m: (m[0], m[1])))
+            self._read_whole_track()  # outside the poses this part read (a long stretch without poses)
         return self._poses.at(t_s)
 
     def _check_stamp_order(self) -> None:

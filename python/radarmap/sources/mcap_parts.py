@@ -23,20 +23,25 @@ from radarmap.recording import topics as T
 from radarmap.sources.base import slice_bounds
 
 CONTEXT_TOPICS = (T.CONFIG, T.RUN_INFO)  # every chunk holding one is read by every part
+POSE_TOPICS = (T.POSE_2D, T.POSE, T.POSE_ODOM_2D)  # the tracks records can carry
 
 
 @dataclass(frozen=True)
 class ChunkPlan:
     """Part k of n: `own` chunk ordinals [lo, hi) (in file order) whose records it
-    yields; `load` the ordinals it decodes; `pose_bound` per pose topic, whether
-    chunks holding that topic lie beyond the loaded ones below / above the part (a
-    record outside the loaded poses then needs the whole track)."""
+    yields; `load` the ordinals it decodes. Per pose topic: `pose_window`, the
+    ordinals [first, last] whose poses of that topic the part's track holds (the
+    nearest chunk with that topic below the part, its own, the nearest above: every
+    such pose in that span), and `pose_bound`, whether chunks with that topic lie
+    beyond the window below / above (a record outside the window's poses then needs
+    the whole track)."""
 
     own: tuple[int, int]
     load: frozenset[int]
     n_chunks: int
     channels: dict[int, Any]
     schemas: dict[int, Any]
+    pose_window: dict[str, tuple[int, int]]
     pose_bound: dict[str, tuple[bool, bool]]
     skip: frozenset[int]  # channels no record of a part reads (transforms, Foxglove copies of the 2-D poses)
     spans: dict[int, tuple[int, int]]  # loaded ordinal → (byte offset, length) of its Chunk record
@@ -58,10 +63,13 @@ MESSAGE_INDEX_ENTRY = 16  # log time and offset of one message
 
 def _usable(summary: Any, index: list[Any]) -> bool:
     """Every message is in an indexed chunk (the message indexes count the statistics'
-    messages), the chunks are in time order without overlap, and each says its channels."""
+    messages), the chunks are in time order without overlap, and each says its channels,
+    all of them in the summary."""
     st = summary.statistics
     if not index or st is None or st.chunk_count != len(index) or any(not c.message_index_offsets for c in index):
         return False
+    if any(cid not in summary.channels for c in index for cid in c.message_index_offsets):
+        return False  # channels written only inside chunks (repeat_channels off): the plan cannot name them
     indexed = sum((c.message_index_length - MESSAGE_INDEX_HEAD * len(c.message_index_offsets)) // MESSAGE_INDEX_ENTRY
                   for c in index)
     if indexed != st.message_count:  # messages outside chunks, or indexes missing
@@ -92,15 +100,17 @@ def plan_part(path: Path, k: int, n: int) -> ChunkPlan | None:
         load.update(holding(topic))
     before = [i for i in holding(T.LASER_PARAMS) if i < lo]
     load.update(before[-1:])  # the laser parameters in force at the part's start
+    window: dict[str, tuple[int, int]] = {}
     bound: dict[str, tuple[bool, bool]] = {}
-    for topic in (T.POSE_2D, T.POSE, T.POSE_ODOM_2D):
+    for topic in POSE_TOPICS:
         chunks = holding(topic)
         below = [i for i in chunks if i < lo]
         above = [i for i in chunks if i >= hi]
         load.update(below[-1:] + above[:1])  # the nearest chunks with that pose on either side
+        window[topic] = (below[-1] if below else 0, above[0] if above else len(index) - 1)
         bound[topic] = (len(below) > 1, len(above) > 1)
     unread = {T.TF, T.POSE_ODOM} | ({T.POSE} if holding(T.POSE_2D) else set())
     skip = frozenset(cid for topic in unread for cid in ids_of.get(topic, ()))
     return ChunkPlan(own=(lo, hi), load=frozenset(load), n_chunks=len(index), channels=dict(summary.channels),
-                     schemas=dict(summary.schemas), pose_bound=bound, skip=skip,
+                     schemas=dict(summary.schemas), pose_window=window, pose_bound=bound, skip=skip,
                      spans={i: (index[i].chunk_start_offset, index[i].chunk_length) for i in sorted(load)})
