@@ -231,3 +231,31 @@ def test_a_zero_length_chunk_in_the_index_is_one_log_error(tmp_path, monkeypatch
     monkeypatch.setattr(mcap_parts, "_summary", zero_length)
     with pytest.raises(LogError, match="no Chunk record of 0 bytes"):
         McapSource(path, part=(0, 2))
+
+
+def test_poses_stamped_before_zero_or_not_finite_are_reported_not_raised(tmp_path):
+    """Before 0 s every log time clamps to 0, so a stamp cannot be checked against it;
+    a NaN stamp cannot be placed at all: both count as off (the driver then reads the
+    whole track), neither raises."""
+    import dataclasses
+
+    def shifted(shift):
+        recs = synthetic_records(n=N_MEAS, laser_every=7, raw=False)
+        return [dataclasses.replace(r, t_s=r.t_s + shift) for r in recs]
+
+    path = tmp_path / "neg.mcap"
+    with McapRecorder(path, RunInfo(source="parts-test"), chunk_size=8 * 1024, write_raw=False) as rec:
+        for r in shifted(-20.0):
+            rec.write(r)
+    assert all(McapSource(path, part=(k, 3)).metadata["pose_stamps_off"] > 0 for k in range(3))
+
+    path = tmp_path / "nan.mcap"
+
+    def nan_pose(rec, recs):
+        ns = cv.time_ns(recs[-1].t_s + 1.0)
+        rec._writer.write_message(T.POSE_ODOM_2D, cv.robot_pose(float("nan"), Pose2D(0.0, 0.0, 0.0), False),
+                                  log_time=ns, publish_time=ns)
+
+    _write(path, _every_third_odometry, nan_pose)
+    off = [McapSource(path, part=(k, 3), poses="odometry").metadata["pose_stamps_off"] for k in range(3)]
+    assert off == [0, 0, 1]

@@ -261,6 +261,12 @@ class _PoseTrack:
         return Pose2D(a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m), a.theta_rad + w * dth)
 
 
+def _stamped_at(t_s: float, log_time_ns: int) -> bool:
+    """A pose stamped exactly at its log time (as radarmap's writer logs them); not
+    clamped like cv.time_ns: before 0 s every log time is 0 and says nothing."""
+    return math.isfinite(t_s) and round(t_s * 1e9) == log_time_ns
+
+
 def _range_axis(start_m: float, bin_m: float, n_bins: int) -> np.ndarray:
     return (start_m + np.arange(n_bins) * bin_m).astype(np.float32)
 
@@ -375,7 +381,7 @@ class McapSource(Source):
                 m = self._decode(pb.RobotPose, data, topic, log_time)
                 dst = self._pose_msgs if topic == T.POSE_2D else self._odom_msgs
                 dst.append((m.t_s, Pose2D(m.x_m, m.y_m, m.theta_rad)))
-                if plan is not None and own_lo <= chunk_of[order] < own_hi and cv.time_ns(m.t_s) != log_time:
+                if plan is not None and own_lo <= chunk_of[order] < own_hi and not _stamped_at(m.t_s, log_time):
                     off += 1
             elif topic == T.POSE:
                 fox_msgs.append((log_time, data))
