@@ -97,6 +97,27 @@ def test_a_pose_the_chunk_index_cannot_place_sends_every_part_back_for_the_whole
     assert (tmp_path / "one" / "trajectory.csv").read_bytes() == (tmp_path / "two" / "trajectory.csv").read_bytes()
 
 
+def test_a_picture_lost_with_its_worker_is_drawn_by_the_driver(client2, carmen_drive, tmp_path, monkeypatch):
+    import radarmap.pipeline.parallel_map as pm
+
+    real = pm.write_map_png
+
+    def fails_on_workers(outdir, m, walls=None):
+        from distributed import get_worker
+
+        try:
+            get_worker()
+        except ValueError:  # not on a worker: the driver's second attempt
+            return real(outdir, m, walls)
+        raise RuntimeError("the worker holding the map died")
+
+    monkeypatch.setattr(pm, "write_map_png", fails_on_workers)
+    run_map(open_map_source(carmen_drive), tmp_path / "one", "thesis", 0.05, progress=False)
+    s2 = run_map_parallel(carmen_drive, tmp_path / "two", client2, "thesis", 0.05, progress=False)
+    assert s2["paths"]["png"] == tmp_path / "two" / "map.png"
+    assert (tmp_path / "two" / "map.png").read_bytes() == (tmp_path / "one" / "map.png").read_bytes()
+
+
 def test_cli_workers_1_and_2_write_the_single_process_map(carmen_drive, tmp_path):
     from radarmap.cli import app
     from typer.testing import CliRunner

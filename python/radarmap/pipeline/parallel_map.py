@@ -139,7 +139,10 @@ def _write_outputs(client: Any, outdir: Path, m: MapData, overlays: _Overlays, i
     png = client.submit(write_map_png, outdir.resolve(), m_on_worker, pure=False)
     try:
         paths = write_map_outputs(outdir, m, overlays, input_name=input_name, poses=poses, png=False)
-        paths["png"] = outdir / Path(png.result()).name
+        try:
+            paths["png"] = outdir / Path(png.result()).name
+        except Exception:  # e.g. that worker died, and the map with it: draw it here (a real error recurs here)
+            paths["png"] = write_map_png(outdir, m)
     finally:
         client.cancel([png, m_on_worker])
     return paths
