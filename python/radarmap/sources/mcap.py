@@ -21,6 +21,7 @@ import struct
 import warnings
 import zlib
 from bisect import bisect_left
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -73,8 +74,7 @@ class _Scan:
         self.metadata: dict[str, dict[str, str]] = {}
         self.complete = False
         self.chunks = 0  # chunks read (with a chunk plan: the part's ones)
-        self.chunks_seen = 0  # chunk records so far: the ordinal of the chunk being read
-        self.message_chunk: list[int] = []  # by message order: the ordinal of its chunk (chunked messages only)
+        self.message_chunk: list[int] = []  # a chunk plan's scan: by message order, the ordinal of its chunk
         self.end_offset = 0
         self.cut: str | None = None  # where a cut-off file ends, and what was lost there
 
@@ -120,7 +120,6 @@ def _chunk_records(chunk: Chunk, out: _Scan, take: Any, where: str, path: Path,
             if ch is None:
                 raise LogError(f"{path}: Message {where} cites unknown channel {channel_id}")
             out.messages.append((log_time, len(out.messages), ch.topic, data[body + _MESSAGE_HEAD.size:end]))
-            out.message_chunk.append(out.chunks_seen)
         elif op == Opcode.CHANNEL:
             take(Channel.read(ReadDataStream(io.BytesIO(data[body:end]))), where)
         elif op == Opcode.SCHEMA:
@@ -165,11 +164,10 @@ def _scan(path: Path, strict: bool = False) -> _Scan:
         if op == Opcode.HEADER and n_rec != 1 or op != Opcode.HEADER and n_rec == 1:
             raise LogError(f"{path}: malformed: {name} {where} (expected Header first)")
         stream = ReadDataStream(io.BytesIO(data[body_start:body_end]))
-        try:
+        with _record_errors(path, f"{name} {where}"):
             if op == Opcode.CHUNK:
                 _chunk_records(Chunk.read(stream), out, take, f"in Chunk {where}", path)
                 out.chunks += 1
-                out.chunks_seen += 1
             elif op == Opcode.SCHEMA:
                 take(Schema.read(stream), where)
             elif op == Opcode.CHANNEL:
@@ -188,21 +186,28 @@ def _scan(path: Path, strict: bool = False) -> _Scan:
                 return out  # the summary that follows is only an index
             elif op == Opcode.FOOTER:
                 break
-        except LogError:
-            raise
-        except CRCValidationError:
-            raise LogError(f"{path}: corrupt: CRC mismatch in {name} {where}") from None
-        except Exception as exc:  # any parse failure of a record is corruption
-            raise LogError(f"{path}: malformed {name} {where} ({type(exc).__name__}: {exc})") from None
         off = body_end
     out.end_offset = off
     return out
 
 
+@contextmanager
+def _record_errors(path: Path, what: str) -> Iterator[None]:
+    """Any parse failure of the record `what` is corruption: one LogError naming it."""
+    try:
+        yield
+    except LogError:
+        raise
+    except CRCValidationError:
+        raise LogError(f"{path}: corrupt: CRC mismatch in {what}") from None
+    except Exception as exc:
+        raise LogError(f"{path}: malformed {what} ({type(exc).__name__}: {exc})") from None
+
+
 def _scan_chunks(path: Path, plan: ChunkPlan) -> _Scan:
     """Only the chunks of a part's plan, each read at its offset in the chunk index
-    (a worker holds its share of a log, not the whole file); `chunks_seen` is then
-    the index's count. A chunk that is not where the index says raises LogError."""
+    (a worker holds its share of a log, not the whole file), each message's chunk
+    ordinal in `message_chunk`. A chunk that is not where the index says raises LogError."""
     out = _Scan()
     out.channels.update(plan.channels)
     out.complete = True  # an index is only written by a finished log
@@ -217,20 +222,14 @@ def _scan_chunks(path: Path, plan: ChunkPlan) -> _Scan:
                 where = f"in Chunk #{ordinal + 1} at offset {offset} (chunk index)"
                 if length < 9 or len(data) != length or data[0] != Opcode.CHUNK:
                     raise LogError(f"{path}: malformed: no Chunk record of {length} bytes {where}")
-                out.chunks_seen = ordinal
-                try:
+                n_before = len(out.messages)
+                with _record_errors(path, where[3:]):
                     chunk = Chunk.read(ReadDataStream(io.BytesIO(data[9:])))
                     _chunk_records(chunk, out, take, where, path, plan.skip)
-                except LogError:
-                    raise
-                except CRCValidationError:
-                    raise LogError(f"{path}: corrupt: CRC mismatch {where}") from None
-                except Exception as exc:  # any parse failure of a record is corruption
-                    raise LogError(f"{path}: malformed {where} ({type(exc).__name__}: {exc})") from None
+                out.message_chunk.extend([ordinal] * (len(out.messages) - n_before))
                 out.chunks += 1
     except OSError as exc:
         raise LogError(f"{path}: cannot be read ({exc.strerror})") from None
-    out.chunks_seen = plan.n_chunks
     return out
 
 
