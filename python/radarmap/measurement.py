@@ -33,6 +33,13 @@ class SensorMount:
     tilt_rad: float = 0.0  # elevation of the boresight, positive up
 
 
+def sensor_xy_m(robot_x_m: float, robot_y_m: float, robot_theta_rad: float, mount_x_m: float,
+                mount_y_m: float) -> tuple[float, float]:
+    """World position of a sensor mounted at (mount_x_m, mount_y_m) in the robot frame."""
+    c, s = math.cos(robot_theta_rad), math.sin(robot_theta_rad)
+    return robot_x_m + c * mount_x_m - s * mount_y_m, robot_y_m + s * mount_x_m + c * mount_y_m
+
+
 @dataclass(frozen=True)
 class Measurement:
     """One radar measurement with everything the mapper needs.
@@ -57,11 +64,8 @@ class Measurement:
 
     @property
     def sensor_xy_m(self) -> tuple[float, float]:
-        c, s = math.cos(self.robot.theta_rad), math.sin(self.robot.theta_rad)
-        return (
-            self.robot.x_m + c * self.mount.x_m - s * self.mount.y_m,
-            self.robot.y_m + s * self.mount.x_m + c * self.mount.y_m,
-        )
+        r = self.robot
+        return sensor_xy_m(r.x_m, r.y_m, r.theta_rad, self.mount.x_m, self.mount.y_m)
 
     @property
     def bearing_rad(self) -> float:
@@ -95,10 +99,7 @@ class BeamRow(NamedTuple):
 
     @property
     def sensor_xy_m(self) -> tuple[float, float]:
-        """Measurement.sensor_xy_m, computed the same way (bit for bit)."""
-        c, s = math.cos(self.robot_theta_rad), math.sin(self.robot_theta_rad)
-        return (self.robot_x_m + c * self.mount_x_m - s * self.mount_y_m,
-                self.robot_y_m + s * self.mount_x_m + c * self.mount_y_m)
+        return sensor_xy_m(self.robot_x_m, self.robot_y_m, self.robot_theta_rad, self.mount_x_m, self.mount_y_m)
 
     @property
     def bearing_rad(self) -> float:

@@ -50,6 +50,14 @@ def load_map_config(path: Path) -> dict[str, Any]:
     return {"algorithm": doc.get("algorithm"), "resolution_m": doc.get("resolution_m"), "params": dict(params)}
 
 
+def laser_points_xy_m(rec: LaserScan) -> np.ndarray:
+    """(n, 2) world positions of a scan's valid returns (finite, inside its range)."""
+    r = np.asarray(rec.ranges_m, dtype=np.float64)
+    a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
+    ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
+    return np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
+
+
 class _Overlays:
     """Trajectory, a few beams and laser points for the PNG, subsampled."""
 
@@ -63,11 +71,7 @@ class _Overlays:
 
     def add(self, rec: Measurement | LaserScan) -> None:
         if isinstance(rec, LaserScan):
-            r = np.asarray(rec.ranges_m, dtype=np.float64)
-            a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
-            ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
-            pts = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
-            self.add_laser_points(pts)
+            self.add_laser_points(laser_points_xy_m(rec))
             return
         r = rec.robot
         sx, sy = rec.sensor_xy_m

@@ -31,9 +31,9 @@ from radarmap.errors import InputError
 from radarmap.mapping import Mapper
 from radarmap.mapping import tiling as tl
 from radarmap.measurement import BeamRow, LaserScan, Measurement
+from radarmap.pipeline.map import MAX_LASER_POINTS, laser_points_xy_m, open_map_source
 
 BLOCK_MEASUREMENTS = 8192  # rows routed at a time: bounds a part task's memory
-LASER_POINTS = 200000
 PART_STRIDE = 1 << 40  # record order key = part · stride + position in the part
 FOOTPRINT_PIECES = 4  # radial bands of a beam's footprint (radarmap.mapping.tiling.footprint_boxes)
 
@@ -144,11 +144,8 @@ class _PartLaser:
         self.n_laser = 0
 
     def add(self, rec: LaserScan) -> None:
-        if self.n_laser < LASER_POINTS:
-            r = np.asarray(rec.ranges_m, dtype=np.float64)
-            a = rec.robot.theta_rad + rec.mount_yaw_rad + rec.angle_min_rad + rec.angle_increment_rad * np.arange(r.size)
-            ok = np.isfinite(r) & (r > 0) & (r < rec.max_range_m)
-            pts = np.stack([rec.robot.x_m + r[ok] * np.cos(a[ok]), rec.robot.y_m + r[ok] * np.sin(a[ok])], axis=1)
+        if self.n_laser < MAX_LASER_POINTS:
+            pts = laser_points_xy_m(rec)
             self.laser.append(pts)
             self.n_laser += len(pts)
 
@@ -164,8 +161,6 @@ def _beam_rows(source: Any, k: int, n: int) -> Iterator[Any]:
 
 def route_part(job: dict[str, Any], k: int) -> dict[str, Any]:
     """Read part k of job["parts"] of the log and write its routed shards."""
-    from radarmap.pipeline.map import open_map_source
-
     cpu0 = time.process_time()
     source = open_map_source(Path(job["log"]), job["poses"], job["strict"], job["kind"], part=(k, int(job["parts"])),
                              whole_track=bool(job.get("whole_track")))
