@@ -7,7 +7,7 @@
 //! the band is collected (evidence and belief per cell), then added as painted
 //! or shared by belief (`add_arc`).
 
-use super::evidence::{is_solid, EvidenceTile};
+use super::evidence::{is_solid, EvidenceTile, OrientationLayer};
 use super::paint::{HitBand, RowChunk};
 use super::shape::BeamShape;
 use super::{CarvingMapper, ORIENTATION_BINS};
@@ -47,8 +47,8 @@ impl ArcScratch {
 pub(super) enum BeliefFrom<'a> {
     /// The tile being built (online mapping).
     Building,
-    /// The finished first pass's tile, if it has one (second pass).
-    Finished(Option<&'a EvidenceTile>),
+    /// The finished first pass's beliefs of the tile, if it has one (second pass).
+    Finished(Option<&'a OrientationLayer>),
 }
 
 impl CarvingMapper {
@@ -124,18 +124,12 @@ pub(super) fn collect_arc_chunk(
         arc.q.resize(start + n, 0.0);
         band_evidence::<false>(&mut arc.base[start..], band, beam, c, k0);
         let q = &mut arc.q[start..];
-        let lanes = |t| lanes3(t, b, i0, n);
         // Laplace estimates; each form keeps the order of additions it always had (maps bit-identical).
         match from {
-            BeliefFrom::Finished(Some(t)) => {
-                let ([hl, hb, hr], [fl, fb, fr]) = lanes(t);
-                for k in 0..n {
-                    q[k] = (hl[k] + hb[k] + hr[k] + 1.0) / (hl[k] + hb[k] + hr[k] + fl[k] + fb[k] + fr[k] + 2.0);
-                }
-            }
+            BeliefFrom::Finished(Some(qt)) => q.copy_from_slice(&qt[b][i0..i0 + n]),
             BeliefFrom::Finished(None) => q.fill(0.5), // the finished map never saw this cell
             BeliefFrom::Building => {
-                let ([hl, hb, hr], [fl, fb, fr]) = lanes(tile);
+                let ([hl, hb, hr], [fl, fb, fr]) = lanes3(tile, b, i0, n);
                 for k in 0..n {
                     let (h3, f3) = (hl[k] + hb[k] + hr[k], fl[k] + fb[k] + fr[k]);
                     q[k] = (h3 + 1.0) / (h3 + f3 + 2.0);
@@ -169,24 +163,37 @@ fn band_evidence<const ADD: bool>(out: &mut [f32], band: &HitBand, beam: &BeamSh
     band_evidence_portable::<ADD>(out, band, beam, c, k0);
 }
 
+/// Cells per block of the band loops: one AVX2 vector of f32.
+const BLOCK: usize = 8;
+
 #[inline(always)]
 fn band_evidence_portable<const ADD: bool>(out: &mut [f32], band: &HitBand, beam: &BeamShape, c: &RowChunk, k0: usize) {
-    // Two loops, so that the unoccluded one (most cells) vectorizes.
+    // A band crosses most rows in a few cells, so the runs are short: each is
+    // computed in whole blocks of BLOCK lanes (the fixed-size loop vectorizes;
+    // a lane computes what the scalar loop would, so the map is the same) and
+    // only its own cells are stored. Two loops, so that the unoccluded one
+    // (most cells) has no occlusion lookup.
     let margin = c.step; // the occlusion margin: one cell
-    match &band.occlusion {
-        None => {
-            for (j, v) in out.iter_mut().enumerate() {
-                let (_, _, gain, range_lik) = band_shape(band, beam, c, k0 + j);
-                put::<ADD>(v, band.weight * gain * range_lik);
+    let mut v = [0f32; BLOCK];
+    for (b, dst) in out.chunks_mut(BLOCK).enumerate() {
+        let k = k0 + b * BLOCK;
+        match &band.occlusion {
+            None => {
+                for (j, x) in v.iter_mut().enumerate() {
+                    let (_, _, gain, range_lik) = band_shape(band, beam, c, k + j);
+                    *x = band.weight * gain * range_lik;
+                }
+            }
+            Some(o) => {
+                for (j, x) in v.iter_mut().enumerate() {
+                    let (dx, d, gain, range_lik) = band_shape(band, beam, c, k + j);
+                    // Behind a mapped reflector the weight is the occlusion's (0: explained away).
+                    *x = band.weight * o.factor(beam.sin_off(dx, c.dy, d), d, margin) * gain * range_lik;
+                }
             }
         }
-        Some(o) => {
-            for (j, v) in out.iter_mut().enumerate() {
-                let (dx, d, gain, range_lik) = band_shape(band, beam, c, k0 + j);
-                // Behind a mapped reflector the weight is the occlusion's (0: explained away).
-                let w = band.weight * o.factor(beam.sin_off(dx, c.dy, d), d, margin);
-                put::<ADD>(v, w * gain * range_lik);
-            }
+        for (d, &x) in dst.iter_mut().zip(&v) {
+            put::<ADD>(d, x);
         }
     }
 }

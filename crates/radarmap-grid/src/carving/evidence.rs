@@ -48,6 +48,23 @@ impl EvidenceTile {
         (h[l][i] + h[b][i] + h[r][i], f[l][i] + f[b][i] + f[r][i])
     }
 
+    /// Every cell's belief per orientation (see `Belief::q`).
+    fn belief(&self) -> Box<OrientationLayer> {
+        let mut q: Box<OrientationLayer> =
+            vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap();
+        let n = ORIENTATION_BINS;
+        let (h, f) = (&self.hit, &self.free);
+        for (b, qb) in q.iter_mut().enumerate() {
+            let (l, r) = ((b + n - 1) % n, (b + 1) % n);
+            for (i, v) in qb.iter_mut().enumerate() {
+                // The order of additions of the per-cell form it replaces (maps bit-identical).
+                *v = (h[l][i] + h[b][i] + h[r][i] + 1.0)
+                    / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0);
+            }
+        }
+        q
+    }
+
     /// A tile with this one's free evidence and no reflector evidence.
     pub(super) fn free_only(&self) -> Self {
         let mut t = EvidenceTile::new();
@@ -73,10 +90,25 @@ pub struct EvidenceMap {
     pub free: Vec<f32>,
 }
 
+/// Per-orientation values of the cells of one tile.
+pub(super) type OrientationLayer = [[f32; TILE_CELLS]; ORIENTATION_BINS];
+
 /// A finished map's evidence, read while the looks are replayed.
 pub(super) struct Belief {
     pub(super) tiles: Vec<EvidenceTile>,
     pub(super) index: TileMap,
+    /// Per tile of `tiles`: each cell's belief that it reflects at each
+    /// orientation, the Laplace estimate over the bin and its two neighbours
+    /// (H₃ + 1)/(H₃ + F₃ + 2). The finished map does not change while the looks
+    /// are replayed, so it is computed once, not for every band cell.
+    pub(super) q: Vec<Box<OrientationLayer>>,
+}
+
+impl Belief {
+    pub(super) fn new(tiles: Vec<EvidenceTile>, index: TileMap) -> Self {
+        let q = tiles.iter().map(EvidenceTile::belief).collect();
+        Belief { tiles, index, q }
+    }
 }
 
 /// The second pass's map (`refine`), kept until the next look.

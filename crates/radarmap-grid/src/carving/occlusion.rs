@@ -56,14 +56,18 @@ impl Occlusion {
     #[inline(always)]
     pub(super) fn factor(&self, s: f32, d: f32, margin_m: f32) -> f32 {
         // floor, clamped to the rays (max/min also map NaN to ray 0), in f32
-        // ops and an unchecked cast so that the cell loop vectorizes.
+        // ops; the ray's range and weight are picked by selects, not an
+        // indexed load, so that the cell loop vectorizes.
         let t =
             (-s * self.rays_per_sin + 0.5 * OCCLUSION_RAYS as f32).floor().max(0.0).min((OCCLUSION_RAYS - 1) as f32);
-        // SAFETY: t is finite and within 0 … OCCLUSION_RAYS − 1.
-        let k = unsafe { t.to_int_unchecked::<i32>() } as usize;
-        let k = k.min(OCCLUSION_RAYS - 1);
-        if d > self.range_m[k] + margin_m {
-            self.weight[k]
+        let (mut range_m, mut weight) = (self.range_m[0], self.weight[0]);
+        for k in 1..OCCLUSION_RAYS {
+            if t >= k as f32 {
+                (range_m, weight) = (self.range_m[k], self.weight[k]);
+            }
+        }
+        if d > range_m + margin_m {
+            weight
         } else {
             1.0
         }

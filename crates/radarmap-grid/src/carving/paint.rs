@@ -81,9 +81,9 @@ impl CarvingMapper {
                 // Cut the span at tile borders: one tile lookup per chunk.
                 let chunk_end = c1.min(col | TILE_MASK);
                 let tile_idx = self.tile_index(row, col, chunk_end);
-                let prior = belief.as_ref().and_then(|b| {
-                    b.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).map(|&j| &b.tiles[j as usize])
-                });
+                let prior = belief
+                    .as_ref()
+                    .and_then(|b| b.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).map(|&j| &*b.q[j as usize]));
                 let tile = &mut self.tiles[tile_idx as usize];
                 let chunk = RowChunk {
                     i0: cell_in_tile(col, row),

@@ -52,7 +52,7 @@ impl CarvingMapper {
         let solid_hits = self.params.solid_hits as f32;
         first.iter_mut().for_each(|t| t.settle_solid(solid_hits));
         self.tiles = first.iter().map(|t| t.free_only()).collect();
-        self.belief = Some(Belief { tiles: first, index: self.index.clone() });
+        self.belief = Some(Belief::new(first, self.index.clone()));
         let kept = std::mem::take(&mut self.kept);
         let echoes = std::mem::take(&mut self.kept_echoes);
         for k in &kept {
