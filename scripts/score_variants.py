@@ -1,0 +1,98 @@
+"""Scores variants of a mapper's parameters on the report's building cases
+(the six thesis scenes and the CARMEN buildings, as `radarmap report` builds
+and scores them), building each case once: about a minute for the default
+algorithm on all ten, where `radarmap report` takes several.
+
+    .venv/bin/python scripts/score_variants.py default: lam5:lam=0.5 'p7:prior=0.7,thin=false'
+    .venv/bin/python scripts/score_variants.py --algorithm thesis --cases intel,aces base:
+
+A variant is NAME:KEY=VALUE,... (an empty list = the defaults); values are
+read as numbers where they are, true/false as booleans, else as text. Prints
+recall, precision, wall F1 and holes per case and variant, then each
+variant's mean F1; `--json FILE` writes the scores too. This is a development
+tool, not a claim: the report is the measurement.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from radarmap.atomic import write_text
+from radarmap.errors import RadarmapError
+from radarmap.pipeline.report.cases import FULL, build_case, case_table, shared_data_dir
+from radarmap.pipeline.report.scoring import build_map, case_params, score_case
+
+
+def parse_variant(spec: str) -> tuple[str, dict[str, Any]]:
+    """'name:k=v,k=v' → (name, {k: v}); exits with a message naming a bad item."""
+    name, _, items = spec.partition(":")
+    if not name:
+        sys.exit(f"score_variants: variant {spec!r} has no name (expected NAME:KEY=VALUE,...)")
+    params: dict[str, Any] = {}
+    for item in filter(None, items.split(",")):
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            sys.exit(f"score_variants: variant {name!r}: item {item!r} is not KEY=VALUE")
+        value: Any = {"true": True, "false": False}.get(text, text)
+        try:
+            value = float(text)
+        except ValueError:
+            pass
+        params[key] = value
+    return name, params
+
+
+def score_all(variants: list[tuple[str, dict]], algorithm: str, cases: set[str] | None) -> dict:
+    """{variant: {case: scores}} over the report's cases with truth (Oxford has none)."""
+    results: dict[str, dict[str, dict]] = {name: {} for name, _ in variants}
+    with tempfile.TemporaryDirectory() as work:
+        for d in case_table(FULL, shared_data_dir()):
+            if d.kind == "oxford" or (cases is not None and d.name not in cases):
+                continue
+            if d.kind == "carmen" and not d.path.is_file():
+                print(f"{d.name}: {d.path} not found, skipped", file=sys.stderr)
+                continue
+            case = build_case(d, FULL, Path(work))
+            for name, params in variants:
+                t0 = time.perf_counter()
+                try:
+                    grid = build_map(case.measurements, algorithm, {**case_params(case, algorithm), **params},
+                                     case.resolution_m)
+                except RadarmapError as exc:
+                    sys.exit(f"score_variants: variant {name!r}: {exc}")
+                s = score_case(case, grid)
+                results[name][case.name] = {k: s[k] for k in ("recall", "precision", "f1", "hole_fraction")}
+                print(f"{case.name:24s} {name:14s} R {s['recall']:.3f} P {s['precision']:.3f} "
+                      f"F1 {s['f1']:.3f} holes {100 * s['hole_fraction']:.1f} %  ({time.perf_counter() - t0:.1f} s)",
+                      flush=True)
+    return results
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("variants", nargs="*", default=["default:"], help="NAME:KEY=VALUE,...")
+    ap.add_argument("--algorithm", default="arc-carving")
+    ap.add_argument("--cases", help="comma-separated case names (default: all)")
+    ap.add_argument("--json", type=Path, help="write the scores here")
+    args = ap.parse_args()
+    variants = [parse_variant(v) for v in args.variants]
+    cases = set(args.cases.split(",")) if args.cases else None
+    results = score_all(variants, args.algorithm, cases)
+    for name, per_case in results.items():
+        if per_case:
+            f1 = [s["f1"] for s in per_case.values()]
+            holes = max(s["hole_fraction"] for s in per_case.values())
+            print(f"MEAN {name:14s} F1 {np.mean(f1):.4f} over {len(f1)} cases, worst holes {100 * holes:.1f} %")
+    if args.json:
+        write_text(args.json, json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()
