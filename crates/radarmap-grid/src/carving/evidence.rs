@@ -4,23 +4,27 @@
 use super::{CarvingMapper, ORIENTATION_BINS};
 use crate::tiles::{key, TileMap, TILE_CELLS, TILE_SHIFT, TILE_SIZE};
 
+/// Per-orientation values of the cells of one tile.
+pub(super) type OrientationLayer = [[f32; TILE_CELLS]; ORIENTATION_BINS];
+
+/// An orientation layer of zeros, on the heap (128 KiB: too large for the stack).
+fn zero_layer() -> Box<OrientationLayer> {
+    vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap()
+}
+
 /// Per-orientation reflector (hit) and free-space evidence of 64 × 64 cells,
 /// orientation-major: a beam's cells share one or two orientations, so a span
 /// of cells touches contiguous memory.
 pub(super) struct EvidenceTile {
-    pub(super) hit: Box<[[f32; TILE_CELLS]; ORIENTATION_BINS]>,
-    pub(super) free: Box<[[f32; TILE_CELLS]; ORIENTATION_BINS]>,
+    pub(super) hit: Box<OrientationLayer>,
+    pub(super) free: Box<OrientationLayer>,
     /// 1 once the cell is a mapped reflector (occludes later echoes behind it).
     pub(super) solid: Box<[u8; TILE_CELLS]>,
 }
 
 impl EvidenceTile {
     pub(super) fn new() -> Self {
-        EvidenceTile {
-            solid: Box::new([0u8; TILE_CELLS]),
-            hit: vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap(),
-            free: vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap(),
-        }
+        EvidenceTile { solid: Box::new([0u8; TILE_CELLS]), hit: zero_layer(), free: zero_layer() }
     }
 
     /// Marks the cells that are mapped reflectors by their finished evidence:
@@ -50,8 +54,7 @@ impl EvidenceTile {
 
     /// Every cell's belief per orientation (see `Belief::q`).
     fn belief(&self) -> Box<OrientationLayer> {
-        let mut q: Box<OrientationLayer> =
-            vec![[0.0; TILE_CELLS]; ORIENTATION_BINS].into_boxed_slice().try_into().unwrap();
+        let mut q = zero_layer();
         let n = ORIENTATION_BINS;
         let (h, f) = (&self.hit, &self.free);
         for (b, qb) in q.iter_mut().enumerate() {
@@ -89,9 +92,6 @@ pub struct EvidenceMap {
     pub hit: Vec<f32>,
     pub free: Vec<f32>,
 }
-
-/// Per-orientation values of the cells of one tile.
-pub(super) type OrientationLayer = [[f32; TILE_CELLS]; ORIENTATION_BINS];
 
 /// A finished map's evidence, read while the looks are replayed.
 pub(super) struct Belief {
