@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from radarmap.atomic import write_text
 from radarmap.errors import RadarmapError
-from radarmap.pipeline.report.cases import FULL, build_case, case_table, shared_data_dir
+from radarmap.pipeline.report.cases import FULL, build_case, case_table, missing_note, shared_data_dir
 from radarmap.pipeline.report.scoring import build_map, case_params, score_case
 
 
@@ -56,8 +56,9 @@ def score_all(variants: list[tuple[str, dict]], algorithm: str, cases: set[str] 
         for d in case_table(FULL, shared_data_dir()):
             if d.kind == "oxford" or (cases is not None and d.name not in cases):
                 continue
-            if d.kind == "carmen" and not d.path.is_file():
-                print(f"{d.name}: {d.path} not found, skipped", file=sys.stderr)
+            note = missing_note(d)
+            if note:
+                print(note, file=sys.stderr)
                 continue
             case = build_case(d, FULL, Path(work))
             for name, params in variants:
