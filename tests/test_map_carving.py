@@ -94,6 +94,8 @@ def test_bad_parameters_name_the_field() -> None:
         Mapper(sharpen_bins=4)  # a thesis parameter
     with pytest.raises(InputError, match=r"echo_floor_db: 3 is invalid \(expected a number of dB −200 … 0"):
         Mapper(echo_floor_db=3)
+    with pytest.raises(InputError, match=r"passes: 4 is invalid \(expected 1, 2 or 3"):
+        Mapper(passes=4)
 
 
 def test_the_echo_floor_drops_echoes_below_it_relative_to_their_measurements_strongest() -> None:
@@ -136,9 +138,10 @@ WALL_SCENE = {
 }
 
 
-@pytest.mark.parametrize("passes", [1, 2])
+@pytest.mark.parametrize("passes", [1, 2, 3])
 def test_a_wall_seen_from_several_positions_is_one_thin_wall_at_its_place(passes: int) -> None:
-    # passes 2 replays every look against the finished map (docs/mapper.md)
+    # passes 2 replays every look against the finished map, 3 once more
+    # against the second pass's (docs/mapper.md)
     mapper = _map(WALL_SCENE, passes=passes)
     for x in (3.0, 5.0, 7.0):
         ys, p, known = _column(mapper, x)
@@ -177,14 +180,15 @@ def test_a_point_reflector_seen_across_a_sweep_is_concentrated_not_a_fan_of_arcs
     assert np.median(carving) < 1.5, "half the occupied cells lie within 1.5 m (a 26° arc at 4 m spans 1.8 m)"
 
 
-def test_a_mirror_ghost_behind_a_metal_wall_is_not_marked_occupied() -> None:
+@pytest.mark.parametrize("passes", [2, 3])
+def test_a_mirror_ghost_behind_a_metal_wall_is_not_marked_occupied(passes: int) -> None:
     # Sensor between a corner reflector (behind it, at y = -2) and a metal wall
     # 3 m ahead: the reflector's mirror image appears 5 m behind the metal.
     scene = {"walls": [{"material": "metal", "thickness": 0.1, "points": [[-6, 3], [16, 3]]}],
              "targets": [{"kind": "corner_reflector", "position": [5.0, -2.0], "rcs_dbsm": 20}],
              "robot": {"trajectory": {"waypoints": [[1, 0], [9, 0]], "speed": 0.5, "turn_rate_deg_s": 45}},
              "sensor": {**SENSOR, "rate_hz": 40}}
-    mapper = _map(scene)
+    mapper = _map(scene, passes=passes)
     layers = mapper.layers()
     x0, y0 = mapper.origin_xy_m
     rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
@@ -268,6 +272,10 @@ def test_the_default_map_does_not_depend_on_the_order_of_the_looks() -> None:
     assert o1 == o2 and fwd["occupancy"].shape == rev["occupancy"].shape
     assert np.allclose(fwd["hit_weight"], rev["hit_weight"], rtol=1e-4, atol=1e-5)
     assert np.array_equal(fwd["occupancy"] >= 0.65, rev["occupancy"] >= 0.65)
+    # A third pass reads only the finished second pass: order-independent too.
+    (fwd3, _), (rev3, _) = layers(recs, passes=3), layers(recs[::-1], passes=3)
+    assert np.allclose(fwd3["hit_weight"], rev3["hit_weight"], rtol=1e-4, atol=1e-5)
+    assert not np.allclose(fwd3["hit_weight"], fwd["hit_weight"], rtol=1e-4, atol=1e-5), "the third pass changes the map"
     (fwd1, _), (rev1, _) = layers(recs, passes=1), layers(recs[::-1], passes=1)
     assert not np.allclose(fwd1["hit_weight"], rev1["hit_weight"], rtol=1e-4, atol=1e-5)
 

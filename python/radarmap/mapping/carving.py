@@ -278,7 +278,7 @@ class CarvingBackend:
 
     # -- output --------------------------------------------------------------------
     def finish(self) -> None:
-        """The second pass over every look so far (`passes` 2; no-op with 1 or when done)."""
+        """The second pass over every look so far (and the third with `passes` 3; no-op with 1 or when done)."""
         if self._dirty:
             self.grid.refine()
             self._dirty = False

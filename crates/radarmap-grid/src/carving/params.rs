@@ -75,8 +75,8 @@ impl CarvingParams {
             "occluded_weight" => self.occluded_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
             "passes" => {
                 self.passes = match v {
-                    ParamValue::Num(x) if *x == 1.0 || *x == 2.0 => *x as u32,
-                    _ => return Err(Error::invalid("passes", v, "1 or 2")),
+                    ParamValue::Num(x) if *x == 1.0 || *x == 2.0 || *x == 3.0 => *x as u32,
+                    _ => return Err(Error::invalid("passes", v, "1, 2 or 3")),
                 }
             }
             "share_by_belief" => {

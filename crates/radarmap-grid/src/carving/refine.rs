@@ -1,13 +1,14 @@
 //! The second pass (`passes` 2, the default): the looks are kept and their
-//! echoes replayed against the finished first pass.
+//! echoes replayed against the finished first pass (and, with `passes` 3,
+//! once more against the finished second pass).
 //!
 //! The first pass is per cell — free space and every echo, unshared and not
 //! tested against occluders — so it does not depend on the order of the looks, and neither
 //! does the second, which reads only the frozen first pass: a map split into
 //! tiles gives the same cells as one process.
 
-use super::evidence::{Belief, Refined};
-use super::{CarvingMapper, Look};
+use super::evidence::{Belief, EvidenceTile, Refined};
+use super::{CarvingMapper, Echo, Look};
 
 /// A look as kept for `refine` (its echoes are a range of `kept_echoes`).
 #[derive(Clone, Copy)]
@@ -41,21 +42,51 @@ impl CarvingMapper {
     /// re-adds every kept look's echoes, each shared by the first pass's
     /// belief and the later ones tested against its occluders — an early
     /// view's arc is then explained by the reflector the later views found.
+    /// A third pass (`passes` 3) replays them once more against the second
+    /// pass's map: its reflectors, with the ghosts and arc flanks explained
+    /// away, are fewer and truer occluders than the first pass's.
     /// Counters stay those of the first pass. No-op with `passes` 1 or nothing kept.
     pub fn refine(&mut self) {
         if self.params.passes < 2 || self.kept.is_empty() {
             return;
         }
         let stats = self.stats;
-        let first_bbox = self.bbox;
-        let mut first = std::mem::take(&mut self.tiles);
+        let (first_index, first_bbox) = (self.index.clone(), self.bbox);
         let solid_hits = self.params.solid_hits as f32;
-        first.iter_mut().for_each(|t| t.settle_solid(solid_hits));
-        self.tiles = first.iter().map(|t| t.free_only()).collect();
-        self.belief = Some(Belief::new(first, self.index.clone()));
         let kept = std::mem::take(&mut self.kept);
         let echoes = std::mem::take(&mut self.kept_echoes);
-        for k in &kept {
+        let mut first = std::mem::take(&mut self.tiles);
+        first.iter_mut().for_each(|t| t.settle_solid(solid_hits));
+        let (first, mut map) = self.replay(first, &kept, &echoes);
+        if self.params.passes >= 3 {
+            // Reflectors handed in (`set_solid_cells`) are the first pass's.
+            let handed = self.solid_cells.take();
+            map.iter_mut().for_each(|t| t.settle_solid(solid_hits));
+            map = self.replay(map, &kept, &echoes).1;
+            self.solid_cells = handed;
+        }
+        // The first pass stays the map that later looks add to.
+        self.refined =
+            Some(Refined { tiles: map, index: std::mem::replace(&mut self.index, first_index), bbox: self.bbox });
+        self.tiles = first;
+        self.bbox = first_bbox;
+        self.kept = kept;
+        self.kept_echoes = echoes;
+        self.stats = stats;
+    }
+
+    /// One replay of the kept looks' echoes against `reading` (a finished
+    /// pass, its reflectors settled), on top of its free evidence. Returns
+    /// `reading` and the new map.
+    fn replay(
+        &mut self,
+        reading: Vec<EvidenceTile>,
+        kept: &[KeptLook],
+        echoes: &[Echo],
+    ) -> (Vec<EvidenceTile>, Vec<EvidenceTile>) {
+        self.tiles = reading.iter().map(|t| t.free_only()).collect();
+        self.belief = Some(Belief::new(reading, self.index.clone()));
+        for k in kept {
             let look = Look {
                 sensor_xy_m: k.sensor_xy_m,
                 bearing_rad: k.bearing_rad,
@@ -66,15 +97,7 @@ impl CarvingMapper {
             };
             let _ = self.integrate(&look); // checked when first integrated
         }
-        // The first pass stays the map that later looks add to.
-        let first = self.belief.take().expect("set above");
-        self.refined = Some(Refined {
-            tiles: std::mem::replace(&mut self.tiles, first.tiles),
-            index: std::mem::replace(&mut self.index, first.index),
-            bbox: std::mem::replace(&mut self.bbox, first_bbox),
-        });
-        self.kept = kept;
-        self.kept_echoes = echoes;
-        self.stats = stats;
+        let reading = self.belief.take().expect("set above").tiles;
+        (reading, std::mem::take(&mut self.tiles))
     }
 }
