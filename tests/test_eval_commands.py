@@ -121,9 +121,11 @@ def test_report_maps_a_carmen_drive_on_truth_odometry_and_slam_poses(tmp_path, s
     assert list(rows) == ["truth", "odometry", "slam"]
     assert rows["truth"]["ate_rms_m"] < 1e-6 < rows["odometry"]["ate_rms_m"]
     assert all(np.isfinite(r["ate_rms_m"]) and 0.0 <= r["f1"] <= 1.0 for r in rows.values())
-    # The truth-pose map is the one the scores table has for the default algorithm.
-    table_f1 = next(line for line in text.splitlines() if line.startswith("| aces-corrected | arc-carving |"))
-    assert f"{rows['truth']['f1']:.3f}" in table_f1
+    # The table's drive with a sweeping sensor (the SLAM's): its own truth-pose map, which finds walls.
+    from radarmap.pipeline.report.poses import SWEEP_DEG
+
+    assert f"sweeping ±{SWEEP_DEG:g}° about side-facing" in text
+    assert rows["truth"]["f1"] > 0.1 and rows["truth"]["recall"] > 0.05
     assert (tmp_path / "aces-corrected-poses.png").stat().st_size > 20000
     # One Oxford scan is too few for radar odometry: a note, and the report still stands.
     from conftest import shared_data_dir

@@ -129,3 +129,30 @@ def test_matcher_covariance_is_long_along_a_corridor():
     sx, sy = math.sqrt(r.cov[0, 0]), math.sqrt(r.cov[1, 1])
     assert abs(r.pose[1] + 0.15) <= mp.cell_m  # across the corridor: found
     assert sx > 3 * sy                          # along it: the match slides, and says so
+
+
+def test_a_revisit_driven_the_other_way_is_no_loop_candidate():
+    from radarmap.slam.lambda_slam import loop_candidate
+
+    here = np.array([0.0, 0.0, 0.0])
+    old = np.array([[0.5, 0.0, np.pi],            # nearest, but driven the other way
+                    [1.5, 0.2, np.radians(20)],   # same way, within the heading limit
+                    [0.8, 0.1, np.radians(-40)],  # same way, turned too far
+                    [5.0, 0.0, 0.0]])             # same way, too far
+    assert loop_candidate(old, here, 4.0, np.radians(30)) == 1
+    assert loop_candidate(old, here, 4.0, np.pi) == 0  # without the heading limit: the nearest
+    assert loop_candidate(old[[0, 2, 3]], here, 4.0, np.radians(30)) is None
+    # headings wrap: −179° and +179° are 2° apart
+    assert loop_candidate(np.array([[0.5, 0.0, np.radians(179)]]), np.array([0.0, 0.0, np.radians(-179)]),
+                          4.0, np.radians(30)) == 0
+
+
+def test_a_loop_match_at_its_windows_edge_is_refused():
+    from radarmap.slam.lambda_slam import inside_window
+
+    guess = np.array([1.0, 2.0, np.radians(179)])
+    assert inside_window(guess + [2.6, -2.6, 0.0], guess, 2.7, np.radians(18))
+    assert not inside_window(guess + [2.8, 0.0, 0.0], guess, 2.7, np.radians(18))
+    assert not inside_window(guess + [0.0, -2.8, 0.0], guess, 2.7, np.radians(18))
+    assert not inside_window(guess + [0.0, 0.0, np.radians(19)], guess, 2.7, np.radians(18))
+    assert inside_window(guess + [0.0, 0.0, np.radians(17)], guess, 2.7, np.radians(18))  # across ±180°

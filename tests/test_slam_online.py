@@ -13,6 +13,21 @@ from radarmap.slam.lambda_slam import run_slam
 from radarmap.slam.online import OnlineSlam
 
 
+@pytest.fixture(autouse=True)
+def any_heading_revisits(monkeypatch):
+    """In 90 s the built-in room is revisited only driven the other way, which
+    the default loop search skips (`loop_heading_rad`, docs/slam.md); these
+    tests are about the online form and the GUI, so they search as before
+    2026-12-23 (any heading, ±2 m, ±10°), which closes this room's loop."""
+    import functools
+    import math
+
+    from radarmap.slam import lambda_slam, online
+
+    monkeypatch.setattr(online, "SlamParams", functools.partial(
+        lambda_slam.SlamParams, loop_heading_rad=math.pi, loop_window_m=2.0, loop_window_rad=math.radians(10)))
+
+
 @pytest.fixture(scope="module")
 def drive():
     """(measurements, their odometry poses) of 90 s of driving."""
@@ -24,13 +39,19 @@ def drive():
     return ms, [odo[m.t_s] for m in ms]
 
 
+def online_params():
+    from radarmap.slam import online
+
+    return online.SlamParams()
+
+
 def _array(poses: list[Pose2D]) -> np.ndarray:
     return np.array([[p.x_m, p.y_m, p.theta_rad] for p in poses])
 
 
 def test_one_measurement_at_a_time_gives_the_batch_result(drive):
     ms, odo = drive
-    batch = run_slam(ms, _array(odo))
+    batch = run_slam(ms, _array(odo), online_params())
     online = OnlineSlam(odometry=True)
     closed = [c for m, q in zip(ms, odo) if (c := online.add(m, q)) is not None]
     result = online.finish()
@@ -45,7 +66,7 @@ def test_one_measurement_at_a_time_gives_the_batch_result(drive):
 def test_radar_alone_online_matches_the_batch_form(drive):
     ms, _ = drive
     ms = ms[:1500]  # 30 s: radar alone matches every submap, the slow case
-    batch = run_slam(ms, None)
+    batch = run_slam(ms, None, online_params())
     online = OnlineSlam(odometry=False)
     for m in ms:
         online.add(m)

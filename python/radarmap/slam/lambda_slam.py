@@ -57,9 +57,13 @@ class SlamParams:
     min_fit: float = 0.3                  # a sequential match needs this fraction of points on the map
     overlap_m: float = 0.3                # query arcs are matched only within this of the map's evidence (m)
     loop_radius_m: float = 4.0            # revisit candidates: earlier anchors this close (m)
+    loop_heading_rad: float = math.radians(30)  # … heading this close (rad): driven the other way a side-facing
+                                          # sensor sees the other wall
     loop_min_gap: int = 15                # … and at least this many submaps back
-    loop_window_m: float = 2.0            # loop search window, ± (m)
-    loop_window_rad: float = math.radians(10)
+    loop_window_m: float = 3.0            # loop search window, ± (m)
+    loop_window_rad: float = math.radians(20)
+    loop_edge_frac: float = 0.9           # a loop match this far out in its window (fraction, any axis) is refused:
+                                          # the likelihood's peak may lie outside
     loop_min_fit: float = 0.55            # a loop closure needs this fraction of its points on the old map
     loop_query_submaps: int = 3           # submaps (this one and those before) matched as one loop query
     loop_every: int = 2                   # try loop closures every this many submaps
@@ -91,6 +95,7 @@ class SlamResult:
     loops_accepted: int = 0
     loops_rejected: int = 0            # accepted by the matcher, weighed down by the kernel (> 3 σ after LM)
     loop_attempts: int = 0
+    loops_at_window_edge: int = 0      # loop matches refused: their peak at the search window's edge
     params: dict[str, Any] = field(default_factory=dict)
     links: list[str] = field(default_factory=list)  # per submap: how it is tied to the one before (start | match |
                                                     # odometry | motion)
@@ -101,7 +106,8 @@ class SlamResult:
 
     def summary(self) -> dict[str, Any]:
         return {"submaps": int(len(self.anchors)), "odometry": self.odometry, "matches": self.matches,
-                "loop_attempts": self.loop_attempts, "loops_accepted": self.loops_accepted,
+                "loop_attempts": self.loop_attempts, "loops_at_window_edge": self.loops_at_window_edge,
+                "loops_accepted": self.loops_accepted,
                 "loops_rejected_by_kernel": self.loops_rejected, "gaps": self.gaps}
 
 
@@ -169,7 +175,7 @@ class _Slam:
         self.points: list[tuple[np.ndarray, np.ndarray]] = []  # per submap: anchor-frame points, weights
         self.twist = np.zeros(3)                 # motion model: (vx, vy, ω) in the robot frame, per s
         self.loop_constraints: list[Constraint] = []
-        self.matches = self.loop_attempts = 0
+        self.matches = self.loop_attempts = self.loops_at_edge = 0
         self.sparse: list[int] = []
         self.links: list[str] = ["start"]
         self.twists: list[np.ndarray] = []    # per submap: the motion model's twist its offsets were made with
@@ -332,11 +338,9 @@ class _Slam:
             else np.zeros((0, 3))
         if len(old) == 0:
             return
-        d = np.hypot(old[:, 0] - here[0], old[:, 1] - here[1])
-        cand = np.flatnonzero(d < p.loop_radius_m)
-        if cand.size == 0:
+        j = loop_candidate(old, here, p.loop_radius_m, p.loop_heading_rad)
+        if j is None:
             return
-        j = int(cand[np.argmin(d[cand])])
         q_ids = list(range(max(0, i - p.loop_query_submaps + 1), i + 1))
         xs, ws = [], []
         for k in q_ids:  # the query: recent submaps placed in the frame of submap i
@@ -354,6 +358,9 @@ class _Slam:
         if r is None or r.fit < p.loop_min_fit:
             return
         x = np.asarray(r.pose)
+        if not inside_window(x, here, p.loop_edge_frac * p.loop_window_m, p.loop_edge_frac * p.loop_window_rad):
+            self.loops_at_edge += 1
+            return
         cov = np.array(r.cov, dtype=np.float64)
         cov[2, 2] = max(cov[2, 2], p.loop_sigma_rad_min ** 2)
         c = Constraint(j, i, tuple(P.between(np.asarray(self.graph.estimate[j]), x)),
@@ -404,6 +411,25 @@ class _Slam:
         return out
 
 
+def loop_candidate(old: np.ndarray, here: np.ndarray, radius_m: float, heading_rad: float) -> int | None:
+    """Index of the earlier anchor (rows of `old`: x_m, y_m, θ_rad) nearest to
+    `here` within `radius_m` whose heading is within `heading_rad` of its
+    heading; None if there is none. A directional sensor driven back the other
+    way looks at other surfaces: a match between the two finds no true peak."""
+    d = np.hypot(old[:, 0] - here[0], old[:, 1] - here[1])
+    turn = np.abs(P.wrap(old[:, 2] - here[2]))
+    cand = np.flatnonzero((d < radius_m) & (turn <= heading_rad))
+    return int(cand[np.argmin(d[cand])]) if cand.size else None
+
+
+def inside_window(pose: np.ndarray, guess: np.ndarray, half_m: float, half_rad: float) -> bool:
+    """Is `pose` within ±half_m of `guess` in x and y and ±half_rad in θ? A
+    match at its window's edge has its peak there because the true one lies
+    outside (or there is none): refused, not added."""
+    return bool(abs(pose[0] - guess[0]) <= half_m and abs(pose[1] - guess[1]) <= half_m
+                and abs(P.wrap(pose[2] - guess[2])) <= half_rad)
+
+
 def run_slam(ms: Sequence[Measurement], odometry: np.ndarray | None = None, params: SlamParams | None = None,
              carving_params: dict[str, Any] | None = None, detections: Detections | None = None) -> SlamResult:
     """The trajectory of `ms` from their radar data and, when given, the
@@ -427,7 +453,8 @@ def finish(s: _Slam) -> SlamResult:
     anchors = np.array([s.graph.estimate[i] for i in range(len(s.segs))]).reshape(-1, 3)
     return SlamResult(s.t, s.trajectory(), anchors, np.array([a for a, _ in s.segs], dtype=np.int64),
                       s.odo is not None, s.gaps(), matches=s.matches, loops_accepted=len(s.loop_constraints) - rejected,
-                      loops_rejected=rejected, loop_attempts=s.loop_attempts, params=_plain_params(s.p), links=s.links)
+                      loops_rejected=rejected, loop_attempts=s.loop_attempts, loops_at_window_edge=s.loops_at_edge,
+                      params=_plain_params(s.p), links=s.links)
 
 
 def _plain_params(p: SlamParams) -> dict[str, Any]:

@@ -154,13 +154,16 @@ def scene_case(name: str, budget: Budget) -> Case:
                 note=str(d.get("description", "")), sim_s=time.perf_counter() - t0)
 
 
-def carmen_case(log: Path, budget: Budget, work_dir: Path) -> Case:
+def carmen_case(log: Path, budget: Budget, work_dir: Path, sweep_deg: float | None = None) -> Case:
+    """A CARMEN building's corrected drive with the simulated radar, side-facing
+    (sweeping ±`sweep_deg` about it when given); truth = the lidar map."""
     from radarmap.eval.truth import lidar_truth_map
     from radarmap.pipeline.carmen_scene import carmen_scene, log_trajectory
 
     grid = lidar_truth_map(log, resolution_m=RESOLUTION_M)
-    scene = carmen_scene(log, grid=grid, rate_hz=budget.carmen_rate_hz, out_dir=work_dir / log.name.split(".")[0],
-                         max_duration_s=budget.carmen_max_s)
+    stem = log.name.split(".")[0] + (f"-sweep{sweep_deg:g}" if sweep_deg else "")
+    scene = carmen_scene(log, grid=grid, rate_hz=budget.carmen_rate_hz, out_dir=work_dir / stem,
+                         max_duration_s=budget.carmen_max_s, sweep_deg=sweep_deg)
     t0 = time.perf_counter()
     ms = _simulate(_budgeted(scene, budget.carmen_rate_hz))
     rows = log_trajectory(log)
@@ -168,8 +171,9 @@ def carmen_case(log: Path, budget: Budget, work_dir: Path) -> Case:
         rows = rows[rows[:, 0] <= budget.carmen_max_s]
     occ = grid.known & (grid.p >= OCCUPIED_THRESH)
     cut = f", first {budget.carmen_max_s:.0f} s" if budget.carmen_max_s else ""
+    how = f"side-facing, sweeping ±{sweep_deg:g}°" if sweep_deg else "side-facing"
     return Case(log.name.split(".")[0], "carmen", ms, grid, rows[:, 1:3], {"walls": occ},
-                note=f"simulated radar, side-facing, on the corrected trajectory{cut}; truth = lidar map",
+                note=f"simulated radar, {how}, on the corrected trajectory{cut}; truth = lidar map",
                 sim_s=time.perf_counter() - t0)
 
 

@@ -1,7 +1,9 @@
 """The report's poses section (radar SLAM, docs/slam.md): a CARMEN building's
-simulated drive mapped by the default algorithm on three trajectories, side by
-side — the corrected poses (truth), simulated wheel odometry (the `indoor`
-profile of radarmap.sim, rate-independent) and `--poses slam`
+simulated drive — the map table's, but with the sensor sweeping ±`SWEEP_DEG`
+about side-facing, as the Lambda on its pan servo is used for SLAM — mapped by
+the default algorithm on three trajectories, side by side: the corrected poses
+(truth), simulated wheel odometry (the `indoor` profile of radarmap.sim,
+rate-independent) and `--poses slam`
 (radarmap.slam.lambda_slam on the radar and that odometry) — with each
 trajectory's absolute trajectory error and each map's wall F1, scored in the
 log's frame without alignment (a map is used where it was built)."""
@@ -18,12 +20,15 @@ import numpy as np
 from radarmap.atomic import write_text
 from radarmap.mapping.mapper import DEFAULT_ALGORITHM
 from radarmap.measurement import reposed
-from radarmap.pipeline.report.cases import Case
+from radarmap.pipeline.report.cases import Budget, Case, carmen_case
 
 POSES_CASES = ("intel", "aces")
 """The CARMEN buildings mapped on odometry and SLAM poses too (the issue's two)."""
 ODOMETRY_PROFILE = "indoor"
 ODOMETRY_SEED = 1
+SWEEP_DEG = 70.0
+"""The drive's sweep (±deg about side-facing): a fixed side-facing beam sees one
+wall line per corridor, which a loop match slides along (docs/slam.md)."""
 
 
 def _trajectories(case: Case) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, Any]]:
@@ -40,8 +45,7 @@ def _trajectories(case: Case) -> tuple[np.ndarray, dict[str, np.ndarray], dict[s
     return truth, {"truth": truth[:, 1:4], "odometry": odo, "slam": np.asarray(slam.poses)}, info
 
 
-def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray], truth_map: Any,
-             progress: Any) -> tuple[list[dict[str, Any]], list[tuple[str, Any]]]:
+def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray], progress: Any) -> tuple[list[dict[str, Any]], list[tuple[str, Any]]]:
     """Per trajectory: its ATE and its map's scores; the (label, map) panels."""
     from radarmap.eval.trajectory import absolute_trajectory_error
     from radarmap.pipeline.report.markdown import fmt
@@ -51,9 +55,8 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray], truth_
     for label, poses in trajs.items():
         progress.describe(f"{case.name}: map on {label} poses")
         ate = absolute_trajectory_error(np.column_stack([truth[:, 0], poses]), truth)
-        g = truth_map if label == "truth" and truth_map is not None else build_map(
-            reposed(case.measurements, poses), DEFAULT_ALGORITHM, case_params(case, DEFAULT_ALGORITHM),
-            case.resolution_m)
+        g = build_map(reposed(case.measurements, poses), DEFAULT_ALGORITHM, case_params(case, DEFAULT_ALGORITHM),
+                      case.resolution_m)
         s = score_case(case, g)
         rows.append({"poses": label, "ate_rms_m": ate["ate_rms_m"], "ate_max_m": ate["ate_max_m"],
                      "recall": s["recall"], "precision": s["precision"], "f1": s["f1"], "holes": s["holes"]})
@@ -61,16 +64,17 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray], truth_
     return rows, maps
 
 
-def poses_section(case: Case, truth_map: Any, out_dir: Path, progress: Any) -> str:
-    """Markdown of the case's three trajectories and maps; writes its panel and
-    `<case>-poses.json`. `truth_map`: the default algorithm's map on the truth
-    poses when the report has it already (else it is built)."""
+def poses_section(log: Path, budget: Budget, work_dir: Path, out_dir: Path, progress: Any) -> str:
+    """Markdown of the building's swept drive on three trajectories and their
+    maps; writes its panel and `<case>-poses.json`."""
     from radarmap.eval.panels import draw_panel
     from radarmap.pipeline.report.markdown import fmt
 
+    progress.describe(f"{log.name.split('.')[0]}: swept drive for slam")
+    case = carmen_case(log, budget, work_dir, sweep_deg=SWEEP_DEG)
     progress.describe(f"{case.name}: slam")
     truth, trajs, info = _trajectories(case)
-    rows, maps = _figures(case, truth, trajs, truth_map, progress)
+    rows, maps = _figures(case, truth, trajs, progress)
     png = draw_panel(out_dir / f"{case.name}-poses.png", case.truth, maps,
                      title=f"{case.name} — {DEFAULT_ALGORITHM} on truth, odometry ({ODOMETRY_PROFILE}) and slam poses",
                      trajectory_xy_m=case.trajectory_xy_m, truth_walls=case.masks.get("walls"))
@@ -78,7 +82,7 @@ def poses_section(case: Case, truth_map: Any, out_dir: Path, progress: Any) -> s
                json.dumps({"case": case.name, "odometry": ODOMETRY_PROFILE, "rows": rows,
                            "slam": {k: v for k, v in info.items() if k != "params"}}, indent=1, default=float))
     lines = [f"#### {case.name}: truth, odometry and slam poses", "",
-             f"Simulated wheel odometry (`{ODOMETRY_PROFILE}` profile, seed {ODOMETRY_SEED}) along the drive; "
+             f"The map table's drive with the sensor sweeping ±{SWEEP_DEG:g}° about side-facing. Simulated wheel odometry (`{ODOMETRY_PROFILE}` profile, seed {ODOMETRY_SEED}) along the drive; "
              f"`--poses slam` on the radar and that odometry took {info['slam_s']:.0f} s "
              f"({info.get('loops_accepted', 0)} loop closures accepted, {info.get('loops_rejected_by_kernel', 0)} rejected "
              f"by the robust kernel). Maps by {DEFAULT_ALGORITHM}, scored in the log's frame (no alignment); "

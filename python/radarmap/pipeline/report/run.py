@@ -21,7 +21,6 @@ from typing import Any, Callable
 
 from radarmap.atomic import write_text
 from radarmap.errors import RadarmapError
-from radarmap.mapping.mapper import DEFAULT_ALGORITHM
 from radarmap.pipeline.report.cases import (
     FULL,
     OXFORD_PARAMS,
@@ -98,8 +97,7 @@ def _run_case(d: CaseDef, budget: Budget, algos: list, out_dir: Path, progress: 
         rows, maps = map_and_score(case, algos, progress)
         section = _case_section(case, maps, out_dir)
         if case.kind == "carmen" and case.name.split("-")[0] in POSES_CASES:
-            default_map = next((g for (label, g), r in zip(maps, rows) if r["algorithm"] == DEFAULT_ALGORITHM), None)
-            section += "\n" + poses_section(case, default_map, out_dir, progress)
+            section += "\n" + poses_section(d.path, budget, out_dir / "work", out_dir, progress)
     res.rows += rows
     res.sections.append(section)
 
