@@ -5,27 +5,21 @@ and a loop closure re-optimises the graph."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from radarmap.errors import InputError
 from radarmap.measurement import Measurement, OdometryPose, Pose2D, reposed
-from radarmap.slam.lambda_slam import run_slam
+from radarmap.slam.lambda_slam import SlamParams, run_slam
 from radarmap.slam.online import OnlineSlam
 
-
-@pytest.fixture(autouse=True)
-def any_heading_revisits(monkeypatch):
-    """In 90 s the built-in room is revisited only driven the other way, which
-    the default loop search skips (`loop_heading_rad`, docs/slam.md); these
-    tests are about the online form and the GUI, so they search as before
-    2026-12-23 (any heading, ±2 m, ±10°), which closes this room's loop."""
-    import functools
-    import math
-
-    from radarmap.slam import lambda_slam, online
-
-    monkeypatch.setattr(online, "SlamParams", functools.partial(
-        lambda_slam.SlamParams, loop_heading_rad=math.pi, loop_window_m=2.0, loop_window_rad=math.radians(10)))
+# In 90 s the built-in room is revisited only driven the other way, which the
+# default loop search skips (`loop_heading_rad`, docs/slam.md). These tests are
+# about the online form and the GUI, so they search as before 2026-12-23 (any
+# heading, ±2 m, ±10°), which closes this room's loop.
+ANY_HEADING = {"loop_heading_rad": math.pi, "loop_window_m": 2.0, "loop_window_rad": math.radians(10)}
+PARAMS = SlamParams(**ANY_HEADING)
 
 
 @pytest.fixture(scope="module")
@@ -39,20 +33,14 @@ def drive():
     return ms, [odo[m.t_s] for m in ms]
 
 
-def online_params():
-    from radarmap.slam import online
-
-    return online.SlamParams()
-
-
 def _array(poses: list[Pose2D]) -> np.ndarray:
     return np.array([[p.x_m, p.y_m, p.theta_rad] for p in poses])
 
 
 def test_one_measurement_at_a_time_gives_the_batch_result(drive):
     ms, odo = drive
-    batch = run_slam(ms, _array(odo), online_params())
-    online = OnlineSlam(odometry=True)
+    batch = run_slam(ms, _array(odo), PARAMS)
+    online = OnlineSlam(odometry=True, params=PARAMS)
     closed = [c for m, q in zip(ms, odo) if (c := online.add(m, q)) is not None]
     result = online.finish()
     assert batch.loop_attempts > 0 and batch.loops_accepted > 0  # the drive closes a loop
@@ -66,8 +54,8 @@ def test_one_measurement_at_a_time_gives_the_batch_result(drive):
 def test_radar_alone_online_matches_the_batch_form(drive):
     ms, _ = drive
     ms = ms[:1500]  # 30 s: radar alone matches every submap, the slow case
-    batch = run_slam(ms, None, online_params())
-    online = OnlineSlam(odometry=False)
+    batch = run_slam(ms, None, PARAMS)
+    online = OnlineSlam(odometry=False, params=PARAMS)
     for m in ms:
         online.add(m)
     result = online.finish()
@@ -101,9 +89,15 @@ def test_bad_input_names_the_field(drive):
         OnlineSlam(odometry=False).finish()
 
 
-def test_the_gui_maps_on_the_slam_estimate_and_rebuilds_on_a_loop_closure(drive):
+def test_the_gui_maps_on_the_slam_estimate_and_rebuilds_on_a_loop_closure(drive, monkeypatch):
+    import functools
+
     from radarmap.gui.state import GuiState
     from radarmap.mapping import Mapper
+    from radarmap.slam import online
+
+    # The GUI takes no SLAM parameters: its OnlineSlam gets this test's.
+    monkeypatch.setattr(online, "SlamParams", functools.partial(SlamParams, **ANY_HEADING))
 
     ms, odo = drive
     st = GuiState({"poses": "slam", "resolution_m": 0.1})

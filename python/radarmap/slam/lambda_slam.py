@@ -175,7 +175,7 @@ class _Slam:
         self.points: list[tuple[np.ndarray, np.ndarray]] = []  # per submap: anchor-frame points, weights
         self.twist = np.zeros(3)                 # motion model: (vx, vy, ω) in the robot frame, per s
         self.loop_constraints: list[Constraint] = []
-        self.matches = self.loop_attempts = self.loops_at_edge = 0
+        self.matches = self.loop_attempts = self.loops_at_window_edge = 0
         self.sparse: list[int] = []
         self.links: list[str] = ["start"]
         self.twists: list[np.ndarray] = []    # per submap: the motion model's twist its offsets were made with
@@ -359,7 +359,7 @@ class _Slam:
             return
         x = np.asarray(r.pose)
         if not inside_window(x, here, p.loop_edge_frac * p.loop_window_m, p.loop_edge_frac * p.loop_window_rad):
-            self.loops_at_edge += 1
+            self.loops_at_window_edge += 1
             return
         cov = np.array(r.cov, dtype=np.float64)
         cov[2, 2] = max(cov[2, 2], p.loop_sigma_rad_min ** 2)
@@ -453,7 +453,7 @@ def finish(s: _Slam) -> SlamResult:
     anchors = np.array([s.graph.estimate[i] for i in range(len(s.segs))]).reshape(-1, 3)
     return SlamResult(s.t, s.trajectory(), anchors, np.array([a for a, _ in s.segs], dtype=np.int64),
                       s.odo is not None, s.gaps(), matches=s.matches, loops_accepted=len(s.loop_constraints) - rejected,
-                      loops_rejected=rejected, loop_attempts=s.loop_attempts, loops_at_window_edge=s.loops_at_edge,
+                      loops_rejected=rejected, loop_attempts=s.loop_attempts, loops_at_window_edge=s.loops_at_window_edge,
                       params=_plain_params(s.p), links=s.links)
 
 

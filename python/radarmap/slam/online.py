@@ -134,7 +134,7 @@ class OnlineSlam:
         s = self._slam
         return {"submaps": self.submaps, "measurements": self.received, "odometry": self.odometry,
                 "matches": s.matches, "loop_attempts": s.loop_attempts,
-                "loops_at_window_edge": s.loops_at_edge, "loop_closures": len(s.loop_constraints),
+                "loops_at_window_edge": s.loops_at_window_edge, "loop_closures": len(s.loop_constraints),
                 "revision": self.revision, "gaps": s.gaps() if s.segs else []}
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -154,27 +154,47 @@ def scene_case(name: str, budget: Budget) -> Case:
                 note=str(d.get("description", "")), sim_s=time.perf_counter() - t0)
 
 
-def carmen_case(log: Path, budget: Budget, work_dir: Path, sweep_deg: float | None = None) -> Case:
-    """A CARMEN building's corrected drive with the simulated radar, side-facing
-    (sweeping ±`sweep_deg` about it when given); truth = the lidar map."""
+def carmen_case(log: Path, budget: Budget, work_dir: Path) -> Case:
+    """A CARMEN building's corrected drive with the simulated radar, side-facing;
+    truth = the lidar map."""
     from radarmap.eval.truth import lidar_truth_map
-    from radarmap.pipeline.carmen_scene import carmen_scene, log_trajectory
+    from radarmap.pipeline.carmen_scene import log_trajectory
 
     grid = lidar_truth_map(log, resolution_m=RESOLUTION_M)
+    ms, sim_s = _carmen_drive(log, grid, budget, work_dir, None)
+    rows = log_trajectory(log)
+    if budget.carmen_max_s is not None:
+        rows = rows[rows[:, 0] <= budget.carmen_max_s]
+    occ = grid.known & (grid.p >= OCCUPIED_THRESH)
+    return Case(log.name.split(".")[0], "carmen", ms, grid, rows[:, 1:3], {"walls": occ},
+                note=_carmen_note(budget, None), sim_s=sim_s)
+
+
+def swept_carmen_case(case: Case, log: Path, budget: Budget, work_dir: Path, sweep_deg: float) -> Case:
+    """`case` (a `carmen_case` of `log`) driven again with the sensor sweeping
+    ±`sweep_deg` about side-facing: the same truth, masks and trajectory."""
+    ms, sim_s = _carmen_drive(log, case.truth, budget, work_dir, sweep_deg)
+    return replace(case, measurements=ms, note=_carmen_note(budget, sweep_deg), sim_s=sim_s)
+
+
+def _carmen_drive(log: Path, grid: Grid, budget: Budget, work_dir: Path,
+                  sweep_deg: float | None) -> tuple[list[Measurement], float]:
+    """The simulated radar's measurements along the log's corrected drive through
+    the walls of `grid`, and the seconds the simulation took."""
+    from radarmap.pipeline.carmen_scene import carmen_scene
+
     stem = log.name.split(".")[0] + (f"-sweep{sweep_deg:g}" if sweep_deg else "")
     scene = carmen_scene(log, grid=grid, rate_hz=budget.carmen_rate_hz, out_dir=work_dir / stem,
                          max_duration_s=budget.carmen_max_s, sweep_deg=sweep_deg)
     t0 = time.perf_counter()
     ms = _simulate(_budgeted(scene, budget.carmen_rate_hz))
-    rows = log_trajectory(log)
-    if budget.carmen_max_s is not None:
-        rows = rows[rows[:, 0] <= budget.carmen_max_s]
-    occ = grid.known & (grid.p >= OCCUPIED_THRESH)
-    cut = f", first {budget.carmen_max_s:.0f} s" if budget.carmen_max_s else ""
+    return ms, time.perf_counter() - t0
+
+
+def _carmen_note(budget: Budget, sweep_deg: float | None) -> str:
     how = f"side-facing, sweeping ±{sweep_deg:g}°" if sweep_deg else "side-facing"
-    return Case(log.name.split(".")[0], "carmen", ms, grid, rows[:, 1:3], {"walls": occ},
-                note=f"simulated radar, {how}, on the corrected trajectory{cut}; truth = lidar map",
-                sim_s=time.perf_counter() - t0)
+    cut = f", first {budget.carmen_max_s:.0f} s" if budget.carmen_max_s else ""
+    return f"simulated radar, {how}, on the corrected trajectory{cut}; truth = lidar map"
 
 
 def oxford_case(path: Path, budget: Budget) -> Case:

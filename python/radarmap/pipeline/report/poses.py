@@ -20,7 +20,7 @@ import numpy as np
 from radarmap.atomic import write_text
 from radarmap.mapping.mapper import DEFAULT_ALGORITHM
 from radarmap.measurement import reposed
-from radarmap.pipeline.report.cases import Budget, Case, carmen_case
+from radarmap.pipeline.report.cases import Budget, Case, swept_carmen_case
 
 POSES_CASES = ("intel", "aces")
 """The CARMEN buildings mapped on odometry and SLAM poses too (the issue's two)."""
@@ -45,7 +45,8 @@ def _trajectories(case: Case) -> tuple[np.ndarray, dict[str, np.ndarray], dict[s
     return truth, {"truth": truth[:, 1:4], "odometry": odo, "slam": np.asarray(slam.poses)}, info
 
 
-def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray], progress: Any) -> tuple[list[dict[str, Any]], list[tuple[str, Any]]]:
+def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray],
+             progress: Any) -> tuple[list[dict[str, Any]], list[tuple[str, Any]]]:
     """Per trajectory: its ATE and its map's scores; the (label, map) panels."""
     from radarmap.eval.trajectory import absolute_trajectory_error
     from radarmap.pipeline.report.markdown import fmt
@@ -64,14 +65,15 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray], progre
     return rows, maps
 
 
-def poses_section(log: Path, budget: Budget, work_dir: Path, out_dir: Path, progress: Any) -> str:
-    """Markdown of the building's swept drive on three trajectories and their
-    maps; writes its panel and `<case>-poses.json`."""
+def poses_section(table_case: Case, log: Path, budget: Budget, work_dir: Path, out_dir: Path, progress: Any) -> str:
+    """Markdown of the building's swept drive (`table_case`, the map table's
+    case of `log`, driven again sweeping) on three trajectories and their maps;
+    writes its panel and `<case>-poses.json`."""
     from radarmap.eval.panels import draw_panel
     from radarmap.pipeline.report.markdown import fmt
 
-    progress.describe(f"{log.name.split('.')[0]}: swept drive for slam")
-    case = carmen_case(log, budget, work_dir, sweep_deg=SWEEP_DEG)
+    progress.describe(f"{table_case.name}: swept drive for slam")
+    case = swept_carmen_case(table_case, log, budget, work_dir, SWEEP_DEG)
     progress.describe(f"{case.name}: slam")
     truth, trajs, info = _trajectories(case)
     rows, maps = _figures(case, truth, trajs, progress)
@@ -82,7 +84,8 @@ def poses_section(log: Path, budget: Budget, work_dir: Path, out_dir: Path, prog
                json.dumps({"case": case.name, "odometry": ODOMETRY_PROFILE, "rows": rows,
                            "slam": {k: v for k, v in info.items() if k != "params"}}, indent=1, default=float))
     lines = [f"#### {case.name}: truth, odometry and slam poses", "",
-             f"The map table's drive with the sensor sweeping ±{SWEEP_DEG:g}° about side-facing. Simulated wheel odometry (`{ODOMETRY_PROFILE}` profile, seed {ODOMETRY_SEED}) along the drive; "
+             f"The map table's drive with the sensor sweeping ±{SWEEP_DEG:g}° about side-facing. "
+             f"Simulated wheel odometry (`{ODOMETRY_PROFILE}` profile, seed {ODOMETRY_SEED}) along the drive; "
              f"`--poses slam` on the radar and that odometry took {info['slam_s']:.0f} s "
              f"({info.get('loops_accepted', 0)} loop closures accepted, {info.get('loops_rejected_by_kernel', 0)} rejected "
              f"by the robust kernel). Maps by {DEFAULT_ALGORITHM}, scored in the log's frame (no alignment); "

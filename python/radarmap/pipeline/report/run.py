@@ -97,7 +97,7 @@ def _run_case(d: CaseDef, budget: Budget, algos: list, out_dir: Path, progress: 
         rows, maps = map_and_score(case, algos, progress)
         section = _case_section(case, maps, out_dir)
         if case.kind == "carmen" and case.name.split("-")[0] in POSES_CASES:
-            section += "\n" + poses_section(d.path, budget, out_dir / "work", out_dir, progress)
+            section += "\n" + poses_section(case, d.path, budget, out_dir / "work", out_dir, progress)
     res.rows += rows
     res.sections.append(section)
 
