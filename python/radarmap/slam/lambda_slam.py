@@ -39,6 +39,7 @@ from radarmap.slam import poses as P
 from radarmap.slam.detections import Detections, append_detections, detect
 from radarmap.slam.graph import Constraint, PoseGraph
 from radarmap.slam.matcher import LikelihoodGrid, MatcherParams, MatchResult, grids, match
+from radarmap.slam.odometry_calibration import CalibrationPrior, OdometryCalibration, recalibrate
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,10 @@ class SlamParams:
     motion_window_rad: float = math.radians(8)
     kernel: str = "cauchy"
     kernel_k: float = 3.0
+    calibrate_odometry: bool = False      # fit the odometry's systematic errors to the loop-corrected graph
+                                          # (off: measured, docs/slam.md "Odometry self-calibration")
+    calibration_min_loops: int = 3        # … once this many loop closures are in it
+    calibration: CalibrationPrior = field(default_factory=CalibrationPrior)
     matcher: MatcherParams = field(default_factory=MatcherParams)
 
 
@@ -97,6 +102,7 @@ class SlamResult:
     loop_attempts: int = 0
     loops_at_window_edge: int = 0      # loop matches refused: their peak at the search window's edge
     params: dict[str, Any] = field(default_factory=dict)
+    odometry_calibration: dict[str, float] = field(default_factory=dict)  # the fitted systematic errors
     links: list[str] = field(default_factory=list)  # per submap: how it is tied to the one before (start | match |
                                                     # odometry | motion)
 
@@ -108,7 +114,8 @@ class SlamResult:
         return {"submaps": int(len(self.anchors)), "odometry": self.odometry, "matches": self.matches,
                 "loop_attempts": self.loop_attempts, "loops_at_window_edge": self.loops_at_window_edge,
                 "loops_accepted": self.loops_accepted,
-                "loops_rejected_by_kernel": self.loops_rejected, "gaps": self.gaps}
+                "loops_rejected_by_kernel": self.loops_rejected, "odometry_calibration": self.odometry_calibration,
+                "gaps": self.gaps}
 
 
 class SubmapCutter:
@@ -180,6 +187,8 @@ class _Slam:
         self.links: list[str] = ["start"]
         self.twists: list[np.ndarray] = []    # per submap: the motion model's twist its offsets were made with
         self.reoptimized = 0                  # loop closures that re-optimised the graph (earlier estimates moved)
+        self.calibration = OdometryCalibration()
+        self.odo_links: list[tuple[int, np.ndarray, Constraint]] = []  # node, raw odometry step, its constraint
 
     def extend(self, t: np.ndarray, odo: np.ndarray | None, det: Detections) -> None:
         """Append measurements (online use): their times, odometry poses and detections."""
@@ -303,8 +312,10 @@ class _Slam:
         pa = self.segs[i - 1][0]
         prev = np.asarray(self.graph.estimate[i - 1])
         dt = float(self.t[a] - self.t[pa])
+        raw = None
         if self.odo is not None:
-            delta = P.between(self.odo[pa], self.odo[a])
+            raw = P.between(self.odo[pa], self.odo[a])
+            delta = self.calibration.apply(raw)
             win_m, win_rad = p.window_m, p.window_rad
         else:
             delta = self._exp((self.twist * dt)[None, :])[0]
@@ -319,7 +330,10 @@ class _Slam:
         r = self._match(ids, pts, w, guess, win_m, win_rad, prior) if use else None
         if r is None or r.fit < p.min_fit:
             kind = "odometry" if self.odo is not None else "motion"
-            self.graph.add(Constraint(i - 1, i, tuple(delta), odo_cov, kind, robust=False))
+            c = Constraint(i - 1, i, tuple(delta), odo_cov, kind, robust=False)
+            self.graph.add(c)
+            if raw is not None:
+                self.odo_links.append((i, raw, c))
             self.links.append(kind)
             return
         self.links.append("match")
@@ -369,6 +383,17 @@ class _Slam:
         self.loop_constraints.append(c)
         self.graph.optimize()
         self.reoptimized += 1
+        self._recalibrate()
+
+    def _recalibrate(self) -> None:
+        """The odometry's systematic errors refitted to the loop-corrected graph, every
+        odometry constraint corrected with them, and the graph re-optimised."""
+        p = self.p
+        if not p.calibrate_odometry or len(self.loop_constraints) < p.calibration_min_loops:
+            return
+        self.calibration = recalibrate(self.graph, self.odo_links, self.loop_constraints, self.calibration,
+                                       p.calibration)
+        self.graph.optimize()
 
     # -- results -----------------------------------------------------------------
     def gaps(self) -> list[dict[str, Any]]:
@@ -385,6 +410,11 @@ class _Slam:
                         "measurements": int(b - a + 1)})
         return out
 
+    def _offsets(self, i: int) -> np.ndarray:
+        """Submap i's measurement poses in its anchor frame, the odometry's corrected by the calibration."""
+        rel = self.local_rel[i]
+        return self.calibration.apply(rel) if self.odo is not None else rel
+
     def trajectory(self) -> np.ndarray:
         """Each measurement at its anchor ∘ its offset, plus a growing share of
         the correction the graph made at the next anchor (the difference between
@@ -393,11 +423,11 @@ class _Slam:
         n = len(self.segs)
         for i, (a, b) in enumerate(self.segs):
             x = np.asarray(self.graph.estimate[i])
-            poses = P.compose(x, self.local_rel[i])
+            poses = P.compose(x, self._offsets(i))
             if i + 1 < n:
                 nxt = self.segs[i + 1][0]
                 # Where this submap's own offsets put the next anchor.
-                step = (P.between(self.odo[a], self.odo[nxt]) if self.odo is not None
+                step = (self.calibration.apply(P.between(self.odo[a], self.odo[nxt])) if self.odo is not None
                         else self._exp((self.twists[i] * (self.t[nxt] - self.t[a]))[None, :])[0])
                 pred = P.compose(x, step)
                 d = P.between(pred, np.asarray(self.graph.estimate[i + 1]))
@@ -454,7 +484,7 @@ def finish(s: _Slam) -> SlamResult:
     return SlamResult(s.t, s.trajectory(), anchors, np.array([a for a, _ in s.segs], dtype=np.int64),
                       s.odo is not None, s.gaps(), matches=s.matches, loops_accepted=len(s.loop_constraints) - rejected,
                       loops_rejected=rejected, loop_attempts=s.loop_attempts, loops_at_window_edge=s.loops_at_window_edge,
-                      params=_plain_params(s.p), links=s.links)
+                      params=_plain_params(s.p), odometry_calibration=s.calibration.summary(), links=s.links)
 
 
 def _plain_params(p: SlamParams) -> dict[str, Any]:
