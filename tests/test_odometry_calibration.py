@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from radarmap.slam import poses as P
 from radarmap.slam.odometry_calibration import CalibrationPrior, OdometryCalibration, recalibrate, refit
 
