@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 from radarmap.slam import poses as P
+from radarmap.slam.graph import Constraint, PoseGraph
 from radarmap.slam.odometry_calibration import CalibrationPrior, OdometryCalibration, recalibrate, refit
 
 
@@ -83,8 +84,6 @@ def test_loop_closures_and_recalibration_recover_a_curving_odometry():
     the wheels lose per lap (on a square, a per-metre and a per-turn error of the
     same lap total look alike to the loops), and the drive after the last closure,
     which no loop corrects, follows the truth."""
-    from radarmap.slam.graph import Constraint, PoseGraph
-
     wheels = OdometryCalibration(curvature_rad_per_m=math.radians(0.3), turn_frac=-0.02)
     raw = _laps(3)
     raw = np.vstack([raw, raw[:8]])            # and 16 m beyond the last closure
