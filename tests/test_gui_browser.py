@@ -181,15 +181,18 @@ def test_recording_produces_a_valid_mcap(live):
     assert src.complete
     meas = [r for r in src.measurements() if hasattr(r, "profile")]
     assert len(meas) == n
-    # Recorded with the server's configuration in force (whatever earlier tests set).
+    # Every frame with the configuration it was acquired with (frames from before
+    # an earlier test's change may still lead the recording), the last with the
+    # server's configuration in force.
     from radarmap.client import RadarClient
 
     with RadarClient(live["server"].address) as c:
         cfg = c.get_config()
-    rec_cfg = meas[0].config
-    assert rec_cfg is not None and (rec_cfg.samples, rec_cfg.divisor) == (cfg["samples"], cfg["divisor"])
-    assert meas[0].raw_if is not None and len(meas[0].raw_if) == cfg["samples"]
-    assert len(meas[0].profile) == rec_cfg.n_bins
+    for m in meas:
+        assert m.config is not None and m.raw_if is not None and len(m.raw_if) == m.config.samples
+        assert len(m.profile) == m.config.n_bins
+    rec_cfg = meas[-1].config
+    assert (rec_cfg.samples, rec_cfg.divisor) == (cfg["samples"], cfg["divisor"])
     screenshot(page, "record", "#record-panel")
 
 

@@ -170,8 +170,8 @@ class GuiApp:
             if action == "start":
                 st = self.state
                 with st.lock:
-                    cfg, rev = st.config, st.revision
-                path = self.recorder.start(body.get("name") or None, cfg, rev)
+                    cfg, rev, earlier = st.config, st.revision, {r: c for r, c in st.configs.items() if r != st.revision}
+                path = self.recorder.start(body.get("name") or None, cfg, rev, earlier=earlier)
                 return JSONResponse({"recording": True, "path": str(path), "name": path.name})
             if action == "stop":
                 out = await asyncio.to_thread(self.recorder.stop)

@@ -36,7 +36,10 @@ class GuiRecorder:
     def active(self) -> bool:
         return self._rec is not None
 
-    def start(self, name: str | None, config: SensorConfig, revision: int, scene_name: str = "") -> Path:
+    def start(self, name: str | None, config: SensorConfig, revision: int, scene_name: str = "",
+              earlier: dict[int, SensorConfig] | None = None) -> Path:
+        """Starts a recording in force at `revision` of `config`; `earlier`: the
+        configurations of recent revisions, which frames still in flight cite."""
         name = name or time.strftime("radarmap-%Y%m%d-%H%M%S.mcap")
         if not name.endswith(".mcap"):
             name += ".mcap"
@@ -50,7 +53,9 @@ class GuiRecorder:
             partial = partial_path(path)
             info = RunInfo(source=self.source, scene_name=scene_name, config=config)
             rec = McapRecorder(partial, info).open()
-            if revision:
+            for old, old_config in sorted((earlier or {}).items()):
+                rec.write_config(old_config, old, 0.0)
+            if revision or earlier:
                 rec.write_config(config, revision, 0.0)
             self._rec, self._path = rec, path
             self._t0_s = None

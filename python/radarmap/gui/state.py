@@ -60,6 +60,7 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
+RECENT_REVISIONS = 8     # configurations kept for frames still in flight after a change
 LIVE_CARVING_PASSES = 1  # docs/gui.md: the live map is arc-carving's online form
 
 
@@ -71,6 +72,9 @@ class GuiState:
         self.recorder = recorder
         self.config = SensorConfig()
         self.revision = 0
+        # Recent revisions' configurations: frames acquired before a change are
+        # still arriving after it, and a recording started then must hold theirs too.
+        self.configs: dict[int, SensorConfig] = {}
         self.config_version = 0   # bumps on every change the page must show
         self.server_status: dict[str, Any] = {}
         self.source_info: dict[str, Any] = {}
@@ -133,6 +137,9 @@ class GuiState:
             changed = revision != self.revision or config.to_dict() != self.config.to_dict()
             self.config = config
             self.revision = int(revision)
+            self.configs[self.revision] = config
+            for old in sorted(self.configs)[:-RECENT_REVISIONS]:
+                del self.configs[old]
             if changed:
                 self.config_version += 1
                 self._last_seq = None

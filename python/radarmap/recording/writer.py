@@ -119,7 +119,7 @@ class McapRecorder:
             raise InputError(f"compression: '{compression}' is invalid (expected zstd, lz4 or none)") from None
         self._file: _UnbufferedFile | None = None
         self._writer: Writer | None = None
-        self._config_revision: int | None = None
+        self._config_revisions: set[int] = set()  # the revisions the log holds a configuration for
         self._last_pose: tuple | None = None
         self.counts: dict[str, int] = {}
 
@@ -170,7 +170,7 @@ class McapRecorder:
 
     def _write_config(self, config: SensorConfig, revision: int, t_s: float) -> None:
         self._put(T.CONFIG, cv.config_to_proto(config, revision), t_s)
-        self._config_revision = revision
+        self._config_revisions.add(int(revision))
 
     def write_config(self, config: SensorConfig, revision: int, t_s: float) -> None:
         """Publishes a new configuration revision (frames then cite it)."""
@@ -201,7 +201,7 @@ class McapRecorder:
         self._put(T.POSE, cv.pose_in_frame(t_s, pose), t_s)
 
     def write_measurement(self, m: Measurement) -> None:
-        if self._config_revision is not None and m.config_revision != self._config_revision:
+        if self._config_revisions and m.config_revision not in self._config_revisions:
             # A revision we were never told about: keep citing it, but say what we know.
             self._write_config(self.run_info.config, m.config_revision, m.t_s)
         self.write_pose(m.t_s, m.robot)

@@ -36,6 +36,7 @@ import numpy as np
 from radarmap.errors import InputError
 from radarmap.measurement import Measurement
 from radarmap.slam import poses as P
+from radarmap.slam.arc_support import sharpen_arcs
 from radarmap.slam.detections import Detections, append_detections, detect
 from radarmap.slam.graph import Constraint, PoseGraph
 from radarmap.slam.matcher import LikelihoodGrid, MatcherParams, MatchResult, grids, match
@@ -57,6 +58,9 @@ class SlamParams:
     sequential: bool = False              # register each submap against the last ones too (see docs/slam.md)
     min_fit: float = 0.3                  # a sequential match needs this fraction of points on the map
     overlap_m: float = 0.3                # query arcs are matched only within this of the map's evidence (m)
+    arc_support_keep: float = 0.0         # > 0: each arc keeps its points with this share of its best support by
+                                          # the submap's other arcs (radarmap.slam.arc_support); 0: whole arcs
+    arc_support_cell_m: float = 0.1       # … counted in cells this size (and their neighbours)
     loop_radius_m: float = 4.0            # revisit candidates: earlier anchors this close (m)
     loop_heading_rad: float = math.radians(30)  # … heading this close (rad): driven the other way a side-facing
                                           # sensor sees the other wall
@@ -228,7 +232,10 @@ class _Slam:
         xy = np.stack([r[:, 0] + c * pts[:, 0] - s * pts[:, 1], r[:, 1] + s * pts[:, 0] + c * pts[:, 1]], axis=1)
         arc = self.det.arc
         echo = self.det.echo_w[lo // arc:hi // arc] if self.det.echo_w is not None else self.det.w[lo:hi]
-        return xy, self.det.w[lo:hi], echo
+        pw = self.det.w[lo:hi]
+        if self.p.arc_support_keep > 0:
+            xy, pw = sharpen_arcs(xy, pw, owner, arc, self.p.arc_support_cell_m, self.p.arc_support_keep)
+        return xy, pw, echo
 
     def _world_points(self, ids: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
         xs, ws = [], []
