@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-
 from radarmap.slam.arc_support import sharpen_arcs
 
 BEAM_RAD = math.radians(26)

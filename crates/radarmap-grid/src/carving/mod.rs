@@ -253,7 +253,7 @@ impl CarvingMapper {
             let occlusion = match (i, occluders) {
                 (0, _) | (_, None) => None,
                 (_, Some(mut o)) => {
-                    o.weight = self.behind_weights(look, &o, e.range_m);
+                    o.weight = self.behind_weights(look, &o, e);
                     Some(o)
                 }
             };

@@ -7,7 +7,7 @@
 // fails the check.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
-use super::{floor_i32, CarvingMapper, Look};
+use super::{floor_i32, CarvingMapper, Echo, Look};
 use crate::tiles::{cell_in_tile, TILE_SHIFT};
 
 /// A mirror image this close to the sensor is the robot's own double bounce.
@@ -123,8 +123,11 @@ impl CarvingMapper {
     /// Per-ray weight of an echo at `range_m` behind the mapped occluders: 0 where
     /// a mirror path explains it — its mirror image in the occluder's surface
     /// lies on a mapped reflector or at the sensor (the robot's own double
-    /// bounce) — else `occluded_weight` (a return through the occluder).
-    pub(super) fn behind_weights(&self, look: &Look, occ: &Occlusion, range_m: f64) -> [f32; OCCLUSION_RAYS] {
+    /// bounce) — else `occluded_weight` (a return through the occluder), or 1
+    /// when the echo is `transparent_ratio` times stronger than the look's own
+    /// echo from the occluder.
+    pub(super) fn behind_weights(&self, look: &Look, occ: &Occlusion, echo: &Echo) -> [f32; OCCLUSION_RAYS] {
+        let range_m = echo.range_m;
         let h = 0.5 * look.beamwidth_rad;
         let (sx, sy) = look.sensor_xy_m;
         let through = self.params.occluded_weight as f32;
@@ -142,8 +145,23 @@ impl CarvingMapper {
             let off = (gx - (sx + rho * ux)) * nx + (gy - (sy + rho * uy)) * ny;
             let (mx, my) = (gx - 2.0 * off * nx, gy - 2.0 * off * ny);
             let at_sensor = ((mx - sx).powi(2) + (my - sy).powi(2)).sqrt() < ROBOT_RADIUS_M;
-            w[k] = if at_sensor || self.solid_near(mx, my) { 0.0 } else { through };
+            w[k] = if at_sensor || self.solid_near(mx, my) {
+                0.0
+            } else if self.params.transparent_ratio > 0.0
+                && self.weaker_in_front(look, rho, echo.weight / self.params.transparent_ratio)
+            {
+                1.0
+            } else {
+                through
+            };
         }
         w
+    }
+
+    /// Did this look see the occluder at `rho_m` and was that echo weaker than `weight`?
+    fn weaker_in_front(&self, look: &Look, rho_m: f64, weight: f64) -> bool {
+        let near = |e: &&Echo| (e.range_m - rho_m).abs() <= 2.0 * e.sigma_m + self.resolution_m;
+        let mut seen = look.echoes.iter().filter(near).peekable();
+        seen.peek().is_some() && seen.all(|e| e.weight < weight)
     }
 }

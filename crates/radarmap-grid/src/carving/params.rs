@@ -24,6 +24,12 @@ pub struct CarvingParams {
     /// Share each echo's evidence along its arc in proportion to the cells'
     /// current reflector belief (else by beam pattern and range only).
     pub share_by_belief: bool,
+    /// A later echo at least this many times stronger (power) than this look's
+    /// own echo from the occluder in front of it came through that occluder
+    /// (glass, a railing): full weight behind it instead of `occluded_weight`.
+    /// A mirror ghost via the occluder is weaker than the occluder's direct
+    /// echo. 0 = off.
+    pub transparent_ratio: f64,
     /// 2: a first pass per cell (free space, every echo unshared and untested), then
     /// `refine` re-adds every look's echoes shared by its belief and tested
     /// against its occluders (order-independent, tile-exact); 1: online, each
@@ -42,6 +48,7 @@ impl Default for CarvingParams {
             solid_hits: 2.0,
             occluded_weight: 0.1,
             share_by_belief: true,
+            transparent_ratio: 0.0,
             passes: 2,
             no_target: NoTarget::Free,
         }
@@ -55,6 +62,7 @@ pub const CARVING_KEYS: &[&str] = &[
     "solid_hits",
     "occluded_weight",
     "share_by_belief",
+    "transparent_ratio",
     "passes",
     "no_target",
 ];
@@ -79,13 +87,8 @@ impl CarvingParams {
                     _ => return Err(Error::invalid("passes", v, "1, 2 or 3")),
                 }
             }
-            "share_by_belief" => {
-                self.share_by_belief = match v {
-                    ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => *x == 1.0,
-                    ParamValue::Text(t) if t == "true" || t == "false" => t == "true",
-                    _ => return Err(Error::invalid("share_by_belief", v, "true or false")),
-                }
-            }
+            "share_by_belief" => self.share_by_belief = flag(name, v)?,
+            "transparent_ratio" => self.transparent_ratio = num(0.0, 1000.0, "a power ratio, 0 (off) … 1000")?,
             "no_target" => {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
@@ -110,9 +113,19 @@ impl CarvingParams {
             ("solid_hits", ParamValue::Num(self.solid_hits)),
             ("occluded_weight", ParamValue::Num(self.occluded_weight)),
             ("share_by_belief", ParamValue::Num(if self.share_by_belief { 1.0 } else { 0.0 })),
+            ("transparent_ratio", ParamValue::Num(self.transparent_ratio)),
             ("passes", ParamValue::Num(self.passes as f64)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
+    }
+}
+
+/// A flag given as true/false or 1/0.
+fn flag(name: &str, v: &ParamValue) -> Result<bool, Error> {
+    match v {
+        ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => Ok(*x == 1.0),
+        ParamValue::Text(t) if t == "true" || t == "false" => Ok(t == "true"),
+        _ => Err(Error::invalid(name, v, "true or false")),
     }
 }
 
@@ -125,6 +138,10 @@ mod tests {
         let mut p = CarvingParams::default();
         assert!(p.set("band_sigma", &ParamValue::Num(0.0)).unwrap_err().to_string().contains("band_sigma"));
         assert!(p.set("nope", &ParamValue::Num(1.0)).unwrap_err().to_string().contains("unknown"));
+        let bad = p.set("transparent_ratio", &ParamValue::Num(-1.0)).unwrap_err().to_string();
+        assert!(bad.contains("transparent_ratio") && bad.contains("-1"), "{bad}");
+        p.set("transparent_ratio", &ParamValue::Num(2.0)).unwrap();
+        assert_eq!(p.transparent_ratio, 2.0);
         p.set("no_target", &ParamValue::Text("ignore".into())).unwrap();
         assert_eq!(p.no_target, NoTarget::Ignore);
     }
