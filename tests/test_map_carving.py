@@ -180,21 +180,49 @@ def test_a_point_reflector_seen_across_a_sweep_is_concentrated_not_a_fan_of_arcs
     assert np.median(carving) < 1.5, "half the occupied cells lie within 1.5 m (a 26° arc at 4 m spans 1.8 m)"
 
 
-@pytest.mark.parametrize("passes", [2, 3])
-def test_a_mirror_ghost_behind_a_metal_wall_is_not_marked_occupied(passes: int) -> None:
+@pytest.mark.parametrize("passes, transparent_ratio", [(2, 0.0), (3, 0.0), (2, 2.0)])
+def test_a_mirror_ghost_behind_a_metal_wall_is_not_marked_occupied(passes: int, transparent_ratio: float) -> None:
     # Sensor between a corner reflector (behind it, at y = -2) and a metal wall
     # 3 m ahead: the reflector's mirror image appears 5 m behind the metal.
     scene = {"walls": [{"material": "metal", "thickness": 0.1, "points": [[-6, 3], [16, 3]]}],
              "targets": [{"kind": "corner_reflector", "position": [5.0, -2.0], "rcs_dbsm": 20}],
              "robot": {"trajectory": {"waypoints": [[1, 0], [9, 0]], "speed": 0.5, "turn_rate_deg_s": 45}},
              "sensor": {**SENSOR, "rate_hz": 40}}
-    mapper = _map(scene, passes=passes)
+    mapper = _map(scene, passes=passes, transparent_ratio=transparent_ratio)
     layers = mapper.layers()
     x0, y0 = mapper.origin_xy_m
     rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
     ys = y0 + (rows + 0.5) * RES_M
     assert np.any(np.abs(ys - 3.0) <= 0.1), "the metal wall itself is mapped"
     assert not np.any(ys > 3.6), f"{np.sum(ys > 3.6)} occupied cells behind the metal wall (ghosts)"
+
+
+def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
+    # A glass pane 20° off the sensor's line of sight (specular: it returns
+    # little that way) in front of a brick wall, whose echo is the stronger.
+    # With occluded_weight 0 an echo behind the mapped pane counts only through
+    # transparent_ratio: without it the wall is almost lost, with it it is mapped.
+    slope = 0.36
+    scene = {"walls": [{"material": "glass", "thickness": 0.01, "points": [[0, 1.5], [12, 1.5 + 12 * slope]]},
+                       {"material": "brick", "thickness": 0.2, "points": [[-6, 7], [16, 7]]}],
+             "robot": {"trajectory": {"waypoints": [[1, 0], [7, 0]], "speed": 0.5, "turn_rate_deg_s": 45}},
+             "sensor": {**SENSOR, "rate_hz": 40}}
+
+    def columns(**params) -> tuple[int, int]:
+        mapper = _map(scene, occluded_weight=0.0, **params)
+        layers = mapper.layers()
+        x0, y0 = mapper.origin_xy_m
+        rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
+        xs, ys = x0 + (cols + 0.5) * RES_M, y0 + (rows + 0.5) * RES_M
+        pane = np.abs(ys - (1.5 + slope * xs)) <= 0.15
+        wall = np.abs(ys - 7.0) <= 0.15
+        return len(np.unique(cols[pane])), len(np.unique(cols[wall]))
+
+    pane_off, wall_off = columns(transparent_ratio=0.0)
+    pane_on, wall_on = columns(transparent_ratio=2.0)
+    assert pane_off > 20 and pane_on == pane_off, "the pane is mapped either way"
+    assert wall_on > 3 * wall_off, f"wall columns {wall_on} with the rule, {wall_off} without"
+    assert wall_on * RES_M > 6.0, "the wall is mapped over more than 6 m"
 
 
 def test_a_wall_seen_perpendicularly_then_at_grazing_incidence_keeps_no_holes() -> None:
