@@ -67,20 +67,35 @@ def test_laser_overlay_on_demand(replay):
     page = replay["page"]
     page.wait_for_function("() => Number(document.getElementById('map').dataset.maps) > 0")
     page.click("#pause")  # a still map, so only the overlay can change the picture
-    time.sleep(0.6)
     canvas = "() => document.getElementById('map').toDataURL()"
-    off = page.evaluate(canvas)
+    off = _still(page, canvas)
     page.check("#show-laser")
-    time.sleep(0.6)
-    on = page.evaluate(canvas)
+    # Waits, not sleeps: a loaded machine redraws later, not differently.
+    try:
+        page.wait_for_function(f"(off) => ({canvas})() !== off", arg=off, timeout=20000)
+    except Exception:
+        raise AssertionError("the laser overlay draws nothing") from None
     screenshot(page, "map-replay-laser", "#map-panel")
     screenshot(page, "gui-replay")
     page.uncheck("#show-laser")
-    time.sleep(0.6)
-    off_again = page.evaluate(canvas)
-    assert on != off, "the laser overlay draws nothing"
-    assert off_again == off, "unchecking the overlay does not restore the map"
+    try:
+        page.wait_for_function(f"(off) => ({canvas})() === off", arg=off, timeout=20000)
+    except Exception:
+        raise AssertionError("unchecking the overlay does not restore the map") from None
     page.click("#play")
+
+
+def _still(page, canvas: str, timeout_s: float = 20.0) -> str:
+    """The canvas once a paused replay's last redraw has landed: two reads 0.6 s apart agree."""
+    deadline = time.monotonic() + timeout_s
+    last = page.evaluate(canvas)
+    while time.monotonic() < deadline:
+        time.sleep(0.6)
+        now = page.evaluate(canvas)
+        if now == last:
+            return now
+        last = now
+    raise AssertionError(f"the paused map kept changing for {timeout_s} s")
 
 
 def test_replay_configuration_is_read_only(replay):
