@@ -25,18 +25,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from radarmap.atomic import write_text
 from radarmap.eval.trajectory import absolute_trajectory_error
 from radarmap.eval.truth import lidar_truth_map
-from radarmap.pipeline.carmen_scene import carmen_scene, simulated_odometry
-from radarmap.pipeline.report.cases import RESOLUTION_M, shared_data_dir
+from radarmap.pipeline.carmen_scene import simulated_odometry
+from radarmap.pipeline.report.cases import FULL, RESOLUTION_M, carmen_drive, shared_data_dir
 from radarmap.pipeline.report.poses import SWEEP_DEG
-from radarmap.sim import Simulator, load_scene_text
 from radarmap.slam.lambda_slam import SlamParams, run_slam
 from score_variants import parse_variant
-
-RATE_HZ = 10.0  # the report's CARMEN drives
 
 
 def slam_params(name: str, values: dict[str, Any]) -> SlamParams:
@@ -51,15 +47,13 @@ def slam_params(name: str, values: dict[str, Any]) -> SlamParams:
 
 
 def drive(name: str, work: Path) -> tuple[list, np.ndarray]:
-    """The building's swept drive: (measurements, truth rows t, x, y, θ)."""
+    """The building's swept drive, as `radarmap report`'s poses section drives it:
+    (measurements, truth rows t, x, y, θ)."""
     log = shared_data_dir() / "carmen" / f"{name}-corrected.log.gz"
     if not log.exists():
         sys.exit(f"slam_variants: {log} not found (expected the shared CARMEN logs)")
     grid = lidar_truth_map(log, resolution_m=RESOLUTION_M)
-    scene = carmen_scene(log, grid=grid, rate_hz=RATE_HZ, out_dir=work / name, sweep_deg=SWEEP_DEG)
-    scene.pop("laser", None)  # the reference scanner costs time and the SLAM does not read it
-    ms = list(Simulator(load_scene_text(yaml.safe_dump(scene, sort_keys=False)), seed=1).run())
-    ms = [m for m in ms if hasattr(m, "profile")]
+    ms, _ = carmen_drive(log, grid, FULL, work, SWEEP_DEG)
     truth = np.array([[m.t_s, m.robot.x_m, m.robot.y_m, m.robot.theta_rad] for m in ms])
     return ms, truth
 

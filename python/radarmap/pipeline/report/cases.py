@@ -161,7 +161,7 @@ def carmen_case(log: Path, budget: Budget, work_dir: Path) -> Case:
     from radarmap.pipeline.carmen_scene import log_trajectory
 
     grid = lidar_truth_map(log, resolution_m=RESOLUTION_M)
-    ms, sim_s = _carmen_drive(log, grid, budget, work_dir, None)
+    ms, sim_s = carmen_drive(log, grid, budget, work_dir, None)
     rows = log_trajectory(log)
     if budget.carmen_max_s is not None:
         rows = rows[rows[:, 0] <= budget.carmen_max_s]
@@ -173,11 +173,11 @@ def carmen_case(log: Path, budget: Budget, work_dir: Path) -> Case:
 def swept_carmen_case(case: Case, log: Path, budget: Budget, work_dir: Path, sweep_deg: float) -> Case:
     """`case` (a `carmen_case` of `log`) driven again with the sensor sweeping
     ±`sweep_deg` about side-facing: the same truth, masks and trajectory."""
-    ms, sim_s = _carmen_drive(log, case.truth, budget, work_dir, sweep_deg)
+    ms, sim_s = carmen_drive(log, case.truth, budget, work_dir, sweep_deg)
     return replace(case, measurements=ms, note=_carmen_note(budget, sweep_deg), sim_s=sim_s)
 
 
-def _carmen_drive(log: Path, grid: Grid, budget: Budget, work_dir: Path,
+def carmen_drive(log: Path, grid: Grid, budget: Budget, work_dir: Path,
                   sweep_deg: float | None) -> tuple[list[Measurement], float]:
     """The simulated radar's measurements along the log's corrected drive through
     the walls of `grid`, and the seconds the simulation took."""
