@@ -340,3 +340,41 @@ def test_a_preview_shows_the_first_pass_and_leaves_the_map_as_if_never_previewed
     assert not np.allclose(first["hit_weight"], final["hit_weight"])
     for k, v in plain.layers().items():
         assert np.array_equal(v, final[k]), k
+
+
+def _wall_and_later_echo_evidence(reflectors: list[tuple[int, int, int]] | None) -> tuple[float, float]:
+    """Looks along +x from x = 0, y ∈ [−1, 1]: a wall echo at 3 m and a later
+    echo at 5 m. Returns the second pass's reflector evidence summed over the
+    cells at x ≈ 3 m and at x ≈ 5 m (|y| ≤ 0.5 m)."""
+    from radarmap._core import CarvingMapper
+
+    res = 0.05
+    m = CarvingMapper(res)
+    y = np.linspace(-1.0, 1.0, 41)
+    n = len(y)
+    m.integrate_batch(np.column_stack([np.zeros(n), y]), np.zeros(n), np.full(n, math.radians(26)),
+                      np.full(n, 0.3), np.full(n, 25.0), np.arange(0, 2 * n + 1, 2, dtype=np.int64),
+                      np.tile([3.0, 5.0], n), np.full(2 * n, 0.03), np.tile([1.0, 0.5], n))
+    m.set_reflector_cells(reflectors)
+    m.refine()
+    e = m.export()
+    hit = e["hit"].sum(axis=2)
+    x = (e["col_min"] + np.arange(hit.shape[1]) + 0.5) * res
+    yc = (e["row_min"] + np.arange(hit.shape[0]) + 0.5) * res
+    rows = np.abs(yc) <= 0.5
+    at = lambda x0: float(hit[np.ix_(rows, np.abs(x - x0) <= 0.1)].sum())  # noqa: E731
+    return at(3.0), at(5.0)
+
+
+def test_reflectors_handed_in_replace_the_first_pass_own_as_occluders() -> None:
+    # The first pass maps the wall at 3 m, which then occludes the 5 m echo
+    # (a tenth of its weight). Handing in no reflectors lets it in at full
+    # weight; handing in the wall's cells occludes it again. The wall's own
+    # evidence (the first echo, never tested) is the same in all three.
+    own_wall, own_behind = _wall_and_later_echo_evidence(None)
+    none_wall, none_behind = _wall_and_later_echo_evidence([])
+    wall_cells = [(col, row, 0) for col in (59, 60) for row in range(-40, 40)]  # x ∈ [2.95, 3.05) m
+    given_wall, given_behind = _wall_and_later_echo_evidence(wall_cells)
+    assert own_wall > 0 and own_wall == pytest.approx(none_wall, rel=1e-6) == pytest.approx(given_wall, rel=1e-6)
+    assert none_behind > 5 * own_behind, (none_behind, own_behind)
+    assert given_behind == pytest.approx(own_behind, rel=0.2), (given_behind, own_behind)

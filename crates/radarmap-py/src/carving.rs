@@ -260,6 +260,15 @@ impl PyCarvingMapper {
         Ok(d)
     }
 
+    /// Test the second pass's later echoes against these reflector cells
+    /// (col, row, orientation bin of the strongest evidence), world-anchored
+    /// at this mapper's resolution, instead of the first pass's own; None:
+    /// its own again. (A known floor plan's walls, or another run's.)
+    #[pyo3(signature = (cells=None))]
+    fn set_reflector_cells(&mut self, cells: Option<Vec<(i32, i32, u8)>>) {
+        self.inner.set_solid_cells(cells.as_deref());
+    }
+
     /// Second pass (`passes` 2): replay every look against the finished map.
     fn refine(&mut self, py: Python<'_>) {
         let inner = &mut self.inner;
