@@ -124,3 +124,29 @@ def test_loop_closures_and_recalibration_recover_a_curving_odometry():
     assert per_lap_rad(c) == pytest.approx(per_lap_rad(wheels), rel=0.15)
     assert end_before > 0.3              # without the calibration the unclosed end drifts off
     assert end_after < 0.5 * end_before  # with it, it follows the truth
+
+
+def test_a_wall_along_a_drive_with_a_curving_odometry_is_straight_in_its_submap_once_calibrated():
+    # The robot drives 4 m straight along x and sees a wall 2 m to its left
+    # in every measurement; its odometry curves by 0.05 rad/m. From the raw
+    # odometry the submap's wall points bend; with the calibration that
+    # undoes the curvature they lie on the straight line y = 2 m again —
+    # the submap points follow the corrected odometry, as the trajectory does.
+    from radarmap.slam.detections import Detections
+    from radarmap.slam.lambda_slam import SlamParams, _Slam
+
+    kappa, n = 0.05, 41
+    d = np.linspace(0.0, 4.0, n)
+    th = kappa * d
+    odo = np.column_stack([np.sin(th) / kappa, (1 - np.cos(th)) / kappa, th])
+    det = Detections(np.arange(n + 1, dtype=np.int64), np.tile([0.0, 2.0], (n, 1)), np.ones(n), 1, np.ones(n))
+    s = _Slam(np.linspace(0.0, 4.0, n), odo, det, SlamParams(calibrate_odometry=True))
+    s.add_submap(0, n)
+    bent = s.points[0][0]
+    assert np.max(np.abs(bent[:, 1] - 2.0)) > 0.2
+    s.use_calibration(OdometryCalibration(curvature_rad_per_m=-kappa))
+    straight = s.points[0][0]
+    # (The correction measures distance by the chord, not the arc: 0.7 mm at 4 m.)
+    assert np.max(np.abs(straight[:, 1] - 2.0)) < 2e-3
+    # Distances along the arc become chords: (κ·4 m)²/24 shorter, 7 mm.
+    assert straight[-1, 0] == pytest.approx(4.0, abs=0.01)

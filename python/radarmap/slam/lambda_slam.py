@@ -300,7 +300,7 @@ class _Slam:
         self.twists.append(self.twist.copy())
         self.segs.append((a, b))
         self.local_rel.append(rel)
-        pts, pw, w = self._submap_points(a, b, rel)
+        pts, pw, w = self._submap_points(a, b, self._offsets(i))
         self.points.append((pts, pw, w))
         if i == 0:
             self.graph.add_node(0, self.odo[a] if self.odo is not None else (0.0, 0.0, 0.0))
@@ -398,9 +398,16 @@ class _Slam:
         p = self.p
         if not p.calibrate_odometry or len(self.loop_constraints) < p.calibration_min_loops:
             return
-        self.calibration = recalibrate(self.graph, self.odo_links, self.loop_constraints, self.calibration,
-                                       p.calibration)
+        self.use_calibration(recalibrate(self.graph, self.odo_links, self.loop_constraints, self.calibration,
+                                         p.calibration))
         self.graph.optimize()
+
+    def use_calibration(self, calibration: OdometryCalibration) -> None:
+        """Correct the odometry by `calibration` from now on, and draw every
+        submap's points again from the corrected odometry (as the trajectory
+        is), so that later matches see the calibrated shapes."""
+        self.calibration = calibration
+        self.points = [self._submap_points(a, b, self._offsets(j)) for j, (a, b) in enumerate(self.segs)]
 
     # -- results -----------------------------------------------------------------
     def gaps(self) -> list[dict[str, Any]]:

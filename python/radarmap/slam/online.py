@@ -135,7 +135,8 @@ class OnlineSlam:
         return {"submaps": self.submaps, "measurements": self.received, "odometry": self.odometry,
                 "matches": s.matches, "loop_attempts": s.loop_attempts,
                 "loops_at_window_edge": s.loops_at_window_edge, "loop_closures": len(s.loop_constraints),
-                "revision": self.revision, "gaps": s.gaps() if s.segs else []}
+                "revision": self.revision, "odometry_calibration": s.calibration.summary(),
+                "gaps": s.gaps() if s.segs else []}
 
 
 __all__ = ["OnlineSlam"]
