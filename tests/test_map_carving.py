@@ -378,3 +378,51 @@ def test_reflectors_handed_in_replace_the_first_pass_own_as_occluders() -> None:
     assert own_wall > 0 and own_wall == pytest.approx(none_wall, rel=1e-6) == pytest.approx(given_wall, rel=1e-6)
     assert none_behind > 5 * own_behind, (none_behind, own_behind)
     assert given_behind == pytest.approx(own_behind, rel=0.2), (given_behind, own_behind)
+
+
+def _two_echo_evidence(weights: tuple[float, float], **params) -> dict[str, np.ndarray]:
+    """Looks along +x from x = 0, y ∈ [−1, 1] with echoes at 3 m and 5 m of the
+    given weights; the second pass's evidence summed over orientations and over
+    the rows |y| ≤ 0.5 m, per column centre x."""
+    from radarmap._core import CarvingMapper
+
+    res = 0.05
+    m = CarvingMapper(res, params)
+    y = np.linspace(-1.0, 1.0, 41)
+    n = len(y)
+    m.integrate_batch(np.column_stack([np.zeros(n), y]), np.zeros(n), np.full(n, math.radians(26)),
+                      np.full(n, 0.3), np.full(n, 25.0), np.arange(0, 2 * n + 1, 2, dtype=np.int64),
+                      np.tile([3.0, 5.0], n), np.full(2 * n, 0.03), np.tile(weights, n))
+    m.refine()
+    e = m.export()
+    yc = (e["row_min"] + np.arange(e["hit"].shape[0]) + 0.5) * res
+    rows = np.abs(yc) <= 0.5
+    return {"x": (e["col_min"] + np.arange(e["hit"].shape[1]) + 0.5) * res,
+            "hit": e["hit"].sum(axis=2)[rows].sum(axis=0), "free": e["free"].sum(axis=2)[rows].sum(axis=0)}
+
+
+def test_evidence_below_the_floor_is_not_painted_and_a_weak_first_echo_still_ends_the_free_space() -> None:
+    near5 = lambda ev: np.abs(ev["x"] - 5.0) <= 0.5  # noqa: E731
+    at5 = lambda ev: ev["hit"][near5(ev)].sum()  # noqa: E731
+    seen = {"occluded_weight": 1.0}  # the wall at 3 m hides nothing: the floor alone decides
+    # A later echo 23 dB down (0.005 of a view) is below the 0.01 floor: no
+    # evidence at 5 m; with the floor off it is there.
+    assert at5(_two_echo_evidence((1.0, 0.005), **seen)) == 0.0
+    assert at5(_two_echo_evidence((1.0, 0.005), **seen, evidence_floor=0.0)) > 0.0
+    # One 13 dB down (0.05) is painted, on a band narrower than band_sigma's
+    # 3σ (to √(2 ln 5) = 1.8σ) that still holds nearly all its evidence.
+    on, full = _two_echo_evidence((1.0, 0.05), **seen), _two_echo_evidence((1.0, 0.05), **seen, evidence_floor=0.0)
+    width = lambda ev: np.ptp(ev["x"][near5(ev) & (ev["hit"] > 0)])  # noqa: E731
+    assert 0 < width(on) < 0.8 * width(full), (width(on), width(full))
+    assert at5(on) == pytest.approx(at5(full), rel=0.15)
+    # Behind the mapped wall (occluded_weight 0.1) the same echo would add
+    # 0.005 of a view: not painted; with the floor off, a tenth of the above.
+    assert at5(_two_echo_evidence((1.0, 0.05))) == 0.0
+    assert at5(_two_echo_evidence((1.0, 0.05), evidence_floor=0.0)) == pytest.approx(0.1 * at5(full), rel=0.3)
+    # A first echo below the floor paints no reflector but still ends the
+    # free space: nothing between it and the strong echo behind is claimed free.
+    weak_first = _two_echo_evidence((0.005, 1.0))
+    between = (weak_first["x"] > 3.3) & (weak_first["x"] < 4.7)
+    assert weak_first["hit"][np.abs(weak_first["x"] - 3.0) <= 0.3].sum() == 0.0
+    assert weak_first["free"][between].sum() == 0.0 and weak_first["free"][weak_first["x"] < 2.5].sum() > 0
+    assert at5(weak_first) > 0

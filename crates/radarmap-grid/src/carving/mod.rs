@@ -244,23 +244,26 @@ impl CarvingMapper {
                 cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw }, None);
             }
             let weight = (e.weight * if i == 0 { 1.0 } else { self.params.behind_hit_weight }) as f32;
-            if weight <= 0.0 {
+            // An echo with evidence below the floor adds none (the first
+            // still ends the free space in front of it).
+            if weight <= 0.0 || (weight as f64) < self.params.evidence_floor {
                 continue;
             }
-            if i == 1 && !per_cell {
+            if i > 0 && occluders.is_none() && !per_cell {
                 occluders = Some(self.occlusion(look, echoes[echoes.len() - 1].range_m));
             }
             let occlusion = match (i, occluders) {
                 (0, _) | (_, None) => None,
                 (_, Some(mut o)) => {
-                    o.weight = self.behind_weights(look, &o, e);
+                    o.weight = self.behind_weights(look, &o, e, weight as f64);
                     Some(o)
                 }
             };
             // Evidence per cell ∝ the range density: an echo whose range is
             // uncertain over many cells puts less on each (1 at cell-size σ).
+            let kb = self.params.band_half_width_sigma(weight as f64);
             let weight = weight * (spread.cell_var.sqrt() / s).min(1.0) as f32;
-            let (lo, hi) = ((e.range_m - k * s).max(look.min_range_m), e.range_m + k * s);
+            let (lo, hi) = ((e.range_m - kb * s).max(look.min_range_m), e.range_m + kb * s);
             // Only the rays not hidden behind a mapped reflector need painting.
             let margin = self.resolution_m;
             let wedge = match occlusion.map(|o| o.visible_wedge(lo, margin, 0.5 * look.beamwidth_rad)) {

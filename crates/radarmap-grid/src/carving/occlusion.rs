@@ -125,12 +125,21 @@ impl CarvingMapper {
     /// lies on a mapped reflector or at the sensor (the robot's own double
     /// bounce) — else `occluded_weight` (a return through the occluder), or 1
     /// when the echo is `transparent_ratio` times stronger than the look's own
-    /// echo from the occluder.
-    pub(super) fn behind_weights(&self, look: &Look, occ: &Occlusion, echo: &Echo) -> [f32; OCCLUSION_RAYS] {
+    /// echo from the occluder. `weight`: the echo's reflector weight; a
+    /// return through the occluder whose evidence would fall below
+    /// `evidence_floor` gets 0.
+    pub(super) fn behind_weights(
+        &self,
+        look: &Look,
+        occ: &Occlusion,
+        echo: &Echo,
+        weight: f64,
+    ) -> [f32; OCCLUSION_RAYS] {
         let range_m = echo.range_m;
         let h = 0.5 * look.beamwidth_rad;
         let (sx, sy) = look.sensor_xy_m;
-        let through = self.params.occluded_weight as f32;
+        let through = self.params.occluded_weight;
+        let through = if through * weight < self.params.evidence_floor { 0.0 } else { through as f32 };
         let mut w = [1.0f32; OCCLUSION_RAYS];
         for k in 0..OCCLUSION_RAYS {
             let rho = occ.range_m[k] as f64;

@@ -55,6 +55,7 @@ impl CarvingMapper {
     /// from the boresight) need visiting; the beam pattern stays the look's.
     pub(super) fn paint(&mut self, look: &Look, r_lo: f64, r_hi: f64, paint: Paint, wedge: Option<(f64, f64)>) -> u64 {
         if !(r_hi > r_lo) {
+            self.arc.clear(); // an empty band: nothing for `add_arc` to add
             return 0;
         }
         let (sx, sy) = look.sensor_xy_m;

@@ -30,6 +30,15 @@ pub struct CarvingParams {
     /// A mirror ghost via the occluder is weaker than the occluder's direct
     /// echo. 0 = off.
     pub transparent_ratio: f64,
+    /// Reflector evidence (in views) below which an echo adds none: an echo
+    /// behind the first whose weight (power relative to the measurement's
+    /// strongest echo, × `behind_hit_weight`, × `occluded_weight` on the rays
+    /// behind a mapped reflector) is below it is not painted, and every
+    /// echo's band ends where its weight × range likelihood falls to it
+    /// (`band_half_width_sigma`). It takes 1/floor such contributions on one
+    /// cell to make one view; weak later echoes are most of a look's cells.
+    /// 0 = every echo, bands of `band_sigma`.
+    pub evidence_floor: f64,
     /// 2: a first pass per cell (free space, every echo unshared and untested), then
     /// `refine` re-adds every look's echoes shared by its belief and tested
     /// against its occluders (order-independent, tile-exact); 1: online, each
@@ -49,6 +58,7 @@ impl Default for CarvingParams {
             occluded_weight: 0.1,
             share_by_belief: true,
             transparent_ratio: 0.0,
+            evidence_floor: 0.01,
             passes: 2,
             no_target: NoTarget::Free,
         }
@@ -63,11 +73,24 @@ pub const CARVING_KEYS: &[&str] = &[
     "occluded_weight",
     "share_by_belief",
     "transparent_ratio",
+    "evidence_floor",
     "passes",
     "no_target",
 ];
 
 impl CarvingParams {
+    /// Half-width of the reflector band of an echo of reflector weight
+    /// `weight`, in its range σ: `band_sigma`, or less where the Gaussian
+    /// range likelihood × weight falls below `evidence_floor` sooner,
+    /// √(2 ln(weight / floor)) — a weak echo's band is narrower (0 below the floor).
+    pub fn band_half_width_sigma(&self, weight: f64) -> f64 {
+        if self.evidence_floor <= 0.0 {
+            return self.band_sigma;
+        }
+        let to_floor = (2.0 * (weight / self.evidence_floor).ln()).max(0.0).sqrt();
+        self.band_sigma.min(to_floor)
+    }
+
     pub fn set(&mut self, name: &str, v: &ParamValue) -> Result<(), Error> {
         let num = |lo: f64, hi: f64, what: &str| -> Result<f64, Error> {
             match v {
@@ -81,6 +104,7 @@ impl CarvingParams {
             "behind_hit_weight" => self.behind_hit_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
             "solid_hits" => self.solid_hits = num(0.1, 1000.0, "a number of views, 0.1 … 1000")?,
             "occluded_weight" => self.occluded_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "evidence_floor" => self.evidence_floor = num(0.0, 1.0, "a number of views, 0 (off) … 1")?,
             "passes" => {
                 self.passes = match v {
                     ParamValue::Num(x) if *x == 1.0 || *x == 2.0 || *x == 3.0 => *x as u32,
@@ -114,6 +138,7 @@ impl CarvingParams {
             ("occluded_weight", ParamValue::Num(self.occluded_weight)),
             ("share_by_belief", ParamValue::Num(if self.share_by_belief { 1.0 } else { 0.0 })),
             ("transparent_ratio", ParamValue::Num(self.transparent_ratio)),
+            ("evidence_floor", ParamValue::Num(self.evidence_floor)),
             ("passes", ParamValue::Num(self.passes as f64)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
@@ -134,6 +159,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_band_ends_where_its_evidence_falls_to_the_floor() {
+        let p = CarvingParams::default(); // band_sigma 3, evidence_floor 0.01
+                                          // A full view: exp(−k²/2) = 0.01 at k = 3.03 > 3, so band_sigma holds.
+        assert_eq!(p.band_half_width_sigma(1.0), 3.0);
+        // An echo 10 dB down: 0.1 · exp(−k²/2) = 0.01 at k = √(2 ln 10).
+        let k = p.band_half_width_sigma(0.1);
+        assert!((k - (2.0 * 10f64.ln()).sqrt()).abs() < 1e-12, "{k}");
+        assert!((0.1 * (-0.5 * k * k).exp() - p.evidence_floor).abs() < 1e-12);
+        assert_eq!(p.band_half_width_sigma(0.005), 0.0, "below the floor: no band");
+        let off = CarvingParams { evidence_floor: 0.0, ..Default::default() };
+        assert_eq!(off.band_half_width_sigma(0.001), 3.0);
+    }
+
+    #[test]
     fn params_are_checked() {
         let mut p = CarvingParams::default();
         assert!(p.set("band_sigma", &ParamValue::Num(0.0)).unwrap_err().to_string().contains("band_sigma"));
@@ -143,6 +182,7 @@ mod tests {
         p.set("transparent_ratio", &ParamValue::Num(2.0)).unwrap();
         assert_eq!(p.transparent_ratio, 2.0);
         p.set("no_target", &ParamValue::Text("ignore".into())).unwrap();
+        assert!(p.set("evidence_floor", &ParamValue::Num(2.0)).unwrap_err().to_string().contains("evidence_floor"));
         assert_eq!(p.no_target, NoTarget::Ignore);
     }
 }
