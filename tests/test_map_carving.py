@@ -426,3 +426,13 @@ def test_evidence_below_the_floor_is_not_painted_and_a_weak_first_echo_still_end
     assert weak_first["hit"][np.abs(weak_first["x"] - 3.0) <= 0.3].sum() == 0.0
     assert weak_first["free"][between].sum() == 0.0 and weak_first["free"][weak_first["x"] < 2.5].sum() > 0
     assert at5(weak_first) > 0
+
+
+def test_free_space_between_echoes_is_counted_once_by_the_second_pass() -> None:
+    # behind_free_weight paints free evidence between two echoes; the second
+    # pass keeps the first pass's free evidence and must not add it again.
+    first = _two_echo_evidence((1.0, 1.0), behind_free_weight=0.5, passes=1)
+    final = _two_echo_evidence((1.0, 1.0), behind_free_weight=0.5)
+    between = (first["x"] > 3.4) & (first["x"] < 4.6)
+    assert first["free"][between].sum() > 0
+    assert np.allclose(final["free"], first["free"], rtol=1e-5), "the free layers differ"

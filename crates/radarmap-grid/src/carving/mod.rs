@@ -238,7 +238,9 @@ impl CarvingMapper {
         let mut occluders: Option<Occlusion> = None;
         for (i, e) in echoes.iter().enumerate() {
             let s = spread.sigma(e);
-            if i > 0 && bfw > 0.0 {
+            // The free space between echoes, as in front of the first: painted
+            // once, by the first pass (the second keeps the first's free evidence).
+            if i > 0 && bfw > 0.0 && self.belief.is_none() {
                 let prev = &echoes[i - 1];
                 let from = prev.range_m + k * spread.sigma(prev);
                 cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw }, None);
