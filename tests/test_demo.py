@@ -31,3 +31,11 @@ def test_demo_writes_the_map_files_picture_and_report(tmp_path):
     assert max_near(4.0, 7.0) > 0.65 and max_near(4.0, 0.0) > 0.65
     recall = float(next(line for line in report.splitlines() if line.startswith("| recall |")).split("|")[2])
     assert recall > 0.4
+
+    # `radarmap eval DIR --truth indoor` finds the trajectory.csv in the map
+    # directory, and the demo's truth poses are the scene's path.
+    from radarmap.commands.eval import evaluate_files
+
+    scores = evaluate_files(out, "indoor")
+    assert scores["trajectory_metrics"] is not None, scores["trajectory_note"]
+    assert scores["trajectory_metrics"]["ate_rms_m"] < 0.01

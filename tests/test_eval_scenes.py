@@ -96,3 +96,16 @@ def test_truth_walls_are_the_compiled_scenes():
     segs = wall_segments(scene)
     assert len(segs) == sum(len(w["points"]) - 1 + (w["closed"] and len(w["points"]) > 2) for w in scene.walls())
     assert {m for _, _, m, _ in segs} == {w["material"] for w in scene.walls()}
+
+
+@pytest.mark.parametrize("name", ["indoor", "entrance-hall"])
+def test_the_scene_path_followed_in_time_is_where_the_robot_is(name):
+    # The truth of trajectory metrics: interpolated in time between its corners,
+    # the path must put the robot where the scene does — also after a turn on
+    # the spot (the moment it sets off again is a corner of its own).
+    scene = load_truth_scene(name)[0]
+    path = robot_path(scene)
+    t = np.arange(0.0, scene.duration_s, 0.05)
+    true = np.array([scene.robot_pose(float(ti))[:2] for ti in t])
+    est = np.column_stack([np.interp(t, path[:, 0], path[:, 1]), np.interp(t, path[:, 0], path[:, 2])])
+    assert np.max(np.hypot(*(est - true).T)) < 0.01

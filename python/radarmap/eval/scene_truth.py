@@ -126,9 +126,12 @@ def robot_path(scene: Any, step_s: float = PATH_STEP_S) -> np.ndarray:
     keep[idx[1:][turn]] = True  # the sample where a moving robot changes direction
     rows = np.column_stack([t, poses])[keep]
     rows[-1, 0] = duration_s
-    same = np.zeros(len(rows), dtype=bool)
-    same[1:] = np.all(rows[1:, 1:3] == rows[:-1, 1:3], axis=1)
-    return rows[~same]
+    # Of a run of rows at one place (a turn on the spot) keep the first and the
+    # last: the last is when the robot sets off again, with its new heading.
+    eq = np.all(rows[1:, 1:3] == rows[:-1, 1:3], axis=1)
+    inner = np.zeros(len(rows), dtype=bool)
+    inner[1:-1] = eq[:-1] & eq[1:]
+    return rows[~inner]
 
 
 def _grid_frame(segs, traj_xy: np.ndarray, resolution_m: float, margin_m: float):

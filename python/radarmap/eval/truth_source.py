@@ -86,8 +86,10 @@ def trajectory_beside(path: Path) -> np.ndarray | None:
 
 
 def poses_beside(path: Path) -> np.ndarray | None:
-    """(N, 4) t, x, y, θ of the trajectory.csv beside a map file, if there is one."""
-    csv = Path(path).parent / "trajectory.csv"
+    """(N, 4) t, x, y, θ of the trajectory.csv beside a map file (or in a map
+    directory), if there is one."""
+    path = Path(path)
+    csv = (path if path.is_dir() else path.parent) / "trajectory.csv"
     if not csv.is_file():
         return None
     from radarmap.trajectory_csv import read_trajectory_csv
