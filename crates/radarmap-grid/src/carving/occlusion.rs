@@ -21,8 +21,10 @@ const OCCLUSION_RAYS: usize = 9;
 #[derive(Clone, Copy)]
 pub(super) struct Occlusion {
     range_m: [f32; OCCLUSION_RAYS],
-    /// The occluder's normal axis (its best orientation bin's centre, rad mod π).
-    normal_rad: [f32; OCCLUSION_RAYS],
+    /// The occluder's normal axis (its best orientation bin's centre, mod π) as a unit vector.
+    normal_xy: [(f64, f64); OCCLUSION_RAYS],
+    /// Each ray's unit direction.
+    ray_xy: [(f64, f64); OCCLUSION_RAYS],
     /// Weight of the current echo's cells behind the occluder, per ray.
     pub(super) weight: [f32; OCCLUSION_RAYS],
     /// Ray index per unit of sin(off-boresight angle).
@@ -85,10 +87,12 @@ impl CarvingMapper {
         // While refining: the finished first pass's reflectors.
         let solid = self.solid_source();
         let mut range_m = [f32::INFINITY; OCCLUSION_RAYS];
-        let mut normal_rad = [0f32; OCCLUSION_RAYS];
+        let mut normal_xy = [(1.0, 0.0); OCCLUSION_RAYS];
+        let mut ray_xy = [(1.0, 0.0); OCCLUSION_RAYS];
         for k in 0..OCCLUSION_RAYS {
             let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
-            let (c, s) = (a.cos(), a.sin());
+            let (s, c) = a.sin_cos();
+            ray_xy[k] = (c, s);
             let mut t = look.min_range_m;
             let mut last = None;
             while t < r_to_m {
@@ -102,14 +106,15 @@ impl CarvingMapper {
                 let cell = cell_in_tile(col, row);
                 if let Some(n) = tile.and_then(|t| t.normal(cell)) {
                     range_m[k] = t as f32;
-                    normal_rad[k] = n;
+                    let (ns, nc) = (n as f64).sin_cos();
+                    normal_xy[k] = (nc, ns);
                     break;
                 }
                 t += step;
             }
         }
         let rays_per_sin = ((OCCLUSION_RAYS - 1) as f64 / (2.0 * h.sin())) as f32;
-        Occlusion { range_m, normal_rad, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }
+        Occlusion { range_m, normal_xy, ray_xy, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }
     }
 
     /// Is there a reflector cell within one cell of (x, y)?
@@ -136,7 +141,6 @@ impl CarvingMapper {
         weight: f64,
     ) -> [f32; OCCLUSION_RAYS] {
         let range_m = echo.range_m;
-        let h = 0.5 * look.beamwidth_rad;
         let (sx, sy) = look.sensor_xy_m;
         let through = self.params.occluded_weight;
         let through = if through * weight < self.params.evidence_floor { 0.0 } else { through as f32 };
@@ -146,9 +150,7 @@ impl CarvingMapper {
             if !(rho.is_finite() && range_m > rho) {
                 continue;
             }
-            let a = look.bearing_rad - h + 2.0 * h * k as f64 / (OCCLUSION_RAYS - 1) as f64;
-            let (ux, uy) = (a.cos(), a.sin());
-            let (nx, ny) = ((occ.normal_rad[k] as f64).cos(), (occ.normal_rad[k] as f64).sin());
+            let ((ux, uy), (nx, ny)) = (occ.ray_xy[k], occ.normal_xy[k]);
             // Mirror the echo's position in the occluder's surface line.
             let (gx, gy) = (sx + range_m * ux, sy + range_m * uy);
             let off = (gx - (sx + rho * ux)) * nx + (gy - (sy + rho * uy)) * ny;
