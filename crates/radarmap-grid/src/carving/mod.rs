@@ -40,7 +40,7 @@ pub use self::params::{CarvingParams, CARVING_KEYS};
 
 use self::arc::ArcScratch;
 use self::evidence::{Belief, EvidenceTile, Refined};
-use self::occlusion::Occlusion;
+use self::occlusion::{Occlusion, RayGeometry};
 use self::paint::{HitBand, Paint};
 use self::refine::KeptLook;
 use self::solid::SolidCells;
@@ -235,7 +235,7 @@ impl CarvingMapper {
         // is the finished first pass).
         let per_cell = self.params.passes >= 2 && self.belief.is_none();
         // First mapped reflector along rays across the beam (for echoes behind the first).
-        let mut occluders: Option<Occlusion> = None;
+        let mut occluders: Option<(Occlusion, RayGeometry)> = None;
         for (i, e) in echoes.iter().enumerate() {
             let s = spread.sigma(e);
             // The free space between echoes, as in front of the first: painted
@@ -254,10 +254,11 @@ impl CarvingMapper {
             if i > 0 && occluders.is_none() && !per_cell {
                 occluders = Some(self.occlusion(look, echoes[echoes.len() - 1].range_m));
             }
-            let occlusion = match (i, occluders) {
+            let occlusion = match (i, &occluders) {
                 (0, _) | (_, None) => None,
-                (_, Some(mut o)) => {
-                    o.weight = self.behind_weights(look, &o, e, weight as f64);
+                (_, Some((o, rays))) => {
+                    let mut o = *o;
+                    o.weight = self.behind_weights(look, &o, rays, e, weight as f64);
                     Some(o)
                 }
             };

@@ -21,14 +21,19 @@ const OCCLUSION_RAYS: usize = 9;
 #[derive(Clone, Copy)]
 pub(super) struct Occlusion {
     range_m: [f32; OCCLUSION_RAYS],
-    /// The occluder's normal axis (its best orientation bin's centre, mod π) as a unit vector.
-    normal_xy: [(f64, f64); OCCLUSION_RAYS],
-    /// Each ray's unit direction.
-    ray_xy: [(f64, f64); OCCLUSION_RAYS],
     /// Weight of the current echo's cells behind the occluder, per ray.
     pub(super) weight: [f32; OCCLUSION_RAYS],
     /// Ray index per unit of sin(off-boresight angle).
     rays_per_sin: f32,
+}
+
+/// The rays' directions and their occluders' normals (for the mirror test of
+/// `behind_weights`; kept apart from `Occlusion`, which every band cell reads).
+pub(super) struct RayGeometry {
+    /// Each ray's unit direction.
+    ray_xy: [(f64, f64); OCCLUSION_RAYS],
+    /// The occluder's normal axis (its best orientation bin's centre, mod π) as a unit vector.
+    normal_xy: [(f64, f64); OCCLUSION_RAYS],
 }
 
 impl Occlusion {
@@ -79,7 +84,7 @@ impl Occlusion {
 impl CarvingMapper {
     /// Marches OCCLUSION_RAYS rays across the beam out to `r_to_m` and notes
     /// where each first meets a mapped reflector.
-    pub(super) fn occlusion(&self, look: &Look, r_to_m: f64) -> Occlusion {
+    pub(super) fn occlusion(&self, look: &Look, r_to_m: f64) -> (Occlusion, RayGeometry) {
         let h = 0.5 * look.beamwidth_rad;
         let res = self.resolution_m;
         let step = res;
@@ -114,7 +119,7 @@ impl CarvingMapper {
             }
         }
         let rays_per_sin = ((OCCLUSION_RAYS - 1) as f64 / (2.0 * h.sin())) as f32;
-        Occlusion { range_m, normal_xy, ray_xy, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }
+        (Occlusion { range_m, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }, RayGeometry { ray_xy, normal_xy })
     }
 
     /// Is there a reflector cell within one cell of (x, y)?
@@ -137,6 +142,7 @@ impl CarvingMapper {
         &self,
         look: &Look,
         occ: &Occlusion,
+        rays: &RayGeometry,
         echo: &Echo,
         weight: f64,
     ) -> [f32; OCCLUSION_RAYS] {
@@ -150,7 +156,7 @@ impl CarvingMapper {
             if !(rho.is_finite() && range_m > rho) {
                 continue;
             }
-            let ((ux, uy), (nx, ny)) = (occ.ray_xy[k], occ.normal_xy[k]);
+            let ((ux, uy), (nx, ny)) = (rays.ray_xy[k], rays.normal_xy[k]);
             // Mirror the echo's position in the occluder's surface line.
             let (gx, gy) = (sx + range_m * ux, sy + range_m * uy);
             let off = (gx - (sx + rho * ux)) * nx + (gy - (sy + rho * uy)) * ny;
