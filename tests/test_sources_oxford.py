@@ -168,12 +168,12 @@ def test_real_odometry_convention_overlaps_better_than_inverse(oxford):
     t_us = (gt.t_s * 1e6).astype(np.int64) + oxford.t0_us
 
     def median_residual(poses_all):
-        from radarmap.sources.oxford import _interp_poses
+        from radarmap.pose_interp import interpolate_poses
 
         pts = []
         for i in range(11):
             t_az = oxford.scan(i)[0]
-            pts.append(_peaks_world(oxford, i, _interp_poses(t_az, t_us, poses_all)))
+            pts.append(_peaks_world(oxford, i, interpolate_poses(t_az, t_us, poses_all)))
         return float(np.mean([np.median(cKDTree(pts[i]).query(pts[i + 1])[0]) for i in range(10)]))
 
     chosen, inverse = median_residual(pose), median_residual(inv)

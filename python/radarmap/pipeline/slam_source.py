@@ -12,7 +12,6 @@ radarmap.slam.spinning.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import replace
 from typing import Any, Iterator
@@ -21,6 +20,7 @@ import numpy as np
 
 from radarmap.errors import InputError
 from radarmap.measurement import LaserScan, Measurement, OdometryPose, Pose2D
+from radarmap.pose_interp import interpolate_poses
 
 SPINNING_KINDS = ("oxford-radar", "boreas-radar", "mulran-radar", "radiate", "navtech")
 
@@ -30,14 +30,8 @@ class SlamGapWarning(UserWarning):
 
 
 def _interp_pose(t: np.ndarray, poses: np.ndarray, t_s: float) -> Pose2D:
-    k = int(np.clip(np.searchsorted(t, t_s), 1, len(t) - 1)) if len(t) > 1 else 0
-    if len(t) == 1:
-        return Pose2D(*map(float, poses[0]))
-    a, b = k - 1, k
-    f = 0.0 if t[b] == t[a] else float(np.clip((t_s - t[a]) / (t[b] - t[a]), 0.0, 1.0))
-    dth = math.remainder(poses[b, 2] - poses[a, 2], 2 * math.pi)
-    return Pose2D(float(poses[a, 0] + f * (poses[b, 0] - poses[a, 0])), float(poses[a, 1] + f * (poses[b, 1] - poses[a, 1])),
-                  float(poses[a, 2] + f * dth))
+    """The pose at `t_s` on the track (t, poses); the end poses beyond its ends."""
+    return Pose2D(*map(float, interpolate_poses(np.array([t_s]), t, poses, beyond="clamp")[0]))
 
 
 class SlamSource:

@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from radarmap.errors import InputError
+from radarmap.pose_interp import interpolate_poses as shared_interpolate_poses
 from radarmap.slam import se2
 
 
@@ -27,11 +28,7 @@ def interpolate_poses(t_s: np.ndarray, truth_t_s: np.ndarray, truth: np.ndarray)
     if np.any(t_s < truth_t_s[0] - 1e-9) or np.any(t_s > truth_t_s[-1] + 1e-9):
         raise InputError(f"times: {t_s.min():.6f}…{t_s.max():.6f} s reach beyond the truth's "
                          f"{truth_t_s[0]:.6f}…{truth_t_s[-1]:.6f} s (expected inside)")
-    yaw = np.unwrap(truth[:, 2])
-    out = np.column_stack([np.interp(t_s, truth_t_s, truth[:, 0]), np.interp(t_s, truth_t_s, truth[:, 1]),
-                           np.interp(t_s, truth_t_s, yaw)])
-    out[:, 2] = se2.wrap(out[:, 2])
-    return out
+    return shared_interpolate_poses(t_s, truth_t_s, truth, beyond="clamp")
 
 
 def step_errors(est: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -26,6 +26,7 @@ import numpy as np
 
 from radarmap.errors import InputError, InputWarning, LogError
 from radarmap.measurement import Measurement, Pose2D, SensorMount
+from radarmap.pose_interp import interpolate_poses
 from radarmap.sources.base import Source, Trajectory
 
 POSE_MODES = ("truth", "none")
@@ -43,21 +44,6 @@ def no_poses_error(path: Path, what: str) -> LogError:
                     f"(CLI: --poses none) to map each scan in the sensor frame")
 
 
-def interp_poses(t_ns: np.ndarray, pose_t_ns: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """(N,3) poses at `t_ns`, linear in time with the heading unwrapped; linear
-    extrapolation beyond the ends (callers limit how far)."""
-    t = (np.asarray(t_ns, dtype=np.int64) - pose_t_ns[0]).astype(np.float64)
-    tp = (pose_t_ns - pose_t_ns[0]).astype(np.float64)
-    p = poses.copy()
-    p[:, 2] = np.unwrap(p[:, 2])
-    if len(tp) == 1:
-        out = np.repeat(p[:1], len(t), axis=0)
-    else:
-        seg = np.clip(np.searchsorted(tp, t, side="right") - 1, 0, len(tp) - 2)
-        w = ((t - tp[seg]) / (tp[seg + 1] - tp[seg]))[:, None]
-        out = p[seg] + w * (p[seg + 1] - p[seg])
-    out[:, 2] = np.angle(np.exp(1j * out[:, 2]))
-    return out
 
 
 def sorted_unique_times(t_ns: np.ndarray, poses: np.ndarray, path: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -114,7 +100,7 @@ class NavtechPolarSource(Source):
         hi = self._pose_t_ns[-1] + self.max_extrapolation_ns
         if np.any(t_ns < lo) or np.any(t_ns > hi):
             return None
-        return interp_poses(t_ns, self._pose_t_ns, self._poses)
+        return interpolate_poses(t_ns, self._pose_t_ns, self._poses)
 
     def finish_metadata(self, **extra: Any) -> None:
         n_az = int(self.scan(0)[2].shape[0]) if self.n_scans else 0

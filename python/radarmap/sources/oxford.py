@@ -54,6 +54,7 @@ import numpy as np
 
 from radarmap.errors import LogError
 from radarmap.measurement import Measurement, Pose2D, SensorMount
+from radarmap.pose_interp import interpolate_poses
 from radarmap.sources.base import Source, Trajectory, register_source, slice_bounds
 from radarmap.sources.timebase import StampOrder
 
@@ -160,17 +161,6 @@ def chain_radar_odometry(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return np.array(t_us, dtype=np.int64), np.array(poses), np.array(radar_us, dtype=np.int64)
 
 
-def _interp_poses(t_us: np.ndarray, pose_t_us: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """Linear interpolation in time, linear extrapolation beyond the ends."""
-    t = (t_us - pose_t_us[0]).astype(np.float64)
-    tp = (pose_t_us - pose_t_us[0]).astype(np.float64)
-    if len(tp) == 1:
-        return np.repeat(poses[:1], len(t), axis=0)
-    seg = np.clip(np.searchsorted(tp, t, side="right") - 1, 0, len(tp) - 2)
-    w = ((t - tp[seg]) / (tp[seg + 1] - tp[seg]))[:, None]
-    return poses[seg] + w * (poses[seg + 1] - poses[seg])
-
-
 @register_source
 class OxfordRadarSource(Source):
     """A directory of Oxford Radar RobotCar polar scans; see the module docstring."""
@@ -237,7 +227,7 @@ class OxfordRadarSource(Source):
 
     def azimuth_poses(self, t_us: np.ndarray) -> np.ndarray:
         """(N,3) poses x, y, theta at the given µs timestamps."""
-        return _interp_poses(np.asarray(t_us, dtype=np.int64), self._pose_t_us, self._poses)
+        return interpolate_poses(np.asarray(t_us, dtype=np.int64), self._pose_t_us, self._poses)
 
     def measurements(self) -> Iterator[Measurement]:
         return self._scans(0, len(self.scan_paths))

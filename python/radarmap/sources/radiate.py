@@ -55,10 +55,10 @@ import numpy as np
 
 from radarmap.errors import LogError
 from radarmap.measurement import LaserScan, Measurement, Pose2D
+from radarmap.pose_interp import interpolate_poses
 from radarmap.sources.base import register_source
 from radarmap.sources.navtech import (
     NavtechPolarSource,
-    interp_poses,
     no_poses_error,
     polar_axes,
     read_gray_png,
@@ -267,7 +267,7 @@ class RadiateSource(NavtechPolarSource):
                 hi = self._pose_t_ns[-1] + self.max_extrapolation_ns
                 if not lo <= t_ns <= hi:
                     continue
-                p = interp_poses(np.array([t_ns]), self._pose_t_ns, self._poses)[0]
+                p = interpolate_poses(np.array([t_ns]), self._pose_t_ns, self._poses)[0]
             else:
                 p = np.zeros(3)
             c, s = math.cos(p[2]), math.sin(p[2])
