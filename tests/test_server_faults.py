@@ -189,7 +189,8 @@ def test_record_keeps_what_it_got_when_the_server_dies(tmp_path):
     srv = launch()
     out = tmp_path / "r.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "radarmap.cli", "record", "--server", srv.address,
-                             "-o", str(out), "--duration", "30"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "-o", str(out), "--duration", "30", "--reconnect-s", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     from radarmap.client import RadarClient
 
     try:
@@ -205,9 +206,22 @@ def test_record_keeps_what_it_got_when_the_server_dies(tmp_path):
         assert sent >= 40, f"the server sent the recorder {sent} frames in 60 s"
     finally:
         srv.stop()
+    t_stop = time.monotonic()
     _, err = proc.communicate(timeout=120)
+    # It waited --reconnect-s 2 for the server, not the default 30 s.
+    assert time.monotonic() - t_stop < 20, "the recorder waited too long for the lost server"
     assert proc.returncode == 1, err
     assert "ended early" in err
     frames = [m for m in McapSource(out).measurements() if hasattr(m, "profile")]
     assert len(frames) > 20
     assert not out.with_name(out.name + ".partial").exists()
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf")])
+def test_record_refuses_a_bad_reconnect_wait_before_connecting(tmp_path, bad):
+    from radarmap.errors import InputError
+    from radarmap.pipeline.record import record
+
+    with pytest.raises(InputError, match=r"--reconnect-s: .* is invalid \(expected a number of seconds ≥ 0\)"):
+        record("127.0.0.1:1", tmp_path / "r.mcap", duration_s=1.0, reconnect_s=bad)
+    assert not any(tmp_path.iterdir()), "nothing written"

@@ -21,13 +21,17 @@ def register(app: typer.Typer) -> None:
         count: Optional[int] = typer.Option(None, "--count", help="Stop after this many frames."),
         token: Optional[str] = typer.Option(None, "--token", envvar="RADARMAP_TOKEN", help="Bearer token."),
         no_raw: bool = typer.Option(False, "--no-raw", help="Do not log raw IF samples (profiles only)."),
+        reconnect_s: float = typer.Option(30.0, "--reconnect-s",
+                                          help="How long to wait for a lost server to come back before "
+                                               "ending the recording (s; 0 = end at once)."),
     ) -> None:
         """Record a sensor server's stream into an MCAP log (same format as simulate)."""
         if duration is None and count is None:
             duration = 10.0
         from radarmap.pipeline.record import record
 
-        s = record(server, output, duration_s=duration, count=count, token=token, write_raw=not no_raw)
+        s = record(server, output, duration_s=duration, count=count, token=token, write_raw=not no_raw,
+                   reconnect_s=reconnect_s)
         size_mb = output.stat().st_size / 1e6
         print(
             f"wrote {s['path']}: {s['frames']} frames from {s['frontend']} (seq {s['first_seq']}–{s['last_seq']}, "

@@ -11,6 +11,7 @@ sequence gaps; the summary line counts them.
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -28,8 +29,12 @@ def record(
     token: str | None = None,
     write_raw: bool = True,
     timeout_s: float = 5.0,
+    reconnect_s: float = 30.0,
 ) -> dict:
-    """Records until `duration_s` seconds or `count` frames; returns a summary."""
+    """Records until `duration_s` seconds or `count` frames; returns a summary.
+    A server lost mid-run is waited for `reconnect_s` seconds (a restart
+    resumes the recording, the frames missed show as a gap), then the
+    recording ends early with what it got."""
     from radarmap.proto_gen.radarmap.v1 import sensor_service_pb2 as spb
     from radarmap.recording import McapRecorder, RunInfo
     from radarmap.recording.convert import config_from_proto
@@ -40,6 +45,8 @@ def record(
         raise InputError(f"--count: {count} is invalid (expected a positive integer)")
     if duration_s is None and count is None:
         raise InputError("--duration/--count: give at least one (how long to record)")
+    if not (reconnect_s >= 0 and math.isfinite(reconnect_s)):
+        raise InputError(f"--reconnect-s: {reconnect_s} is invalid (expected a number of seconds ≥ 0)")
     n = gaps = 0
     first_seq = last_seq = None
     ended_early = None
@@ -55,7 +62,8 @@ def record(
             rec.write_config(config, revision, 0.0)
             kind = "both" if write_raw else "profile"
             try:
-                for f in client.stream(kind, queue_capacity=1024, duration_s=duration_s):
+                for f in client.stream(kind, queue_capacity=1024, duration_s=duration_s,
+                                       reconnect=reconnect_s > 0, max_reconnect_s=reconnect_s):
                     if f.revision != revision:
                         cur = client._call("GetConfig", spb.GetConfigRequest(), retry=True)
                         # The server reports the newest config; a frame's revision
