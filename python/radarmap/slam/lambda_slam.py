@@ -90,6 +90,16 @@ class SlamParams:
     calibration_min_loops: int = 3        # … once this many loop closures are in it
     calibration: CalibrationPrior = field(default_factory=CalibrationPrior)
     matcher: MatcherParams = field(default_factory=MatcherParams)
+    passes: int = 1                       # offline: replay the submaps this many times in all, each pass looking
+                                          # for loops from the previous pass's estimate (docs/slam.md "Passes";
+                                          # measured: better on aces, worse on freiburg-101, so 1) …
+    pass_tol_m: float = 0.05              # … until the anchors move less than this (RMS, m) between passes
+
+    def __post_init__(self) -> None:
+        if isinstance(self.passes, bool) or not isinstance(self.passes, int) or not 1 <= self.passes <= 100:
+            raise InputError(f"passes: {self.passes!r} is invalid (expected a whole number 1 … 100)")
+        if not (isinstance(self.pass_tol_m, (int, float)) and self.pass_tol_m >= 0):
+            raise InputError(f"pass_tol_m: {self.pass_tol_m!r} is invalid (expected a distance ≥ 0 in m)")
 
 
 @dataclass
@@ -109,6 +119,7 @@ class SlamResult:
     odometry_calibration: dict[str, float] = field(default_factory=dict)  # the fitted systematic errors
     links: list[str] = field(default_factory=list)  # per submap: how it is tied to the one before (start | match |
                                                     # odometry | motion)
+    pass_moves_m: list[float] = field(default_factory=list)  # per pass after the first: the anchors' RMS move (m)
 
     def rows(self) -> np.ndarray:
         """(n, 4) t, x, y, θ for trajectory.csv."""
@@ -119,6 +130,7 @@ class SlamResult:
                 "loop_attempts": self.loop_attempts, "loops_at_window_edge": self.loops_at_window_edge,
                 "loops_accepted": self.loops_accepted,
                 "loops_rejected_by_kernel": self.loops_rejected, "odometry_calibration": self.odometry_calibration,
+                "passes": 1 + len(self.pass_moves_m), "pass_moves_m": [round(v, 4) for v in self.pass_moves_m],
                 "gaps": self.gaps}
 
 
@@ -178,8 +190,11 @@ OVERLAP_LEVEL = 0.2
 class _Slam:
     """The incremental state: submaps, graph, velocity of the motion model."""
 
-    def __init__(self, t: np.ndarray, odo: np.ndarray | None, det: Detections, p: SlamParams) -> None:
+    def __init__(self, t: np.ndarray, odo: np.ndarray | None, det: Detections, p: SlamParams,
+                 prior: np.ndarray | None = None) -> None:
         self.t, self.odo, self.det, self.p = t, odo, det, p
+        # A later pass: the previous pass's anchors (m, 3), where loops are looked for and matched.
+        self.prior = prior
         self.graph = PoseGraph(kernel=p.kernel, kernel_k=p.kernel_k)
         self.segs: list[tuple[int, int]] = []
         self.local_rel: list[np.ndarray] = []   # per submap: (n_k, 3) measurement poses in the anchor frame
@@ -237,22 +252,26 @@ class _Slam:
             xy, pw = sharpen_arcs(xy, pw, owner, arc, self.p.arc_support_cell_m, self.p.arc_support_keep)
         return xy, pw, echo
 
-    def _world_points(self, ids: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    def _placed(self, j: int) -> np.ndarray:
+        """Where loop search places submap j: the previous pass's estimate in a later pass, else the graph's."""
+        return self.prior[j] if self.prior is not None else np.asarray(self.graph.estimate[j])
+
+    def _world_points(self, ids: Sequence[int], placed: bool = False) -> tuple[np.ndarray, np.ndarray]:
         xs, ws = [], []
         for j in ids:
             pts, w, _ = self.points[j]
             if len(pts):
-                xs.append(P.transform_points(np.asarray(self.graph.estimate[j]), pts))
+                xs.append(P.transform_points(self._placed(j) if placed else np.asarray(self.graph.estimate[j]), pts))
                 ws.append(w)
         if not xs:
             return np.zeros((0, 2)), np.zeros(0)
         return np.concatenate(xs), np.concatenate(ws)
 
     def _match(self, ref_ids: Sequence[int], pts: np.ndarray, w: np.ndarray, guess, win_m: float,
-               win_rad: float, prior_cov: np.ndarray | None = None) -> MatchResult | None:
+               win_rad: float, prior_cov: np.ndarray | None = None, placed: bool = False) -> MatchResult | None:
         if len(pts) < self.p.min_points:
             return None
-        ref, rw = self._world_points(ref_ids)
+        ref, rw = self._world_points(ref_ids, placed)
         # Only the reference near where the query can land.
         q = P.transform_points(np.asarray(guess), pts)
         reach = win_m + 1.0 + win_rad * float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
@@ -354,8 +373,8 @@ class _Slam:
 
     def _loops(self, i: int) -> None:
         p = self.p
-        here = np.asarray(self.graph.estimate[i])
-        old = np.array([self.graph.estimate[j] for j in range(i - p.loop_min_gap + 1)]) if i >= p.loop_min_gap \
+        here = self._placed(i)
+        old = np.array([self._placed(j) for j in range(i - p.loop_min_gap + 1)]) if i >= p.loop_min_gap \
             else np.zeros((0, 3))
         if len(old) == 0:
             return
@@ -367,7 +386,7 @@ class _Slam:
         for k in q_ids:  # the query: recent submaps placed in the frame of submap i
             pts, _, w = self.points[k]
             if len(pts):
-                rel = P.between(here, np.asarray(self.graph.estimate[k]))
+                rel = P.between(here, self._placed(k))
                 xs.append(P.transform_points(rel, pts))
                 ws.append(w)
         if not xs:
@@ -375,7 +394,7 @@ class _Slam:
         pts, w = np.concatenate(xs), np.concatenate(ws)
         ref_ids = [k for k in range(j - 2, j + 3) if 0 <= k < i - p.loop_min_gap + 1]
         self.loop_attempts += 1
-        r = self._match(ref_ids, pts, w, here, p.loop_window_m, p.loop_window_rad)
+        r = self._match(ref_ids, pts, w, here, p.loop_window_m, p.loop_window_rad, placed=True)
         if r is None or r.fit < p.loop_min_fit:
             return
         x = np.asarray(r.pose)
@@ -384,7 +403,7 @@ class _Slam:
             return
         cov = np.array(r.cov, dtype=np.float64)
         cov[2, 2] = max(cov[2, 2], p.loop_sigma_rad_min ** 2)
-        c = Constraint(j, i, tuple(P.between(np.asarray(self.graph.estimate[j]), x)),
+        c = Constraint(j, i, tuple(P.between(self._placed(j), x)),
                        P.rotate_cov_xy(cov, x[2]), "loop", robust=True)
         self.graph.add(c)
         self.loop_constraints.append(c)
@@ -491,8 +510,39 @@ def run_slam(ms: Sequence[Measurement], odometry: np.ndarray | None = None, para
 
 
 def finish(s: _Slam) -> SlamResult:
-    """The final optimisation and the result of the submaps added so far."""
+    """The final optimisation and the result of the submaps added so far —
+    after the later passes (`passes`): the same submaps replayed, each pass
+    looking for loops from the previous pass's estimate, until the anchors
+    move less than `pass_tol_m`."""
     s.graph.optimize()
+    moves: list[float] = []
+    for _ in range(s.p.passes - 1):
+        if not s.loop_constraints:
+            break  # no loop found: a replay would find none either
+        before = _anchors(s)
+        s = _replay(s, before)
+        moves.append(float(np.sqrt(np.mean(np.sum((_anchors(s)[:, :2] - before[:, :2]) ** 2, axis=1)))))
+        if moves[-1] < s.p.pass_tol_m:
+            break
+    result = _result(s)
+    result.pass_moves_m = moves
+    return result
+
+
+def _anchors(s: _Slam) -> np.ndarray:
+    return np.array([s.graph.estimate[i] for i in range(len(s.segs))]).reshape(-1, 3)
+
+
+def _replay(prev: _Slam, prior: np.ndarray) -> _Slam:
+    """The submaps of `prev` again, their loops looked for and matched where `prior` places them."""
+    s = _Slam(prev.t, prev.odo, prev.det, prev.p, prior=prior)
+    for a, b in prev.segs:
+        s.add_submap(a, b)
+    s.graph.optimize()
+    return s
+
+
+def _result(s: _Slam) -> SlamResult:
     rejected = sum(1 for c in s.loop_constraints if s.graph.whitened_error(c) > 3.0)
     anchors = np.array([s.graph.estimate[i] for i in range(len(s.segs))]).reshape(-1, 3)
     return SlamResult(s.t, s.trajectory(), anchors, np.array([a for a, _ in s.segs], dtype=np.int64),
