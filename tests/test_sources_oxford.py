@@ -180,3 +180,29 @@ def test_real_odometry_convention_overlaps_better_than_inverse(oxford):
     print(f"median NN residual: chosen {chosen:.3f} m, inverse {inverse:.3f} m")
     assert chosen < 0.3
     assert inverse > 2 * chosen
+
+
+def test_the_navtech_profile_model_is_declared_and_the_default_map_reads_it(oxford):
+    # Navtech power is log-scaled (0.5 dB steps): read as an amplitude, its
+    # noise floor looks like targets. The source says so, `radarmap map` takes
+    # it for arc-carving, and a user's config still wins.
+    import itertools
+
+    from radarmap.mapping.carving import CarvingBackend
+    from radarmap.measurement import Measurement
+    from radarmap.pipeline.map import with_source_defaults
+    from radarmap.sources.navtech import NAVTECH_PROFILE_MODEL
+
+    assert oxford.metadata["profile_model"] == NAVTECH_PROFILE_MODEL
+    assert with_source_defaults(oxford, "arc-carving", {})["profile_noise"] == "log-power"
+    assert with_source_defaults(oxford, "arc-carving", {"profile_noise": "amplitude"})["profile_noise"] == "amplitude"
+    assert with_source_defaults(oxford, "thesis", {}) == {}
+    scan = [m for m in itertools.islice(oxford.measurements(), 400) if isinstance(m, Measurement)]
+    profiles, range_m = np.stack([m.profile for m in scan]), np.asarray(scan[0].range_m)
+
+    def far_detections(params):
+        t = CarvingBackend(0.05, params).targets_profiles(range_m, profiles, None)
+        return int((np.asarray(t["range_m"]) > 100.0).sum())
+
+    # One scan: beyond 100 m there is little to see; the amplitude reading finds ten times as much there.
+    assert 10 * far_detections(with_source_defaults(oxford, "arc-carving", {})) < far_detections({})

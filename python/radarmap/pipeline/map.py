@@ -150,7 +150,7 @@ def run_map(
     from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     console = console or Console(stderr=True)
-    mapper = Mapper(resolution_m=resolution_m, algorithm=algorithm, **(params or {}))
+    mapper = Mapper(resolution_m=resolution_m, algorithm=algorithm, **with_source_defaults(source, algorithm, params))
     overlays = _Overlays()
     total = None
     try:
@@ -239,6 +239,17 @@ def _jsonable(v: Any) -> Any:
 def _plain(d: dict[str, Any]) -> dict[str, Any]:
     """YAML-safe copy (numpy scalars → Python)."""
     return {k: (v.item() if hasattr(v, "item") else v) for k, v in d.items()}
+
+
+def with_source_defaults(source: Any, algorithm: str, params: dict[str, Any] | None) -> dict[str, Any]:
+    """`params` over the source's own mapper defaults: a spinning radar's
+    profiles are log power (its `profile_model`), which arc-carving must read
+    through that noise model; the user's config wins where it sets a key."""
+    params = dict(params or {})
+    if algorithm != "arc-carving":
+        return params
+    model = (getattr(source, "metadata", None) or {}).get("profile_model") or {}
+    return {**model, **params}
 
 
 def map_options(algorithm: str | None, resolution_m: float | None, config: Path | None,

@@ -29,6 +29,12 @@ from radarmap.measurement import Measurement, Pose2D, SensorMount
 from radarmap.pose_interp import interpolate_poses
 from radarmap.sources.base import Source, Trajectory
 
+# How a mapper reads a Navtech profile (arc-carving's noise model): the 8-bit
+# power is in 0.5 dB steps, so one unit of value/255 is 127.5 dB of log power.
+# Declared in every Navtech source's metadata (`profile_model`); `radarmap map`
+# uses it unless the user's config sets these parameters.
+NAVTECH_PROFILE_MODEL = {"profile_noise": "log-power", "profile_db_per_unit": 127.5}
+
 POSE_MODES = ("truth", "none")
 
 
@@ -113,6 +119,7 @@ class NavtechPolarSource(Source):
             frame=("world (see world_origin)" if self.has_poses()
                    else "sensor (no poses: every scan at the origin)"),
             mount_xyz_yaw=[self.mount.x_m, self.mount.y_m, self.mount.z_m, self.mount.yaw_rad],
+            profile_model=dict(NAVTECH_PROFILE_MODEL),
         )
         self.metadata.update(extra)
 

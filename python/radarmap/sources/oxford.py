@@ -56,6 +56,7 @@ from radarmap.errors import LogError
 from radarmap.measurement import Measurement, Pose2D, SensorMount
 from radarmap.pose_interp import interpolate_poses
 from radarmap.sources.base import Source, Trajectory, register_source, slice_bounds
+from radarmap.sources.navtech import NAVTECH_PROFILE_MODEL
 from radarmap.sources.timebase import StampOrder
 
 ENCODER_SIZE = 5600
@@ -215,6 +216,7 @@ class OxfordRadarSource(Source):
             bin_m=self.bin_m, range_offset="bin centre: (i + 0.5)·bin_m",
             beamwidth_rad=self.beamwidth_rad, t0_us=self.t0_us,
             ground_truth=self._has_gt, sensor="Navtech CTS350-X",
+            profile_model=dict(NAVTECH_PROFILE_MODEL),
         )
 
     def scan(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -21,6 +21,7 @@ import numpy as np
 from radarmap.eval.grid import Grid
 from radarmap.eval.metrics import OCCUPIED_THRESH
 from radarmap.measurement import Measurement
+from radarmap.sources.navtech import NAVTECH_PROFILE_MODEL
 
 RESOLUTION_M = 0.1
 OXFORD_RESOLUTION_M = 0.25
@@ -30,9 +31,8 @@ OXFORD_BIN_M = 0.0438  # Navtech range bin
 # IGEP defaults (4-bin sharpening, 3 × median threshold) find no target in it.
 # A 32-bin (1.4 m) sharpening window and a fixed 0.05 threshold find ≈ 9 per azimuth.
 OXFORD_PARAMS = {"sharpen_bins": 32, "threshold": 0.05, "r_max_m": OXFORD_MAX_RANGE_M}
-# arc-carving reads the same profile through its log-power noise model: the
-# 8-bit Navtech power is in 0.5 dB steps, so one unit of value/255 is 127.5 dB.
-OXFORD_CARVING_PARAMS = {"profile_noise": "log-power", "profile_db_per_unit": 127.5}
+# arc-carving reads the same profile through the Navtech sources' log-power noise model.
+OXFORD_CARVING_PARAMS = dict(NAVTECH_PROFILE_MODEL)
 CARMEN_LOGS = ("intel", "aces", "seattle", "freiburg-101")
 OXFORD_DIR = "oxford-radar-tiny"
 # Scenes that repeat another scene's drive with a sweeping sensor (the sweeping claim).
