@@ -544,7 +544,7 @@ def _replay(prev: _Slam, prior: np.ndarray) -> _Slam:
 
 def _result(s: _Slam) -> SlamResult:
     rejected = sum(1 for c in s.loop_constraints if s.graph.whitened_error(c) > 3.0)
-    anchors = np.array([s.graph.estimate[i] for i in range(len(s.segs))]).reshape(-1, 3)
+    anchors = _anchors(s)
     return SlamResult(s.t, s.trajectory(), anchors, np.array([a for a, _ in s.segs], dtype=np.int64),
                       s.odo is not None, s.gaps(), matches=s.matches, loops_accepted=len(s.loop_constraints) - rejected,
                       loops_rejected=rejected, loop_attempts=s.loop_attempts, loops_at_window_edge=s.loops_at_window_edge,

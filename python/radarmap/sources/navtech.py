@@ -50,8 +50,6 @@ def no_poses_error(path: Path, what: str) -> LogError:
                     f"(CLI: --poses none) to map each scan in the sensor frame")
 
 
-
-
 def sorted_unique_times(t_ns: np.ndarray, poses: np.ndarray, path: Path) -> tuple[np.ndarray, np.ndarray]:
     """Ground truth sorted by time; repeated stamps keep their first row."""
     order = np.argsort(t_ns, kind="stable")

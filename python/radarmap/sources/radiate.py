@@ -55,7 +55,6 @@ import numpy as np
 
 from radarmap.errors import LogError
 from radarmap.measurement import LaserScan, Measurement, Pose2D
-from radarmap.pose_interp import interpolate_poses
 from radarmap.sources.base import register_source
 from radarmap.sources.navtech import (
     NavtechPolarSource,
@@ -262,14 +261,10 @@ class RadiateSource(NavtechPolarSource):
     def laser_scans(self) -> Iterator[LaserScan]:
         mx, my, myaw = self.lidar_mount
         for t_ns, path in self._lidar:
-            if self.has_poses():
-                lo = self._pose_t_ns[0] - self.max_extrapolation_ns
-                hi = self._pose_t_ns[-1] + self.max_extrapolation_ns
-                if not lo <= t_ns <= hi:
-                    continue
-                p = interpolate_poses(np.array([t_ns]), self._pose_t_ns, self._poses)[0]
-            else:
-                p = np.zeros(3)
+            at = self.poses_at(np.array([t_ns], dtype=np.int64))  # None: too far outside the ground truth
+            if at is None:
+                continue
+            p = at[0]
             c, s = math.cos(p[2]), math.sin(p[2])
             robot = Pose2D(float(p[0] + c * mx - s * my), float(p[1] + s * mx + c * my),
                            float(math.remainder(p[2] + myaw, 2 * math.pi)))

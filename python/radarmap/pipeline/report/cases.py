@@ -178,7 +178,7 @@ def swept_carmen_case(case: Case, log: Path, budget: Budget, work_dir: Path, swe
 
 
 def carmen_drive(log: Path, grid: Grid, budget: Budget, work_dir: Path,
-                  sweep_deg: float | None) -> tuple[list[Measurement], float]:
+                 sweep_deg: float | None) -> tuple[list[Measurement], float]:
     """The simulated radar's measurements along the log's corrected drive through
     the walls of `grid`, and the seconds the simulation took."""
     from radarmap.pipeline.carmen_scene import carmen_scene
