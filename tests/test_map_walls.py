@@ -277,3 +277,18 @@ def test_write_map_of_other_algorithms_writes_no_walls(tmp_path):
         paths = write_map(out, MapData(m.resolution_m, m.origin_xy_m, m.layers, algorithm=algorithm))
         assert "walls" not in paths and not (out / "walls.geojson").exists()
         assert {p.name for p in paths.values()} == {"map.yaml", "map.pgm", "map.npz", "map.png"}
+
+
+def test_the_picture_shows_the_known_cells_and_the_trajectory_not_every_touched_cell():
+    # A 40 m array (a look without echoes touches cells out to its maximum
+    # range) of which a 4 m room is known; the trajectory leaves the room.
+    res, n = 0.1, 400
+    occ = np.full((n, n), 0.5, dtype=np.float32)
+    known = np.zeros((n, n), dtype=bool)
+    known[100:140, 200:240] = True  # x 0 … 4 m, y −10 … −6 m with the origin at (−20, −20)
+    m = MapData(res, (-20.0, -20.0), {"occupancy": occ, "known": known},
+                overlays={"trajectory_xy_m": np.array([[1.0, -8.0], [6.0, -8.0]])})
+    assert m.view_extent_m(margin_m=1.0) == pytest.approx((-1.0, 7.0, -11.0, -5.0))
+    assert m.view_extent_m(margin_m=30.0) == pytest.approx(m.extent_m()), "never beyond the array"
+    nothing = MapData(res, (0.0, 0.0), {"occupancy": occ, "known": np.zeros_like(known)})
+    assert nothing.view_extent_m() == nothing.extent_m()

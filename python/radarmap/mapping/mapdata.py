@@ -45,3 +45,25 @@ class MapData:
         h, w = self.shape
         x0, y0 = self.origin_xy_m
         return (x0, x0 + w * self.resolution_m, y0, y0 + h * self.resolution_m)
+
+    def view_extent_m(self, margin_m: float = 1.0) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) worth drawing: the known cells and the
+        trajectory, `margin_m` round them, within the array. The array spans
+        every cell a beam touched, mostly with too little evidence to be known
+        (a look without echoes claims free space out to its maximum range), so
+        the picture would otherwise be mostly unknown grey."""
+        full = self.extent_m()
+        rows, cols = np.nonzero(np.asarray(self.known, dtype=bool))
+        if rows.size == 0:
+            return full
+        res = self.resolution_m
+        x0, y0 = self.origin_xy_m
+        xs = [x0 + cols.min() * res, x0 + (cols.max() + 1) * res]
+        ys = [y0 + rows.min() * res, y0 + (rows.max() + 1) * res]
+        traj = self.overlays.get("trajectory_xy_m")
+        if traj is not None and len(traj):
+            t = np.asarray(traj, dtype=np.float64).reshape(-1, 2)
+            xs += [float(t[:, 0].min()), float(t[:, 0].max())]
+            ys += [float(t[:, 1].min()), float(t[:, 1].max())]
+        return (max(full[0], min(xs) - margin_m), min(full[1], max(xs) + margin_m),
+                max(full[2], min(ys) - margin_m), min(full[3], max(ys) + margin_m))

@@ -42,6 +42,13 @@ def write_comparison_png(path: Path, map_npz: Path, scene_dict: dict, title: str
     ax_map.set_xlabel("x [m]")
     ax_map.set_ylabel("y [m]")
     draw_floor_plan(ax_plan, scene_dict, trajectory_xy_m=traj)
+    # Both panels show what the map knows and the whole floor plan.
+    v0, v1, u0, u1 = m.view_extent_m()
+    (p0, q0), (p1, q1) = ax_plan.dataLim.get_points()
+    xl, yl = (min(v0, p0 - 0.5), max(v1, p1 + 0.5)), (min(u0, q0 - 0.5), max(u1, q1 + 0.5))
+    ax_map.set_xlim(*xl)
+    ax_map.set_ylim(*yl)
+    fig.set_size_inches(13, min(max(6.5 * (yl[1] - yl[0]) / max(xl[1] - xl[0], 1e-9), 3.0), 13.0) + 1.2)
     ax_plan.set_title("scene floor plan (ground truth)")
     fig.suptitle(title)
     fig.tight_layout()

@@ -57,7 +57,8 @@ def write_png(
     """The map picture; `walls` (from radarmap.mapping.walls.extract_walls) are drawn on top."""
     h, w = m.shape
     x0, x1, y0, y1 = m.extent_m()
-    aspect = (y1 - y0) / max(x1 - x0, 1e-9) if w and h else 1.0
+    v0, v1, u0, u1 = m.view_extent_m()
+    aspect = (u1 - u0) / max(v1 - v0, 1e-9) if w and h else 1.0
     width_in = 8.0
     fig = Figure(figsize=(width_in, min(max(width_in * aspect, 3.0), 16.0) + 0.8), dpi=150)
     FigureCanvasAgg(fig)
@@ -88,8 +89,8 @@ def write_png(
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")
     if w and h:
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
+        ax.set_xlim(v0, v1)
+        ax.set_ylim(u0, u1)
     ax.set_title(title or f"{m.algorithm or 'map'} — {m.resolution_m * 100:g} cm cells")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper right", fontsize=7)
