@@ -54,7 +54,11 @@ def main() -> None:
     ap.add_argument("case", help="a building case of `radarmap report` (e.g. aces, freiburg-101, atrium-sweep)")
     ap.add_argument("--algorithm", default="arc-carving")
     ap.add_argument("-o", "--out", type=Path, required=True, help="PNG to write")
+    ap.add_argument("--params", default="", help="KEY=VALUE,... on top of the case's parameters")
     args = ap.parse_args()
+    from score_variants import parse_variant
+
+    extra = parse_variant(f"x:{args.params}")[1]
     table = [d for d in case_table(FULL, shared_data_dir()) if d.kind != "oxford"]
     found = [d for d in table if d.name == args.case]
     if not found:
@@ -64,7 +68,8 @@ def main() -> None:
         sys.exit(f"map_errors: {note}")
     with tempfile.TemporaryDirectory() as work:
         case = build_case(found[0], FULL, Path(work))
-        grid = build_map(case.measurements, args.algorithm, case_params(case, args.algorithm), case.resolution_m)
+        grid = build_map(case.measurements, args.algorithm, {**case_params(case, args.algorithm), **extra},
+                         case.resolution_m)
     img, counts = error_image(case, grid)
     t = case.truth
     (ox, oy), (h, w), r = t.origin_xy_m, t.p.shape, t.resolution_m
@@ -75,6 +80,10 @@ def main() -> None:
                  f"missed {counts['missed']} (dark blue) cells\nlight blue: truth not scored; grey: free")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
+    # The scored region: within NEAR_M of the trajectory.
+    lo, hi = case.trajectory_xy_m.min(axis=0) - NEAR_M, case.trajectory_xy_m.max(axis=0) + NEAR_M
+    ax.set_xlim(max(lo[0], ox), min(hi[0], ox + w * r))
+    ax.set_ylim(max(lo[1], oy), min(hi[1], oy + h * r))
     with atomic_path(args.out) as tmp:
         fig.savefig(tmp, dpi=80, bbox_inches="tight", format="png")
     print(f"{args.out}: {counts}")

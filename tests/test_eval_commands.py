@@ -147,3 +147,18 @@ def test_report_quick_end_to_end(tmp_path):
         assert f"| {label} |" in text
     assert "| entrance-hall | thesis |" in text and "| atrium-sweep | bayes |" in text
     assert (tmp_path / "entrance-hall.png").is_file()
+
+
+def test_report_claims_show_a_near_miss_as_a_miss_and_no_false_line_of_sight_ceiling():
+    from radarmap.pipeline.report.claims import default_claims
+
+    def rows(recall: float) -> list[dict]:
+        return [{"case": "atrium", "kind": "scene", "algorithm": "arc-carving", "f1": 0.83729, "recall": recall,
+                 "visible_recall": 0.606, "hole_fraction": 0.0},
+                {"case": "atrium", "kind": "scene", "algorithm": "thesis", "f1": 0.68734}]
+
+    claim = default_claims(rows(0.74))[0]
+    assert "does not hold" in claim and "0.83729 vs thesis 0.687 (needs 0.83734" in claim, claim
+    # The map found more walls than the beams had line of sight to (through glass): no ceiling.
+    assert "line of sight" not in claim
+    assert "a perfect map of those scores 0.755" in default_claims(rows(0.55))[0]

@@ -200,8 +200,9 @@ def test_a_mirror_ghost_behind_a_metal_wall_is_not_marked_occupied(passes: int, 
 def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
     # A glass pane 20° off the sensor's line of sight (specular: it returns
     # little that way) in front of a brick wall, whose echo is the stronger.
-    # With occluded_weight 0 an echo behind the mapped pane counts only through
-    # transparent_ratio: without it the wall is almost lost, with it it is mapped.
+    # With occluded_weight 0 and every mapped reflector an occluder, an echo
+    # behind the mapped pane counts only through transparent_ratio: without it
+    # the wall is almost lost, with it it is mapped.
     slope = 0.36
     scene = {"walls": [{"material": "glass", "thickness": 0.01, "points": [[0, 1.5], [12, 1.5 + 12 * slope]]},
                        {"material": "brick", "thickness": 0.2, "points": [[-6, 7], [16, 7]]}],
@@ -209,7 +210,7 @@ def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
              "sensor": {**SENSOR, "rate_hz": 40}}
 
     def columns(**params) -> tuple[int, int]:
-        mapper = _map(scene, occluded_weight=0.0, **params)
+        mapper = _map(scene, **{"occluded_weight": 0.0, "occluder_seen_sigma": 0.0, **params})
         layers = mapper.layers()
         x0, y0 = mapper.origin_xy_m
         rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
@@ -223,6 +224,11 @@ def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
     assert pane_off > 20 and pane_on == pane_off, "the pane is mapped either way"
     assert wall_on > 3 * wall_off, f"wall columns {wall_on} with the rule, {wall_off} without"
     assert wall_on * RES_M > 6.0, "the wall is mapped over more than 6 m"
+    # The pane faces the beam within 34° yet returned nothing to most looks, so
+    # by default (occluder_seen_sigma) it does not occlude them: the wall shows
+    # without the transparency rule.
+    pane_seen, wall_seen = columns(occluder_seen_sigma=0.5)
+    assert pane_seen > 20 and wall_seen > 3 * wall_off, f"wall columns {wall_seen}, {wall_off} with every occluder"
 
 
 def test_a_wall_seen_perpendicularly_then_at_grazing_incidence_keeps_no_holes() -> None:

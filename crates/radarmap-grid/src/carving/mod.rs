@@ -443,6 +443,40 @@ mod tests {
     }
 
     #[test]
+    fn a_facing_reflector_occludes_only_where_the_look_saw_it() {
+        // Many looks map a wall at y = 3 (facing them). Probe looks along the
+        // same line report an echo at 1.5 m and a later one at 7 m: with the
+        // rule, those that did not see the wall at 3 m are not occluded by it
+        // (to them the mapped cells are another view's flank or ghost), those
+        // that did see it are, as every probe is without the rule.
+        let res = 0.05;
+        let wall = [Echo { range_m: 3.0, sigma_m: 0.02, weight: 1.0 }];
+        let unseen =
+            [Echo { range_m: 1.5, sigma_m: 0.02, weight: 1.0 }, Echo { range_m: 7.0, sigma_m: 0.03, weight: 0.5 }];
+        let seen = [
+            Echo { range_m: 1.5, sigma_m: 0.02, weight: 1.0 },
+            Echo { range_m: 3.0, sigma_m: 0.02, weight: 0.5 },
+            Echo { range_m: 7.0, sigma_m: 0.03, weight: 0.5 },
+        ];
+        let behind = |seen_sigma: f64, probe: &[Echo]| {
+            let params = CarvingParams { occluder_seen_sigma: seen_sigma, ..Default::default() };
+            let mut m = CarvingMapper::new(res, params).unwrap();
+            for i in 0..200 {
+                m.integrate(&look(-0.5 + i as f64 * 0.005, 0.0, std::f64::consts::FRAC_PI_2, &wall)).unwrap();
+            }
+            for _ in 0..20 {
+                m.integrate(&look(0.0, 0.0, std::f64::consts::FRAC_PI_2, probe)).unwrap();
+            }
+            m.refine();
+            cell(&m.export(), 0.01, 7.0, res).0
+        };
+        let (off, on) = (behind(0.0, &unseen), behind(0.5, &unseen));
+        assert!(off > 0.0 && on > 5.0 * off, "behind an unseen facing reflector: {on} with the rule, {off} without");
+        let (off, on) = (behind(0.0, &seen), behind(0.5, &seen));
+        assert!((on - off).abs() <= 1e-6 * off.max(1e-6), "behind a reflector the look saw: {on} against {off}");
+    }
+
+    #[test]
     fn bad_looks_are_skipped_and_named() {
         let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
         assert_eq!(m.integrate(&look(f64::NAN, 0.0, 0.0, &[])), Err("non_finite_pose"));

@@ -13,6 +13,11 @@ use crate::tiles::{cell_in_tile, TILE_SHIFT};
 /// A mirror image this close to the sensor is the robot's own double bounce.
 const ROBOT_RADIUS_M: f64 = 0.5;
 
+/// A mapped reflector whose orientation (its best bin's centre) lies within
+/// 1.5 bins (±34°) of a ray's line of sight faces it: the ray's bin and its two
+/// neighbours, the orientations `interpret_evidence` weighs a view against.
+const FACING_RAD: f64 = 1.5 * std::f64::consts::PI / super::ORIENTATION_BINS as f64;
+
 /// Rays across the beam for the occlusion test of later echoes.
 const OCCLUSION_RAYS: usize = 9;
 
@@ -85,6 +90,22 @@ impl CarvingMapper {
     /// Marches OCCLUSION_RAYS rays across the beam out to `r_to_m` and notes
     /// where each first meets a mapped reflector.
     pub(super) fn occlusion(&self, look: &Look, r_to_m: f64) -> (Occlusion, RayGeometry) {
+        let seen_k = self.params.occluder_seen_sigma;
+        let spread = super::RangeSpread::new(self.resolution_m, look.beamwidth_rad);
+        // With `occluder_seen_sigma`: the range windows of the look's own echoes (an
+        // off-centre ray meets a wall across the beam up to r / cos(h) away).
+        let inv_cos = 1.0 / (0.5 * look.beamwidth_rad).cos();
+        let seen: Vec<(f64, f64)> = if seen_k > 0.0 {
+            look.echoes
+                .iter()
+                .map(|e| {
+                    let slack = seen_k * spread.sigma(e) + self.resolution_m;
+                    (e.range_m - slack, e.range_m * inv_cos + slack)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let h = 0.5 * look.beamwidth_rad;
         let res = self.resolution_m;
         let step = res;
@@ -109,7 +130,14 @@ impl CarvingMapper {
                 };
                 last = Some((tk, tile));
                 let cell = cell_in_tile(col, row);
-                if let Some(n) = tile.and_then(|t| t.normal(cell)) {
+                let unseen = |n: f32| {
+                    // A reflector facing the ray (its orientation within `FACING_RAD`
+                    // of the line of sight) would have returned an echo at its range.
+                    let d = (a - n as f64).rem_euclid(std::f64::consts::PI);
+                    let facing = d.min(std::f64::consts::PI - d) <= FACING_RAD;
+                    seen_k > 0.0 && facing && !seen.iter().any(|&(lo, hi)| t >= lo && t <= hi)
+                };
+                if let Some(n) = tile.and_then(|t| t.normal(cell)).filter(|&n| !unseen(n)) {
                     range_m[k] = t as f32;
                     let (ns, nc) = (n as f64).sin_cos();
                     normal_xy[k] = (nc, ns);

@@ -44,6 +44,15 @@ pub struct CarvingParams {
     /// against its occluders (order-independent, tile-exact); 1: online, each
     /// echo against the map as the looks before it left it.
     pub passes: u32,
+    /// A mapped reflector that faces a ray (its orientation within ±1.5
+    /// orientation bins of the line of sight) occludes a later echo on that
+    /// ray only where the look itself has an echo at its range: a reflector
+    /// that faces the beam returns, so one the look did not see there is most
+    /// likely another view's arc flank or ghost, not a wall. The range slack,
+    /// in the echo's range spread σ (plus one cell, and out to r / cos(h) for
+    /// the beam's edge); 0 = off (every mapped reflector occludes). Reflectors
+    /// seen obliquely occlude without an echo (they block but do not return).
+    pub occluder_seen_sigma: f64,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
 }
@@ -60,6 +69,7 @@ impl Default for CarvingParams {
             transparent_ratio: 0.0,
             evidence_floor: 0.01,
             passes: 2,
+            occluder_seen_sigma: 0.5,
             no_target: NoTarget::Free,
         }
     }
@@ -75,6 +85,7 @@ pub const CARVING_KEYS: &[&str] = &[
     "transparent_ratio",
     "evidence_floor",
     "passes",
+    "occluder_seen_sigma",
     "no_target",
 ];
 
@@ -111,6 +122,7 @@ impl CarvingParams {
                     _ => return Err(Error::invalid("passes", v, "1, 2 or 3")),
                 }
             }
+            "occluder_seen_sigma" => self.occluder_seen_sigma = num(0.0, 100.0, "a number of σ, 0 (off) … 100")?,
             "share_by_belief" => self.share_by_belief = flag(name, v)?,
             "transparent_ratio" => self.transparent_ratio = num(0.0, 1000.0, "a power ratio, 0 (off) … 1000")?,
             "no_target" => {
@@ -140,6 +152,7 @@ impl CarvingParams {
             ("transparent_ratio", ParamValue::Num(self.transparent_ratio)),
             ("evidence_floor", ParamValue::Num(self.evidence_floor)),
             ("passes", ParamValue::Num(self.passes as f64)),
+            ("occluder_seen_sigma", ParamValue::Num(self.occluder_seen_sigma)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }

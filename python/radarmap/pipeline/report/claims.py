@@ -36,12 +36,23 @@ def _scored_cases(rows: list[dict]) -> list[str]:
 
 
 def _reach(rows: list[dict], case: str, need: float) -> str:
-    """A note when even a perfect map of the walls in the beam's line of sight scores below `need`."""
+    """A note when even a perfect map of the walls in the beam's line of sight
+    scores below `need` — unless the map already finds more than those (walls
+    seen through glass), when line of sight is no ceiling."""
     v = _get(rows, case, "arc-carving", "visible_recall")
-    if v is None or not math.isfinite(v) or max_f1(v) >= need:
+    r = _get(rows, case, "arc-carving", "recall")
+    if v is None or not math.isfinite(v) or max_f1(v) >= need or (r is not None and r > v):
         return ""
     return (f"; the beams had line of sight to {100 * v:.0f} % of its truth walls: a perfect map of those "
             f"scores {max_f1(v):.3f}")
+
+
+def _pair(value: float, need: float) -> tuple[str, str]:
+    """Both figures with 3 decimals, or more where 3 would show a miss as equal."""
+    digits = 3
+    while digits < 6 and value < need - 1e-9 and f"{value:.{digits}f}" == f"{need:.{digits}f}":
+        digits += 1
+    return f"{value:.{digits}f}", f"{need:.{digits}f}"
 
 
 def default_claims(rows: list[dict], defs: list[CaseDef] | None = None) -> list[str]:
@@ -53,8 +64,8 @@ def default_claims(rows: list[dict], defs: list[CaseDef] | None = None) -> list[
         return []
     need = {c: min(t + DEFAULT_F1_MARGIN, DEFAULT_F1_CAP) for c, _, t, _ in pairs}
     met = [c for c, a, _, _ in pairs if a >= need[c] - 1e-9]
-    detail = "; ".join(f"{c}: {a:.3f} vs thesis {t:.3f} (needs {need[c]:.3f}{_reach(rows, c, need[c])})"
-                       for c, a, t, _ in pairs)
+    detail = "; ".join(f"{c}: {_pair(a, need[c])[0]} vs thesis {t:.3f} (needs {_pair(a, need[c])[1]}"
+                       f"{_reach(rows, c, need[c])})" for c, a, t, _ in pairs)
     holes_ok = [c for c, _, _, h in pairs if h is not None and math.isfinite(h) and h <= DEFAULT_MAX_HOLE_FRACTION]
     mean_f1 = float(np.mean([a for _, a, _, _ in pairs]))
     hole_detail = "; ".join(f"{c}: {100 * h:.1f} %" for c, _, _, h in pairs if h is not None and math.isfinite(h))
