@@ -158,3 +158,30 @@ def test_a_detector_failure_is_reported_not_swallowed(monkeypatch):
     assert msg is not None  # the live view goes on
     status = state.status()
     assert status["detector_failures"] == 1 and "detector exploded" in status["detector_error"]
+
+
+def test_the_live_map_is_read_outside_the_state_lock(monkeypatch):
+    # Reading arc-carving's evidence into a map is most of a redraw's time; the
+    # state lock is held only to copy the evidence, so ingest goes on meanwhile.
+    from radarmap.gui.state import GuiState
+    from radarmap.mapping import carving
+
+    config, records = indoor_records(2.0)
+    state = GuiState()
+    state.set_config(config, 0)
+    for r in records:
+        state.ingest(r, quiet=True)
+    other_thread_got_lock: list[bool] = []
+    real = carving.interpret_evidence
+
+    def probing(*args, **kwargs):
+        t = threading.Thread(target=lambda: other_thread_got_lock.append(
+            state.lock.acquire(timeout=2.0) and (state.lock.release() or True)))
+        t.start()
+        t.join()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(carving, "interpret_evidence", probing)
+    image = state.map_image()
+    assert image is not None and image["known_cells"] > 0
+    assert other_thread_got_lock == [True], "the lock was held while the map was read"

@@ -350,7 +350,9 @@ class GuiState:
             version = self.map_version
             if self._map_cache is not None and self._map_cache[0] == version:
                 return self._map_cache[1]
-            m = self.map_data(overlays=False)
+            # Copy the mapper's state under the lock; read it into a map after.
+            read = self.mapper.map_deferred() if self.mapper.stats.get("integrated", 0) else None
+        m = read() if read is not None else None
         if m is None or not all(m.shape):
             return None
         from PIL import Image

@@ -14,7 +14,7 @@ docs/mapper.md explains every parameter.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -285,9 +285,18 @@ class CarvingBackend:
 
     def export(self, preview: bool = False) -> dict[str, Any]:
         """The layers; `preview`: of the first pass alone (no second pass run for it)."""
+        return self.export_deferred(preview)()
+
+    def export_deferred(self, preview: bool = False) -> Callable[[], dict[str, Any]]:
+        """A copy of the evidence now, read into layers when the returned function
+        is called: a live viewer copies under its lock and reads (the costly
+        part) after releasing it."""
         if not preview:
             self.finish()
         e = self.grid.export()
+        return lambda: self._read(e)
+
+    def _read(self, e: dict[str, Any]) -> dict[str, Any]:
         res = self.resolution_m
         layers = interpret_evidence(e["hit"], e["free"], **self.interp)
         if e["hit"].shape[0] == 0:

@@ -4,7 +4,7 @@ octomap (Python) mappers."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -238,12 +238,22 @@ class Mapper:
         without running what the algorithm defers to the end (arc-carving's
         second pass: a live viewer's frequent redraws would replay every look)."""
         e = self._backend.export(preview=True) if preview and self._cache is None else self._export()
-        layers, origin = _arrays(e), _origin(e)
-        return MapData(
-            resolution_m=self._resolution_m,
-            origin_xy_m=origin,
-            layers={k: np.array(v) for k, v in layers.items()},
-            algorithm=self.algorithm,
-            params=self.params,
-            overlays=dict(overlays or {}),
-        )
+        return self._map_data(e, self.params, overlays)
+
+    def _map_data(self, e: dict[str, Any], params: dict[str, Any], overlays: dict | None) -> MapData:
+        return MapData(resolution_m=self._resolution_m, origin_xy_m=_origin(e),
+                       layers={k: np.array(v) for k, v in _arrays(e).items()}, algorithm=self.algorithm,
+                       params=params, overlays=dict(overlays or {}))
+
+    def map_deferred(self, overlays: dict | None = None, preview: bool = False) -> Callable[[], MapData]:
+        """`map()` in two steps: what must see the mapper (a copy of its state) now,
+        the rest — arc-carving's reading of its evidence, most of the export's
+        time — when the returned function is called. A live viewer holds its
+        lock for the first step only, so measurements keep arriving meanwhile."""
+        params, overlays = self.params, dict(overlays or {})
+        deferred = getattr(self._backend, "export_deferred", None)
+        if self._cache is None and deferred is not None:
+            read = deferred(preview)
+            return lambda: self._map_data(read(), params, overlays)
+        m = self.map(overlays, preview)
+        return lambda: m
