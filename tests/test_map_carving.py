@@ -156,6 +156,24 @@ def test_a_wall_seen_from_several_positions_is_one_thin_wall_at_its_place(passes
         assert not np.any(known[behind] & (p[behind] >= 0.65))
 
 
+def test_the_ground_the_robot_drove_over_is_free_and_nothing_else_changes() -> None:
+    # The side-facing sensor never looks at its own path; the robot was there.
+    on, off = _map(WALL_SCENE), _map(WALL_SCENE, traversed_radius_m=0.0)
+    for x in (3.0, 5.0, 7.0):
+        ys, p, known = _column(on, x)
+        path = np.abs(ys) <= 0.1
+        assert np.all(known[path] & (p[path] <= 0.196)), f"path at x = {x}: p {p[path]}"
+        far = (ys < -0.4) & (ys > -2.0)  # behind the sensor, beyond the footprint: never seen
+        assert not np.any(known[far] & (p[far] <= 0.196))
+        ys0, p0, known0 = _column(off, x)
+        path0 = np.abs(ys0) <= 0.1  # (outside the map altogether: nothing painted it)
+        assert not np.any(known0[path0] & (p0[path0] <= 0.196)), "free only by traversal"
+        wall = lambda y, q, k: y[k & (q >= 0.65)]  # noqa: E731
+        assert np.array_equal(wall(ys, p, known), wall(ys0, p0, known0)), "the walls are the same"
+    with pytest.raises(InputError, match="traversed_radius_m"):
+        Mapper(RES_M, traversed_radius_m=-1)
+
+
 def _occupied_distances(mapper: Mapper, x: float, y: float) -> np.ndarray:
     layers = mapper.layers()
     rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))

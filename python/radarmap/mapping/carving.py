@@ -20,6 +20,7 @@ import numpy as np
 
 from radarmap._core import CarvingMapper, detect_targets_profiles, detect_targets_raw
 from radarmap.errors import InputError
+from radarmap.mapping.traversed import SensorPath, traversed_mask
 
 # Front end: OS-CFAR at Pfa per independent range cell; Hann-windowed ramps
 # zero-padded 4×; guard = Hann's ±2-bin main lobe; 8 training cells a side.
@@ -31,6 +32,9 @@ FRONT_END_DEFAULTS: dict[str, Any] = {
 # (`full_free_bins` of the 8 orientation bins = 90° for a fully free cell).
 INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
                                       "lam": 0.3, "lam_other": 0.05, "thin": True}
+# Cells within this of the sensor's path are free: the robot was there
+# (radarmap.mapping.traversed; 0 = off).
+TRAVERSED_DEFAULTS: dict[str, Any] = {"traversed_radius_m": 0.2}
 # Profiles that come without raw IF (a server's block profile, a ROS bag's, a
 # Navtech azimuth): their noise model; each echo's weight relative to the
 # strongest of its measurement, and the floor below which an echo is dropped
@@ -42,7 +46,8 @@ PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_pe
 
 
 def default_params() -> dict[str, Any]:
-    return {**FRONT_END_DEFAULTS, **dict(CarvingMapper.default_params()), **INTERPRET_DEFAULTS, **PROFILE_DEFAULTS}
+    return {**FRONT_END_DEFAULTS, **dict(CarvingMapper.default_params()), **INTERPRET_DEFAULTS, **PROFILE_DEFAULTS,
+            **TRAVERSED_DEFAULTS}
 
 
 def _split(params: dict[str, Any]) -> tuple[dict, dict, dict, dict]:
@@ -52,7 +57,7 @@ def _split(params: dict[str, Any]) -> tuple[dict, dict, dict, dict]:
     # The grid takes numbers and names; a flag travels as 0 / 1.
     grid = {k: (float(v) if isinstance(v, bool) else v) for k, v in params.items() if k in grid_keys}
     interp = {k: params.get(k, v) for k, v in INTERPRET_DEFAULTS.items()}
-    prof = {k: params.get(k, v) for k, v in PROFILE_DEFAULTS.items()}
+    prof = {k: params.get(k, v) for k, v in {**PROFILE_DEFAULTS, **TRAVERSED_DEFAULTS}.items()}
     return fe, grid, interp, prof
 
 
@@ -85,6 +90,9 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
     floor = prof["echo_floor_db"]
     if isinstance(floor, bool) or not isinstance(floor, (int, float)) or not -200.0 <= floor <= 0.0:
         raise InputError(f"echo_floor_db: {floor!r} is invalid (expected a number of dB −200 … 0; −200 keeps every echo)")
+    radius = prof["traversed_radius_m"]
+    if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not 0.0 <= radius <= 5.0:
+        raise InputError(f"traversed_radius_m: {radius!r} is invalid (expected a distance 0 … 5 m; 0 = off)")
     if prof["profile_noise"] not in ("amplitude", "log-power"):
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
@@ -214,6 +222,7 @@ class CarvingBackend:
         _check_interpret(self.interp, self.prof)
         self.grid = CarvingMapper(resolution_m, grid)
         self._dirty = False
+        self._path = SensorPath()
         self._fe_kwargs = {k: (int(v) if k in ("padding", "guard_bins", "training_bins") else float(v))
                            for k, v in self.fe.items()}
 
@@ -250,6 +259,7 @@ class CarvingBackend:
         n = xy.shape[0]
         vec = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))  # noqa: E731
         self._dirty = True
+        self._path.add(xy)
         targets = strong_echoes(targets, float(self.prof["echo_floor_db"]))
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
@@ -294,13 +304,21 @@ class CarvingBackend:
         if not preview:
             self.finish()
         e = self.grid.export()
-        return lambda: self._read(e)
+        path = self._path.snapshot()
+        return lambda: self._read(e, path)
 
-    def _read(self, e: dict[str, Any]) -> dict[str, Any]:
+    def _read(self, e: dict[str, Any], path_xy_m: np.ndarray) -> dict[str, Any]:
         res = self.resolution_m
         layers = interpret_evidence(e["hit"], e["free"], **self.interp)
         if e["hit"].shape[0] == 0:
             layers = {k: np.zeros((0, 0), dtype=v.dtype) for k, v in layers.items()}
+        else:
+            # The robot's own path is free, unless a reflector was seen there.
+            been = traversed_mask(path_xy_m, int(e["col_min"]), int(e["row_min"]), layers["occupancy"].shape, res,
+                                  float(self.prof["traversed_radius_m"])) & (layers["hit_weight"] < KNOWN_MIN_EVIDENCE)
+            layers["occupancy"] = np.where(been, np.minimum(layers["occupancy"], self.interp["p_free_floor"]),
+                                           layers["occupancy"]).astype(np.float32)
+            layers["known"] = layers["known"] | been
         layers["origin_xy_m"] = np.array([e["col_min"] * res, e["row_min"] * res])
         return layers
 
