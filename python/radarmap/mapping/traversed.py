@@ -23,11 +23,14 @@ class SensorPath:
         xy = np.asarray(xy_m, dtype=np.float64).reshape(-1, 2)
         ok = np.all(np.isfinite(xy) & (np.abs(xy) <= 1e6), axis=1)
         if ok.any():
-            self._parts.append(xy[ok].copy())
+            self._parts.append(xy[ok])  # a new array: boolean indexing copies
 
     def snapshot(self) -> np.ndarray:
-        """(n, 2) positions so far (a copy)."""
-        return np.concatenate(self._parts) if self._parts else np.zeros((0, 2))
+        """(n, 2) positions so far (not to be written to). The parts are joined
+        once here, so a live map's redraws do not join every measurement's row again."""
+        if len(self._parts) > 1:
+            self._parts = [np.concatenate(self._parts)]
+        return self._parts[0] if self._parts else np.zeros((0, 2))
 
 
 def traversed_mask(path_xy_m: np.ndarray, col_min: int, row_min: int, shape: tuple[int, int],

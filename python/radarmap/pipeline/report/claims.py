@@ -64,8 +64,9 @@ def default_claims(rows: list[dict], defs: list[CaseDef] | None = None) -> list[
         return []
     need = {c: min(t + DEFAULT_F1_MARGIN, DEFAULT_F1_CAP) for c, _, t, _ in pairs}
     met = [c for c, a, _, _ in pairs if a >= need[c] - 1e-9]
-    detail = "; ".join(f"{c}: {_pair(a, need[c])[0]} vs thesis {t:.3f} (needs {_pair(a, need[c])[1]}"
-                       f"{_reach(rows, c, need[c])})" for c, a, t, _ in pairs)
+    shown = {c: _pair(a, need[c]) for c, a, _, _ in pairs}
+    detail = "; ".join(f"{c}: {shown[c][0]} vs thesis {t:.3f} (needs {shown[c][1]}{_reach(rows, c, need[c])})"
+                       for c, _, t, _ in pairs)
     holes_ok = [c for c, _, _, h in pairs if h is not None and math.isfinite(h) and h <= DEFAULT_MAX_HOLE_FRACTION]
     mean_f1 = float(np.mean([a for _, a, _, _ in pairs]))
     hole_detail = "; ".join(f"{c}: {100 * h:.1f} %" for c, _, _, h in pairs if h is not None and math.isfinite(h))
