@@ -228,7 +228,9 @@ def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
              "sensor": {**SENSOR, "rate_hz": 40}}
 
     def columns(**params) -> tuple[int, int]:
-        mapper = _map(scene, **{"occluded_weight": 0.0, "occluder_seen_sigma": 0.0, **params})
+        # (every look a full view: this drive's 48 looks per pose cell sit at
+        # max_looks_per_pose, whose 0.93 of a view moves the wall's margin)
+        mapper = _map(scene, **{"occluded_weight": 0.0, "occluder_seen_sigma": 0.0, "max_looks_per_pose": 0, **params})
         layers = mapper.layers()
         x0, y0 = mapper.origin_xy_m
         rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
@@ -330,6 +332,29 @@ def test_the_default_map_does_not_depend_on_the_order_of_the_looks() -> None:
     assert not np.allclose(fwd3["hit_weight"], fwd["hit_weight"], rtol=1e-4, atol=1e-5), "the third pass changes the map"
     (fwd1, _), (rev1, _) = layers(recs, passes=1), layers(recs[::-1], passes=1)
     assert not np.allclose(fwd1["hit_weight"], rev1["hit_weight"], rtol=1e-4, atol=1e-5)
+
+
+def test_a_drive_recorded_ten_times_as_densely_maps_the_same() -> None:
+    # The ghost scene driven without the sweep, at 50 and at 500 measurements/s:
+    # the looks from one pose see the same geometry, ghosts included, so the
+    # denser log must not hold ten times their evidence (max_looks_per_pose).
+    scene = {**GHOST_SCENE, "sensor": {k: v for k, v in GHOST_SCENE["sensor"].items() if k != "sweep"}}
+
+    def occupied(rate_hz: float, **params) -> tuple[int, int]:
+        m = Mapper(RES_M, **params)
+        for r in _records({**scene, "sensor": {**scene["sensor"], "rate_hz": rate_hz}}):
+            m.integrate(r)
+        layers = m.layers()
+        rows, _ = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
+        ys = m.origin_xy_m[1] + (rows + 0.5) * RES_M
+        return len(ys), int(np.sum(ys > 3.3))  # all occupied cells, those behind the metal wall
+
+    (n_slow, ghosts_slow), (n_fast, ghosts_fast) = occupied(50), occupied(500)
+    assert n_slow > 200 and abs(n_fast - n_slow) <= 0.2 * n_slow, f"{n_fast} occupied cells at 500/s, {n_slow} at 50/s"
+    assert ghosts_fast <= 2 * ghosts_slow + 10, f"{ghosts_fast} cells behind the metal at 500/s, {ghosts_slow} at 50/s"
+    # Every look a full view: the denser log paints the ghosts ten times over.
+    n_off, ghosts_off = occupied(500, max_looks_per_pose=0)
+    assert n_off > 2 * n_fast and ghosts_off > 5 * max(ghosts_fast, 10), (n_off, ghosts_off)
 
 
 def test_a_map_exported_midway_and_continued_equals_one_built_at_once() -> None:

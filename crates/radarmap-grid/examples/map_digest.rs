@@ -193,6 +193,7 @@ fn carving(name: &str, kv: &[(&str, ParamValue)], n: usize) {
             min_range_m: 0.3,
             max_range_m: 12.0,
             echoes: &echoes,
+            view_weight: 1.0,
         };
         if i % 101 == 60 {
             look.min_range_m = -1.0;

@@ -171,8 +171,10 @@ impl PyCarvingMapper {
 
     /// n looks: sensor_xy_m (n, 2), bearing_rad, beamwidth_rad, min_range_m,
     /// max_range_m (n,), offsets (n + 1,) into range_m / sigma_m / weight (nearest first
-    /// within a look). Returns (integrated, skipped, cells_updated).
+    /// within a look); `view_weight` (n,): each look's evidence in views (None: 1).
+    /// Returns (integrated, skipped, cells_updated).
     #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (sensor_xy_m, bearing_rad, beamwidth_rad, min_range_m, max_range_m, offsets, range_m, sigma_m, weight, view_weight=None))]
     fn integrate_batch(
         &mut self,
         py: Python<'_>,
@@ -185,6 +187,7 @@ impl PyCarvingMapper {
         range_m: PyReadonlyArray1<'_, f64>,
         sigma_m: PyReadonlyArray1<'_, f64>,
         weight: PyReadonlyArray1<'_, f64>,
+        view_weight: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<(u64, u64, u64)> {
         let n = bearing_rad.len();
         let xy = sensor_xy_m.as_slice().map_err(|_| contiguous("sensor_xy_m"))?;
@@ -218,6 +221,16 @@ impl PyCarvingMapper {
         if off[0] != 0 || off.windows(2).any(|w| w[1] < w[0]) || off[n] as usize != r.len() {
             return Err(input_error("offsets: not a non-decreasing 0 … len(range_m) sequence (expected CSR offsets)"));
         }
+        let views = match &view_weight {
+            Some(v) => {
+                let v = v.as_slice().map_err(|_| contiguous("view_weight"))?;
+                if v.len() != n {
+                    return Err(input_error(format!("view_weight: length {} is invalid (expected {n})", v.len())));
+                }
+                v.to_vec()
+            }
+            None => vec![1.0; n],
+        };
         let echoes: Vec<Echo> = (0..r.len()).map(|i| Echo { range_m: r[i], sigma_m: s[i], weight: w[i] }).collect();
         let (inner, skipped) = (&mut self.inner, &mut self.skipped);
         Ok(py.detach(|| {
@@ -230,6 +243,7 @@ impl PyCarvingMapper {
                     min_range_m: cols[2][i],
                     max_range_m: cols[3][i],
                     echoes: &echoes[off[i] as usize..off[i + 1] as usize],
+                    view_weight: views[i],
                 };
                 match inner.integrate(&look) {
                     Ok(c) => {
@@ -248,7 +262,7 @@ impl PyCarvingMapper {
 
     /// Evidence arrays hit and free, shape (rows, cols, ORIENTATION_BINS),
     /// row 0 at the bottom, and the lower-left cell's (col, row).
-    fn export<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn export<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let e = self.inner.export();
         let shape = (e.rows, e.cols, ORIENTATION_BINS);
         let d = PyDict::new(py);

@@ -141,12 +141,17 @@ impl CarvingMapper {
     }
 
     /// Dense copy of the evidence over the bounding box of touched cells: the
-    /// second pass's after `refine` (until the next look), else the map's.
-    pub fn export(&self) -> EvidenceMap {
-        match &self.refined {
-            Some(r) => dense(&r.tiles, &r.index, r.bbox),
-            None => dense(&self.tiles, &self.index, self.bbox),
+    /// second pass's after `refine` (until the next look); before it, with two
+    /// passes, the first pass as the looks came (unweighted); else the map's.
+    pub fn export(&mut self) -> EvidenceMap {
+        if let Some(r) = &self.refined {
+            return dense(&r.tiles, &r.index, r.bbox);
         }
+        if self.params.passes >= 2 && !self.first_ready {
+            let p = self.preview();
+            return dense(&p.tiles, &p.index, p.bbox);
+        }
+        dense(&self.tiles, &self.index, self.bbox)
     }
 }
 

@@ -26,6 +26,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod arc;
+mod density;
 mod evidence;
 mod free;
 mod occlusion;
@@ -72,6 +73,9 @@ pub struct Look<'a> {
     pub min_range_m: f64,
     pub max_range_m: f64,
     pub echoes: &'a [Echo],
+    /// The look's evidence in views (1: a full view): less where looks crowd
+    /// the same pose, so that sampling a drive more densely does not add views.
+    pub view_weight: f64,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -138,6 +142,22 @@ pub struct CarvingMapper {
     /// The whole map's first-pass reflectors, when this mapper holds only part
     /// of it (`set_solid_cells`): what `refine` tests occlusion against.
     solid_cells: Option<SolidCells>,
+    /// With `passes` 2 or more: `tiles` hold the first pass of every kept look
+    /// (built by `refine` or `first_pass_solid_cells`, at `view_weights`).
+    first_ready: bool,
+    /// Each kept look's share of a view (`density`), set with the first pass.
+    view_weights: Vec<f64>,
+    /// The first pass drawn as the looks came, unweighted, for `export`
+    /// before `refine` (a live picture); painted only when asked for.
+    preview: Option<Preview>,
+}
+
+/// A first pass painted as the looks come, up to kept look `upto`.
+struct Preview {
+    tiles: Vec<EvidenceTile>,
+    index: TileMap,
+    bbox: Option<(i32, i32, i32, i32)>,
+    upto: usize,
 }
 
 impl CarvingMapper {
@@ -159,6 +179,9 @@ impl CarvingMapper {
             refined: None,
             clip: None,
             solid_cells: None,
+            first_ready: false,
+            view_weights: Vec::new(),
+            preview: None,
         })
     }
 
@@ -182,6 +205,9 @@ impl CarvingMapper {
         }) {
             return Some("non_finite_echo");
         }
+        if !(look.view_weight > 0.0 && look.view_weight <= 1.0) {
+            return Some("bad_view_weight");
+        }
         if look.echoes.windows(2).any(|w| w[1].range_m < w[0].range_m) {
             return Some("echoes_not_sorted");
         }
@@ -189,21 +215,39 @@ impl CarvingMapper {
     }
 
     /// Integrates one look; returns cells updated, or the reason it was skipped.
+    /// With `passes` 2 or more the look is kept and painted by `refine` (0
+    /// cells now): its view weight needs every look's pose (`density`).
     pub fn integrate(&mut self, look: &Look) -> Result<u64, &'static str> {
         if let Some(why) = Self::check(look) {
             self.stats.skipped += 1;
             return Err(why);
         }
+        if self.params.passes >= 2 && self.belief.is_none() {
+            self.refined = None; // a new look: both passes are out of date
+            self.first_ready = false;
+            self.keep(look);
+            if Self::in_window(look).next().is_none() && self.params.no_target == NoTarget::Ignore {
+                self.stats.no_information += 1;
+            } else {
+                self.stats.integrated += 1;
+            }
+            return Ok(0);
+        }
         if self.belief.is_none() {
             self.refined = None; // a new look: the second pass is out of date
         }
-        self.keep(look);
-        let echoes: Vec<Echo> = look
-            .echoes
-            .iter()
-            .copied()
-            .filter(|e| e.range_m >= look.min_range_m && e.range_m <= look.max_range_m)
-            .collect();
+        self.paint_look(look)
+    }
+
+    /// The look's echoes inside its searched range window.
+    fn in_window<'l>(look: &'l Look) -> impl Iterator<Item = Echo> + 'l {
+        look.echoes.iter().copied().filter(|e| e.range_m >= look.min_range_m && e.range_m <= look.max_range_m)
+    }
+
+    /// Paints one (checked) look: free space and echoes in the first pass (or
+    /// online), echoes only while refining.
+    fn paint_look(&mut self, look: &Look) -> Result<u64, &'static str> {
+        let echoes: Vec<Echo> = Self::in_window(look).collect();
         if echoes.is_empty() && self.params.no_target == NoTarget::Ignore {
             self.stats.no_information += 1;
             return Ok(0);
@@ -215,7 +259,7 @@ impl CarvingMapper {
         let free_end = echoes.first().map_or(look.max_range_m, |e| e.range_m - k * spread.sigma(e));
         let mut cells = match self.belief {
             Some(_) => 0,
-            None => self.paint(look, look.min_range_m, free_end, Paint::Free { weight: 1.0 }, None),
+            None => self.paint(look, look.min_range_m, free_end, Paint::Free { weight: look.view_weight as f32 }, None),
         };
         cells += self.paint_echoes(look, &echoes, &spread);
         self.stats.integrated += 1;
@@ -229,7 +273,7 @@ impl CarvingMapper {
     fn paint_echoes(&mut self, look: &Look, echoes: &[Echo], spread: &RangeSpread) -> u64 {
         let k = self.params.band_sigma;
         let mut cells = 0;
-        let bfw = self.params.behind_free_weight as f32;
+        let bfw = (self.params.behind_free_weight * look.view_weight) as f32;
         // The first of two passes is per cell: every echo, unshared and not
         // tested against occluders (what it would share by and test against
         // is the finished first pass).
@@ -265,7 +309,7 @@ impl CarvingMapper {
             // Evidence per cell ∝ the range density: an echo whose range is
             // uncertain over many cells puts less on each (1 at cell-size σ).
             let kb = self.params.band_half_width_sigma(weight as f64);
-            let weight = weight * (spread.cell_var.sqrt() / s).min(1.0) as f32;
+            let weight = weight * ((spread.cell_var.sqrt() / s).min(1.0) * look.view_weight) as f32;
             let (lo, hi) = ((e.range_m - kb * s).max(look.min_range_m), e.range_m + kb * s);
             // Only the rays not hidden behind a mapped reflector need painting.
             let margin = self.resolution_m;
@@ -318,6 +362,7 @@ mod tests {
             min_range_m: 0.3,
             max_range_m: 25.0,
             echoes,
+            view_weight: 1.0,
         }
     }
 

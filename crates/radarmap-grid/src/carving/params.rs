@@ -53,6 +53,17 @@ pub struct CarvingParams {
     /// the beam's edge); 0 = off (every mapped reflector occludes). Reflectors
     /// seen obliquely occlude without an echo (they block but do not return).
     pub occluder_seen_sigma: f64,
+    /// With two passes or more: the looks in one pose cell (sensor positions
+    /// within `pose_cell_m`, bearings within `pose_cell_beamwidths` × the
+    /// beamwidth) share at most this many views (see `density`): a log
+    /// recorded more densely — a faster sensor, a robot standing still —
+    /// holds no more views of the same geometry. 0 = off (every look a view).
+    pub max_looks_per_pose: f64,
+    /// Radius of a pose cell in position (m): half the range resolution of the
+    /// Table 4.1 sweep (c/4B at 250 MHz), a move that leaves an echo in its range cell.
+    pub pose_cell_m: f64,
+    /// Radius of a pose cell in bearing, in beamwidths.
+    pub pose_cell_beamwidths: f64,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
 }
@@ -70,6 +81,9 @@ impl Default for CarvingParams {
             evidence_floor: 0.01,
             passes: 2,
             occluder_seen_sigma: 0.5,
+            max_looks_per_pose: 45.0,
+            pose_cell_m: 0.3,
+            pose_cell_beamwidths: 0.25,
             no_target: NoTarget::Free,
         }
     }
@@ -86,6 +100,9 @@ pub const CARVING_KEYS: &[&str] = &[
     "evidence_floor",
     "passes",
     "occluder_seen_sigma",
+    "max_looks_per_pose",
+    "pose_cell_m",
+    "pose_cell_beamwidths",
     "no_target",
 ];
 
@@ -123,6 +140,14 @@ impl CarvingParams {
                 }
             }
             "occluder_seen_sigma" => self.occluder_seen_sigma = num(0.0, 100.0, "a number of σ, 0 (off) … 100")?,
+            "max_looks_per_pose" => {
+                self.max_looks_per_pose = num(0.0, 1e9, "a number of looks, 0 (off) or ≥ 1")?;
+                if self.max_looks_per_pose > 0.0 && self.max_looks_per_pose < 1.0 {
+                    return Err(Error::invalid(name, v, "a number of looks, 0 (off) or ≥ 1"));
+                }
+            }
+            "pose_cell_m" => self.pose_cell_m = num(0.001, 100.0, "a radius in m, 0.001 … 100")?,
+            "pose_cell_beamwidths" => self.pose_cell_beamwidths = num(0.01, 10.0, "a number of beamwidths, 0.01 … 10")?,
             "share_by_belief" => self.share_by_belief = flag(name, v)?,
             "transparent_ratio" => self.transparent_ratio = num(0.0, 1000.0, "a power ratio, 0 (off) … 1000")?,
             "no_target" => {
@@ -153,6 +178,9 @@ impl CarvingParams {
             ("evidence_floor", ParamValue::Num(self.evidence_floor)),
             ("passes", ParamValue::Num(self.passes as f64)),
             ("occluder_seen_sigma", ParamValue::Num(self.occluder_seen_sigma)),
+            ("max_looks_per_pose", ParamValue::Num(self.max_looks_per_pose)),
+            ("pose_cell_m", ParamValue::Num(self.pose_cell_m)),
+            ("pose_cell_beamwidths", ParamValue::Num(self.pose_cell_beamwidths)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }

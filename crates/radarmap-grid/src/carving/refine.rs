@@ -7,8 +7,9 @@
 //! does the second, which reads only the frozen first pass: a map split into
 //! tiles gives the same cells as one process.
 
+use super::density::{view_weights, Pose};
 use super::evidence::{Belief, EvidenceTile, Refined};
-use super::{CarvingMapper, Echo, Look};
+use super::{CarvingMapper, Echo, Look, Preview};
 
 /// A look as kept for `refine` (its echoes are a range of `kept_echoes`).
 #[derive(Clone, Copy)]
@@ -19,9 +20,83 @@ pub(super) struct KeptLook {
     min_range_m: f64,
     max_range_m: f64,
     echoes: (usize, usize),
+    view_weight: f64,
+}
+
+impl KeptLook {
+    /// The look again, its evidence scaled by `share` of a view.
+    fn look<'a>(&self, echoes: &'a [Echo], share: f64) -> Look<'a> {
+        Look {
+            sensor_xy_m: self.sensor_xy_m,
+            bearing_rad: self.bearing_rad,
+            beamwidth_rad: self.beamwidth_rad,
+            min_range_m: self.min_range_m,
+            max_range_m: self.max_range_m,
+            echoes: &echoes[self.echoes.0..self.echoes.1],
+            view_weight: self.view_weight * share,
+        }
+    }
 }
 
 impl CarvingMapper {
+    /// The first pass of every kept look, each at its share of a view by the
+    /// density of looks about its pose (`density`), into fresh tiles. No-op
+    /// while it is up to date. Counters stay those of the looks, but for
+    /// `cells_updated`: the first pass's cells.
+    pub(super) fn build_first(&mut self) {
+        if self.first_ready || self.params.passes < 2 {
+            return;
+        }
+        let poses: Vec<Pose> = self
+            .kept
+            .iter()
+            .map(|k| Pose { x_m: k.sensor_xy_m.0, y_m: k.sensor_xy_m.1, bearing_rad: k.bearing_rad })
+            .collect();
+        let beamwidth_rad = self.kept.iter().map(|k| k.beamwidth_rad).fold(0.0, f64::max);
+        let p = &self.params;
+        self.view_weights =
+            view_weights(&poses, p.pose_cell_m, p.pose_cell_beamwidths * beamwidth_rad, p.max_looks_per_pose);
+        let stats = self.stats;
+        self.tiles.clear();
+        self.index.clear();
+        self.bbox = None;
+        let (kept, echoes) = (std::mem::take(&mut self.kept), std::mem::take(&mut self.kept_echoes));
+        let mut cells = 0;
+        for (k, &share) in kept.iter().zip(&self.view_weights.clone()) {
+            cells += self.paint_look(&k.look(&echoes, share)).unwrap_or(0); // checked when first integrated
+        }
+        (self.kept, self.kept_echoes) = (kept, echoes);
+        self.stats = stats;
+        self.stats.cells_updated = cells;
+        self.first_ready = true;
+    }
+
+    /// The kept looks painted as a first pass, unweighted, as they came: the
+    /// live picture before `refine`. Paints only the looks since the last call.
+    pub(super) fn preview(&mut self) -> &Preview {
+        let mut pv = self.preview.take().unwrap_or_else(|| Preview {
+            tiles: Vec::new(),
+            index: Default::default(),
+            bbox: None,
+            upto: 0,
+        });
+        std::mem::swap(&mut self.tiles, &mut pv.tiles);
+        std::mem::swap(&mut self.index, &mut pv.index);
+        std::mem::swap(&mut self.bbox, &mut pv.bbox);
+        let stats = self.stats;
+        let (kept, echoes) = (std::mem::take(&mut self.kept), std::mem::take(&mut self.kept_echoes));
+        for k in &kept[pv.upto..] {
+            let _ = self.paint_look(&k.look(&echoes, 1.0));
+        }
+        pv.upto = kept.len();
+        (self.kept, self.kept_echoes) = (kept, echoes);
+        self.stats = stats;
+        std::mem::swap(&mut self.tiles, &mut pv.tiles);
+        std::mem::swap(&mut self.index, &mut pv.index);
+        std::mem::swap(&mut self.bbox, &mut pv.bbox);
+        self.preview.insert(pv)
+    }
+
     /// Keeps a look for `refine` (with `passes` 2, not while refining).
     pub(super) fn keep(&mut self, look: &Look) {
         if self.params.passes >= 2 && self.belief.is_none() {
@@ -34,6 +109,7 @@ impl CarvingMapper {
                 min_range_m: look.min_range_m,
                 max_range_m: look.max_range_m,
                 echoes: (start, self.kept_echoes.len()),
+                view_weight: look.view_weight,
             });
         }
     }
@@ -50,6 +126,7 @@ impl CarvingMapper {
         if self.params.passes < 2 || self.kept.is_empty() {
             return;
         }
+        self.build_first();
         let stats = self.stats;
         let (first_index, first_bbox) = (self.index.clone(), self.bbox);
         let solid_hits = self.params.solid_hits as f32;
@@ -86,17 +163,11 @@ impl CarvingMapper {
     ) -> (Vec<EvidenceTile>, Vec<EvidenceTile>) {
         self.tiles = reading.iter().map(|t| t.free_only()).collect();
         self.belief = Some(Belief::new(reading, self.index.clone()));
-        for k in kept {
-            let look = Look {
-                sensor_xy_m: k.sensor_xy_m,
-                bearing_rad: k.bearing_rad,
-                beamwidth_rad: k.beamwidth_rad,
-                min_range_m: k.min_range_m,
-                max_range_m: k.max_range_m,
-                echoes: &echoes[k.echoes.0..k.echoes.1],
-            };
-            let _ = self.integrate(&look); // checked when first integrated
+        let shares = std::mem::take(&mut self.view_weights);
+        for (k, &share) in kept.iter().zip(&shares) {
+            let _ = self.paint_look(&k.look(echoes, share)); // checked when first integrated
         }
+        self.view_weights = shares;
         let reading = self.belief.take().expect("set above").tiles;
         (reading, std::mem::take(&mut self.tiles))
     }

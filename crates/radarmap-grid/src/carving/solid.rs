@@ -88,6 +88,7 @@ impl CarvingMapper {
     /// The first pass's reflector cells (col, row, best orientation bin), by
     /// its finished evidence — what `refine` would test against. (Two passes.)
     pub fn first_pass_solid_cells(&mut self) -> Vec<(i32, i32, u8)> {
+        self.build_first();
         let solid_hits = self.params.solid_hits as f32;
         let mut out = Vec::new();
         for (&k, &i) in &self.index {
