@@ -84,7 +84,11 @@ mod tests {
         assert!((crowd - 100.0).abs() < 1e-9, "the crowded pose is worth {crowd} views");
         assert!(w[500..].iter().all(|&v| v == 1.0));
         // The bearing wraps: looks at +179.9° and −179.9° are one pose.
-        let wrap = [Pose { x_m: 0.0, y_m: 0.0, bearing_rad: 3.14 }, Pose { x_m: 0.0, y_m: 0.0, bearing_rad: -3.14 }];
+        let pi = std::f64::consts::PI;
+        let wrap = [
+            Pose { x_m: 0.0, y_m: 0.0, bearing_rad: pi - 0.002 },
+            Pose { x_m: 0.0, y_m: 0.0, bearing_rad: 0.002 - pi },
+        ];
         assert_eq!(view_weights(&wrap, 0.3, 0.1, 1.0), vec![0.5, 0.5]);
         // Other bearings from the same place are other views.
         let fan: Vec<Pose> = (0..12).map(|i| Pose { x_m: 0.0, y_m: 0.0, bearing_rad: 0.5 * i as f64 }).collect();
