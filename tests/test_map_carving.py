@@ -355,6 +355,11 @@ def test_a_drive_recorded_ten_times_as_densely_maps_the_same() -> None:
     # Every look a full view: the denser log paints the ghosts ten times over.
     n_off, ghosts_off = occupied(500, max_looks_per_pose=0)
     assert n_off > 2 * n_fast and ghosts_off > 5 * max(ghosts_fast, 10), (n_off, ghosts_off)
+    # Online (passes 1) a look counts the looks before it: the ghosts grow as
+    # the logarithm of the density, not ten times (without the share: 4×).
+    (_, online_slow), (_, online_fast) = occupied(50, passes=1), occupied(500, passes=1)
+    _, online_off = occupied(500, passes=1, max_looks_per_pose=0)
+    assert online_fast <= 2 * online_slow and online_off > 2 * online_fast, (online_slow, online_fast, online_off)
 
 
 def test_a_map_exported_midway_and_continued_equals_one_built_at_once() -> None:

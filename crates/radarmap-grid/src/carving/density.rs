@@ -8,6 +8,9 @@
 //! sensor positions within `pose_cell_m` and bearings within
 //! `pose_cell_beamwidths` of the beamwidth, as an ellipsoid about each look —
 //! holding n looks gives each min(1, `max_looks_per_pose` / n) of a view.
+//! Online (`passes` 1) a look can count only the looks before it: n is
+//! theirs plus one, so a robot standing still adds views only as the
+//! logarithm of its looks (Σ min(1, c/k) ≈ c·(1 + ln(n/c))).
 
 use std::collections::HashMap;
 
@@ -21,53 +24,74 @@ pub(super) struct Pose {
     pub(super) bearing_rad: f64,
 }
 
-/// min(1, max_looks / n) per pose, n = the looks (itself included) within
-/// (|Δxy| / cell_m)² + (Δbearing / cell_rad)² ≤ 1. 0 `max_looks`: all 1.
+/// Poses bucketed by pose cell, for counting the looks near a pose.
+pub(super) struct PoseIndex {
+    cell_m: f64,
+    cell_rad: f64,
+    /// Bearing buckets: they tile the circle exactly, each at least `cell_rad` wide.
+    n_b: i32,
+    b_w: f64,
+    buckets: HashMap<(i32, i32, i32), Vec<Pose>>,
+}
+
+impl PoseIndex {
+    pub(super) fn new(cell_m: f64, cell_rad: f64) -> Self {
+        let n_b = ((std::f64::consts::TAU / cell_rad).floor() as i32).max(1);
+        PoseIndex { cell_m, cell_rad, n_b, b_w: std::f64::consts::TAU / n_b as f64, buckets: HashMap::new() }
+    }
+
+    fn key(&self, p: &Pose) -> (i32, i32, i32) {
+        let b = p.bearing_rad.rem_euclid(std::f64::consts::TAU);
+        (floor_i32(p.x_m / self.cell_m), floor_i32(p.y_m / self.cell_m), floor_i32(b / self.b_w).min(self.n_b - 1))
+    }
+
+    pub(super) fn insert(&mut self, p: Pose) {
+        self.buckets.entry(self.key(&p)).or_default().push(p);
+    }
+
+    /// The poses held within (|Δxy| / cell_m)² + (Δbearing / cell_rad)² ≤ 1 of `p`.
+    pub(super) fn count_near(&self, p: &Pose) -> usize {
+        let (kx, ky, kb) = self.key(p);
+        let pi = std::f64::consts::PI;
+        let near = |q: &&Pose| {
+            let d = (q.bearing_rad - p.bearing_rad + pi).rem_euclid(std::f64::consts::TAU) - pi;
+            let (ex, ey) = (q.x_m - p.x_m, q.y_m - p.y_m);
+            (ex * ex + ey * ey) / (self.cell_m * self.cell_m) + (d / self.cell_rad).powi(2) <= 1.0
+        };
+        // Fewer than three bearing buckets: each is met once.
+        let dbs: &[i32] = if self.n_b < 3 { &[0] } else { &[-1, 0, 1] };
+        let mut n = 0;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for &db in dbs {
+                    if let Some(list) = self.buckets.get(&(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))) {
+                        n += list.iter().filter(near).count();
+                    }
+                }
+            }
+        }
+        n
+    }
+}
+
+/// A look's share of a view when n looks (itself included) crowd its pose cell.
+pub(super) fn share(max_looks: f64, n: usize) -> f64 {
+    if max_looks <= 0.0 {
+        1.0
+    } else {
+        (max_looks / n.max(1) as f64).min(1.0)
+    }
+}
+
+/// min(1, max_looks / n) per pose, n = the looks (itself included) in its
+/// pose cell. 0 `max_looks`: all 1.
 pub(super) fn view_weights(poses: &[Pose], cell_m: f64, cell_rad: f64, max_looks: f64) -> Vec<f64> {
     if max_looks <= 0.0 || poses.len() as f64 <= max_looks {
         return vec![1.0; poses.len()];
     }
-    let tau = std::f64::consts::TAU;
-    // Bearing buckets tile the circle exactly, each at least `cell_rad` wide.
-    let n_b = ((tau / cell_rad).floor() as i32).max(1);
-    let b_w = tau / n_b as f64;
-    let key = |p: &Pose| {
-        let b = p.bearing_rad.rem_euclid(tau);
-        (floor_i32(p.x_m / cell_m), floor_i32(p.y_m / cell_m), (floor_i32(b / b_w)).min(n_b - 1))
-    };
-    let mut buckets: HashMap<(i32, i32, i32), Vec<u32>> = HashMap::new();
-    for (i, p) in poses.iter().enumerate() {
-        buckets.entry(key(p)).or_default().push(i as u32);
-    }
-    poses
-        .iter()
-        .map(|p| {
-            let (kx, ky, kb) = key(p);
-            let mut n = 0usize;
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for db in -1..=1 {
-                        let b = (kb + db).rem_euclid(n_b);
-                        if n_b < 3 && db != 0 {
-                            continue; // fewer than three buckets: each is met once
-                        }
-                        let Some(list) = buckets.get(&(kx + dx, ky + dy, b)) else { continue };
-                        n += list
-                            .iter()
-                            .filter(|&&j| {
-                                let q = &poses[j as usize];
-                                let d = (q.bearing_rad - p.bearing_rad + std::f64::consts::PI).rem_euclid(tau)
-                                    - std::f64::consts::PI;
-                                let (ex, ey) = (q.x_m - p.x_m, q.y_m - p.y_m);
-                                (ex * ex + ey * ey) / (cell_m * cell_m) + (d / cell_rad).powi(2) <= 1.0
-                            })
-                            .count();
-                    }
-                }
-            }
-            (max_looks / n.max(1) as f64).min(1.0)
-        })
-        .collect()
+    let mut index = PoseIndex::new(cell_m, cell_rad);
+    poses.iter().for_each(|&p| index.insert(p));
+    poses.iter().map(|p| share(max_looks, index.count_near(p))).collect()
 }
 
 #[cfg(test)]
@@ -94,5 +118,16 @@ mod tests {
         let fan: Vec<Pose> = (0..12).map(|i| Pose { x_m: 0.0, y_m: 0.0, bearing_rad: 0.5 * i as f64 }).collect();
         assert!(view_weights(&fan, 0.3, 0.1, 1.0).iter().all(|&v| v == 1.0));
         assert!(view_weights(&poses, 0.3, 0.1, 0.0).iter().all(|&v| v == 1.0), "0: off");
+        // Counted as they come (online), the crowd's views grow as c·(1 + ln(n/c)).
+        let mut index = PoseIndex::new(0.3, 0.1);
+        let online: f64 = poses[..500]
+            .iter()
+            .map(|&p| {
+                index.insert(p);
+                share(100.0, index.count_near(&p))
+            })
+            .sum();
+        let expect = 100.0 * (1.0 + (500.0f64 / 100.0).ln());
+        assert!((online - expect).abs() < 1.0, "online {online}, expected ≈ {expect}");
     }
 }

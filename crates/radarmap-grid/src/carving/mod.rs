@@ -40,6 +40,7 @@ pub use self::evidence::EvidenceMap;
 pub use self::params::{CarvingParams, CARVING_KEYS};
 
 use self::arc::ArcScratch;
+use self::density::{share, Pose, PoseIndex};
 use self::evidence::{Belief, EvidenceTile, Refined};
 use self::occlusion::{Occlusion, RayGeometry};
 use self::paint::{HitBand, Paint};
@@ -147,6 +148,9 @@ pub struct CarvingMapper {
     first_ready: bool,
     /// Each kept look's share of a view (`density`), set with the first pass.
     view_weights: Vec<f64>,
+    /// Online (`passes` 1): the poses of the looks so far, for their shares
+    /// (the first look's beamwidth sets the pose cell).
+    online_poses: Option<PoseIndex>,
     /// The first pass drawn as the looks came, unweighted, for `export`
     /// before `refine` (a live picture); painted only when asked for.
     preview: Option<Preview>,
@@ -182,6 +186,7 @@ impl CarvingMapper {
             first_ready: false,
             view_weights: Vec::new(),
             preview: None,
+            online_poses: None,
         })
     }
 
@@ -235,6 +240,15 @@ impl CarvingMapper {
         }
         if self.belief.is_none() {
             self.refined = None; // a new look: the second pass is out of date
+        }
+        if self.params.max_looks_per_pose > 0.0 && self.belief.is_none() {
+            // Online: the share by the looks so far in this look's pose cell.
+            let (p, half_rad) = (&self.params, self.params.pose_cell_beamwidths * look.beamwidth_rad);
+            let index = self.online_poses.get_or_insert_with(|| PoseIndex::new(p.pose_cell_m, half_rad));
+            let pose = Pose { x_m: look.sensor_xy_m.0, y_m: look.sensor_xy_m.1, bearing_rad: look.bearing_rad };
+            index.insert(pose);
+            let view_weight = look.view_weight * share(self.params.max_looks_per_pose, index.count_near(&pose));
+            return self.paint_look(&Look { view_weight, ..*look });
         }
         self.paint_look(look)
     }

@@ -53,11 +53,12 @@ pub struct CarvingParams {
     /// the beam's edge); 0 = off (every mapped reflector occludes). Reflectors
     /// seen obliquely occlude without an echo (they block but do not return).
     pub occluder_seen_sigma: f64,
-    /// With two passes or more: the looks in one pose cell (sensor positions
+    /// The looks in one pose cell (sensor positions
     /// within `pose_cell_m`, bearings within `pose_cell_beamwidths` × the
     /// beamwidth) share at most this many views (see `density`): a log
     /// recorded more densely — a faster sensor, a robot standing still —
-    /// holds no more views of the same geometry. 0 = off (every look a view).
+    /// holds no more views of the same geometry. Online (`passes` 1) a look
+    /// counts the looks before it. 0 = off (every look a view).
     pub max_looks_per_pose: f64,
     /// Radius of a pose cell in position (m): half the range resolution of the
     /// Table 4.1 sweep (c/4B at 250 MHz), a move that leaves an echo in its range cell.
