@@ -13,8 +13,10 @@
 //! logarithm of its looks (Σ min(1, c/k) ≈ c·(1 + ln(n/c))).
 
 use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
 
 use super::floor_i32;
+use crate::tiles::KeyHasher;
 
 /// A look's pose as the density count sees it.
 #[derive(Clone, Copy)]
@@ -31,13 +33,14 @@ pub(super) struct PoseIndex {
     /// Bearing buckets: they tile the circle exactly, each at least `cell_rad` wide.
     n_b: i32,
     b_w: f64,
-    buckets: HashMap<(i32, i32, i32), Vec<Pose>>,
+    /// Poses by bucket key (`packed`), with the tiles' multiplicative hash.
+    buckets: HashMap<u64, Vec<Pose>, BuildHasherDefault<KeyHasher>>,
 }
 
 impl PoseIndex {
     pub(super) fn new(cell_m: f64, cell_rad: f64) -> Self {
         let n_b = ((std::f64::consts::TAU / cell_rad).floor() as i32).max(1);
-        PoseIndex { cell_m, cell_rad, n_b, b_w: std::f64::consts::TAU / n_b as f64, buckets: HashMap::new() }
+        PoseIndex { cell_m, cell_rad, n_b, b_w: std::f64::consts::TAU / n_b as f64, buckets: HashMap::default() }
     }
 
     fn key(&self, p: &Pose) -> (i32, i32, i32) {
@@ -46,7 +49,31 @@ impl PoseIndex {
     }
 
     pub(super) fn insert(&mut self, p: Pose) {
-        self.buckets.entry(self.key(&p)).or_default().push(p);
+        let (x, y, b) = self.key(&p);
+        self.buckets.entry(packed(x, y, b)).or_default().push(p);
+    }
+
+    /// The bearing-bucket offsets to visit: fewer than three buckets are each met once.
+    fn bearing_offsets(&self) -> &'static [i32] {
+        if self.n_b < 3 {
+            &[0]
+        } else {
+            &[-1, 0, 1]
+        }
+    }
+
+    /// The poses held in the buckets about bucket `k` (an upper bound of `count_near`).
+    fn count_buckets(&self, (kx, ky, kb): (i32, i32, i32)) -> usize {
+        let mut n = 0;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for &db in self.bearing_offsets() {
+                    n +=
+                        self.buckets.get(&packed(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))).map_or(0, Vec::len);
+                }
+            }
+        }
+        n
     }
 
     /// The poses held within (|Δxy| / cell_m)² + (Δbearing / cell_rad)² ≤ 1 of `p`.
@@ -58,13 +85,11 @@ impl PoseIndex {
             let (ex, ey) = (q.x_m - p.x_m, q.y_m - p.y_m);
             (ex * ex + ey * ey) / (self.cell_m * self.cell_m) + (d / self.cell_rad).powi(2) <= 1.0
         };
-        // Fewer than three bearing buckets: each is met once.
-        let dbs: &[i32] = if self.n_b < 3 { &[0] } else { &[-1, 0, 1] };
         let mut n = 0;
         for dx in -1..=1 {
             for dy in -1..=1 {
-                for &db in dbs {
-                    if let Some(list) = self.buckets.get(&(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))) {
+                for &db in self.bearing_offsets() {
+                    if let Some(list) = self.buckets.get(&packed(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))) {
                         n += list.iter().filter(near).count();
                     }
                 }
@@ -72,6 +97,13 @@ impl PoseIndex {
         }
         n
     }
+}
+
+/// One u64 of a bucket (x, y, bearing): 24 bits of x and y (5 000 km of
+/// 0.3 m cells before two buckets share a key — which costs time, not
+/// counts: `count_near` tests every pose), 16 of the bearing bucket.
+fn packed(x: i32, y: i32, b: i32) -> u64 {
+    ((x as u32 as u64 & 0xff_ffff) << 40) | ((y as u32 as u64 & 0xff_ffff) << 16) | (b as u32 as u64 & 0xffff)
 }
 
 /// A look's share of a view when n looks (itself included) crowd its pose cell.
@@ -91,7 +123,21 @@ pub(super) fn view_weights(poses: &[Pose], cell_m: f64, cell_rad: f64, max_looks
     }
     let mut index = PoseIndex::new(cell_m, cell_rad);
     poses.iter().for_each(|&p| index.insert(p));
-    poses.iter().map(|p| share(max_looks, index.count_near(p))).collect()
+    // Where the 27 buckets about a pose hold no more than `max_looks` poses,
+    // its ellipsoid cannot either: a full view, without counting.
+    let mut around: HashMap<u64, usize, BuildHasherDefault<KeyHasher>> = HashMap::default();
+    poses
+        .iter()
+        .map(|p| {
+            let k = index.key(p);
+            let bound = *around.entry(packed(k.0, k.1, k.2)).or_insert_with(|| index.count_buckets(k));
+            if bound as f64 <= max_looks {
+                1.0
+            } else {
+                share(max_looks, index.count_near(p))
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
