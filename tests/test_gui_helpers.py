@@ -185,3 +185,23 @@ def test_the_live_map_is_read_outside_the_state_lock(monkeypatch):
     image = state.map_image()
     assert image is not None and image["known_cells"] > 0
     assert other_thread_got_lock == [True], "the lock was held while the map was read"
+
+
+def test_the_saved_map_is_the_two_pass_map_of_the_stream_and_the_live_map_the_online_one():
+    from radarmap.gui.state import GuiState
+    from radarmap.mapping import Mapper
+    from radarmap.measurement import Measurement
+
+    config, records = indoor_records(6.0)
+    state = GuiState()
+    state.set_config(config, 0)
+    for r in records:
+        state.ingest(r, quiet=True)
+    reference = Mapper(0.05)  # what `radarmap map` of a recording of the stream does
+    for r in records:
+        if isinstance(r, Measurement):
+            reference.integrate(r)
+    saved, expected = state.map_data(overlays=False), reference.map()
+    assert saved.occupancy.shape == expected.occupancy.shape and np.array_equal(saved.occupancy, expected.occupancy)
+    live = state.mapper.map()
+    assert state.mapper.params["passes"] == 1 and not np.array_equal(live.occupancy, saved.occupancy)

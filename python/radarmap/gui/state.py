@@ -90,16 +90,22 @@ class GuiState:
             o = self.mapper_options
             algorithm = o.get("algorithm") or DEFAULT_ALGORITHM
             params = dict(o.get("params") or {})
-            if algorithm == "arc-carving":
-                # The live map is redrawn every second: arc-carving's second pass would replay
-                # every look so far each time, so the GUI maps online unless told otherwise.
-                params.setdefault("passes", LIVE_CARVING_PASSES)
             resolution_m = o.get("resolution_m") or 0.05
+            # The live map is redrawn every second: arc-carving's second pass would replay
+            # every look so far each time, so the GUI maps online unless told otherwise —
+            # and keeps the two-pass mapper beside it for the map it saves (`map_data`),
+            # which is then the map `radarmap map` makes of a recording of the stream.
+            saved = None
+            if algorithm == "arc-carving" and "passes" not in params and o.get("poses") != "slam":
+                saved = Mapper(resolution_m=resolution_m, algorithm=algorithm, **params)
+            if algorithm == "arc-carving":
+                params.setdefault("passes", LIVE_CARVING_PASSES)
 
             def make_mapper() -> Any:
                 return Mapper(resolution_m=resolution_m, algorithm=algorithm, **params)
 
             self._mapper = make_mapper()
+            self._saved_mapper = saved
             self._map_version = 0
             old = getattr(self, "slam_map", None)
             if old is not None:
@@ -181,6 +187,8 @@ class GuiState:
                         shown = replace(rec, robot=Pose2D(*map(float, now)))
                 else:
                     self._mapper.integrate(rec)
+                    if self._saved_mapper is not None:
+                        self._saved_mapper.integrate(rec)  # kept: both passes run when the map is saved
                     self._map_version += 1
                     p = rec.robot
                     if math.isfinite(p.x_m) and math.isfinite(p.y_m) and len(self.trajectory) < MAX_TRAJECTORY:
@@ -336,12 +344,16 @@ class GuiState:
             return self.slam_map.slam.rows()
 
     def map_data(self, overlays: bool = True):
+        """The map to save: arc-carving's two-pass map of every measurement so far
+        (the live map is the online form), else the live mapper's. Both passes
+        run here, under the lock: seconds for an hour's stream."""
         with self.lock:
             traj = self._trajectory_xy() if overlays else np.zeros((0, 2))
             ov = {"trajectory_xy_m": traj} if len(traj) else {}
             if overlays and self.laser_xy is not None and len(self.laser_xy):
                 ov["laser_xy_m"] = self.laser_xy
-            return self.mapper.map(overlays=ov) if self.mapper.stats.get("integrated", 0) else None
+            mapper = self._saved_mapper if self._saved_mapper is not None else self.mapper
+            return mapper.map(overlays=ov) if mapper.stats.get("integrated", 0) else None
 
     def map_image(self) -> dict[str, Any] | None:
         """{"png": base64, "extent_m": [x0, x1, y0, y1], "version"} of the map,
