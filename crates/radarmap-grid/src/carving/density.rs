@@ -62,40 +62,28 @@ impl PoseIndex {
         }
     }
 
+    /// The buckets about bucket `k` (itself and its neighbours) that hold poses.
+    fn around(&self, (kx, ky, kb): (i32, i32, i32)) -> impl Iterator<Item = &[Pose]> + '_ {
+        (-1..=1)
+            .flat_map(move |dx| (-1..=1).flat_map(move |dy| self.bearing_offsets().iter().map(move |&db| (dx, dy, db))))
+            .filter_map(move |(dx, dy, db)| self.buckets.get(&packed(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))))
+            .map(Vec::as_slice)
+    }
+
     /// The poses held in the buckets about bucket `k` (an upper bound of `count_near`).
-    fn count_buckets(&self, (kx, ky, kb): (i32, i32, i32)) -> usize {
-        let mut n = 0;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for &db in self.bearing_offsets() {
-                    n +=
-                        self.buckets.get(&packed(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))).map_or(0, Vec::len);
-                }
-            }
-        }
-        n
+    fn count_buckets(&self, k: (i32, i32, i32)) -> usize {
+        self.around(k).map(<[Pose]>::len).sum()
     }
 
     /// The poses held within (|Δxy| / cell_m)² + (Δbearing / cell_rad)² ≤ 1 of `p`.
     pub(super) fn count_near(&self, p: &Pose) -> usize {
-        let (kx, ky, kb) = self.key(p);
         let pi = std::f64::consts::PI;
         let near = |q: &&Pose| {
             let d = (q.bearing_rad - p.bearing_rad + pi).rem_euclid(std::f64::consts::TAU) - pi;
             let (ex, ey) = (q.x_m - p.x_m, q.y_m - p.y_m);
             (ex * ex + ey * ey) / (self.cell_m * self.cell_m) + (d / self.cell_rad).powi(2) <= 1.0
         };
-        let mut n = 0;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for &db in self.bearing_offsets() {
-                    if let Some(list) = self.buckets.get(&packed(kx + dx, ky + dy, (kb + db).rem_euclid(self.n_b))) {
-                        n += list.iter().filter(near).count();
-                    }
-                }
-            }
-        }
-        n
+        self.around(self.key(p)).flatten().filter(near).count()
     }
 }
 

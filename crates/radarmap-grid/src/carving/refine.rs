@@ -61,14 +61,20 @@ impl CarvingMapper {
         self.index.clear();
         self.bbox = None;
         let (kept, echoes) = (std::mem::take(&mut self.kept), std::mem::take(&mut self.kept_echoes));
-        let mut cells = 0;
-        for (k, &share) in kept.iter().zip(&self.view_weights.clone()) {
-            cells += self.paint_look(&k.look(&echoes, share)).unwrap_or(0); // checked when first integrated
-        }
-        (self.kept, self.kept_echoes) = (kept, echoes);
+        let shares = std::mem::take(&mut self.view_weights);
+        let cells = self.paint_kept(&kept, &echoes, &shares);
+        (self.kept, self.kept_echoes, self.view_weights) = (kept, echoes, shares);
         self.stats = stats;
         self.stats.cells_updated = cells;
         self.first_ready = true;
+    }
+
+    /// Paints kept looks (`paint_look`), each at its share of a view (`shares`
+    /// by index; missing: a full view). Returns cells painted.
+    fn paint_kept(&mut self, kept: &[KeptLook], echoes: &[Echo], shares: &[f64]) -> u64 {
+        let share = |i: usize| shares.get(i).copied().unwrap_or(1.0);
+        // Every look was checked when first integrated.
+        kept.iter().enumerate().map(|(i, k)| self.paint_look(&k.look(echoes, share(i))).unwrap_or(0)).sum()
     }
 
     /// The kept looks painted as a first pass, unweighted, as they came: the
@@ -85,9 +91,7 @@ impl CarvingMapper {
         std::mem::swap(&mut self.bbox, &mut pv.bbox);
         let stats = self.stats;
         let (kept, echoes) = (std::mem::take(&mut self.kept), std::mem::take(&mut self.kept_echoes));
-        for k in &kept[pv.upto..] {
-            let _ = self.paint_look(&k.look(&echoes, 1.0));
-        }
+        self.paint_kept(&kept[pv.upto..], &echoes, &[]);
         pv.upto = kept.len();
         (self.kept, self.kept_echoes) = (kept, echoes);
         self.stats = stats;
@@ -164,9 +168,7 @@ impl CarvingMapper {
         self.tiles = reading.iter().map(|t| t.free_only()).collect();
         self.belief = Some(Belief::new(reading, self.index.clone()));
         let shares = std::mem::take(&mut self.view_weights);
-        for (k, &share) in kept.iter().zip(&shares) {
-            let _ = self.paint_look(&k.look(echoes, share)); // checked when first integrated
-        }
+        self.paint_kept(kept, echoes, &shares);
         self.view_weights = shares;
         let reading = self.belief.take().expect("set above").tiles;
         (reading, std::mem::take(&mut self.tiles))
