@@ -103,6 +103,33 @@ pub(super) fn share(max_looks: f64, n: usize) -> f64 {
     }
 }
 
+/// A crowded look thinned (`thin_crowded_looks`): a full view with
+/// probability `share`, else none (0), drawn from `key` — a hash of the look's
+/// own pose and echoes, so the same look is kept or dropped wherever and in
+/// whatever order it comes. The expected evidence stays `share` of a view.
+pub(super) fn keeps(share: f64, key: u64) -> f64 {
+    if share >= 1.0 {
+        return 1.0;
+    }
+    // The top 53 bits of a SplitMix64 finaliser as a uniform number in [0, 1).
+    let mut z = key.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    let u = (z >> 11) as f64 / (1u64 << 53) as f64;
+    if u < share {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// A key of a look's content (its pose and echoes' bits), for `keeps`.
+pub(super) fn content_key(values: impl Iterator<Item = f64>) -> u64 {
+    // FNV-1a over the values' bits: looks that differ anywhere get unrelated keys.
+    values.fold(0xcbf2_9ce4_8422_2325u64, |h, v| (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
 /// min(1, max_looks / n) per pose, n = the looks (itself included) in its
 /// pose cell. 0 `max_looks`: all 1.
 pub(super) fn view_weights(poses: &[Pose], cell_m: f64, cell_rad: f64, max_looks: f64) -> Vec<f64> {

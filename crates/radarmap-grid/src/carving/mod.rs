@@ -536,6 +536,48 @@ mod tests {
     }
 
     #[test]
+    fn crowded_looks_thinned_paint_the_same_evidence_in_any_order() {
+        // 400 looks from one pose at a wall 3 m ahead: with the cap at 45 they
+        // are worth 45 views, thinned (45 of them painted) or not (each at
+        // 45/400), in any order — the echo's range jittered as noise does, or
+        // all 400 exact duplicates (a replayed log, a noiseless simulation).
+        let jittered: Vec<[Echo; 1]> = (0..400)
+            .map(|i| [Echo { range_m: 3.0 + 0.002 * (i as f64 * 0.37).sin(), sigma_m: 0.03, weight: 1.0 }])
+            .collect();
+        let duplicates = vec![[Echo { range_m: 3.0, sigma_m: 0.03, weight: 1.0 }]; 400];
+        let hit = |looks: &[[Echo; 1]], thin: bool, reverse: bool| {
+            let params = CarvingParams { thin_crowded_looks: thin, ..Default::default() };
+            let mut m = CarvingMapper::new(0.05, params).unwrap();
+            let mut order: Vec<usize> = (0..looks.len()).collect();
+            if reverse {
+                order.reverse();
+            }
+            for &i in &order {
+                m.integrate(&look(0.0, 0.0, 0.0, &looks[i])).unwrap();
+            }
+            m.refine();
+            let ev = m.export();
+            (cell(&ev, 3.0, 0.01, 0.05).0, ev.hit.iter().sum::<f32>())
+        };
+        for looks in [&jittered, &duplicates] {
+            let (shared, shared_total) = hit(looks, false, false);
+            let (thinned, thinned_total) = hit(looks, true, false);
+            // 45 of 400 looks painted: binomial, σ ≈ 14 % of the evidence.
+            assert!((thinned_total / shared_total - 1.0).abs() < 0.45, "{thinned_total} against {shared_total}");
+            assert!((thinned / shared - 1.0).abs() < 0.45, "at the wall {thinned} against {shared}");
+            // The same looks kept either way (the sums equal up to the order of float additions).
+            let (again, again_total) = hit(looks, true, true);
+            let same = |a: f32, b: f32| (a - b).abs() <= 1e-5 * b.abs();
+            assert!(
+                same(again, thinned) && same(again_total, thinned_total),
+                "order: {again_total} against {thinned_total}"
+            );
+        }
+        // A look alone in its pose cell keeps its full view.
+        assert_eq!(hit(&duplicates[..1], true, false), hit(&duplicates[..1], false, false));
+    }
+
+    #[test]
     fn bad_looks_are_skipped_and_named() {
         let mut m = CarvingMapper::new(0.05, CarvingParams::default()).unwrap();
         assert_eq!(m.integrate(&look(f64::NAN, 0.0, 0.0, &[])), Err("non_finite_pose"));

@@ -65,6 +65,13 @@ pub struct CarvingParams {
     pub pose_cell_m: f64,
     /// Radius of a pose cell in bearing, in beamwidths.
     pub pose_cell_beamwidths: f64,
+    /// Where looks crowd a pose cell (`max_looks_per_pose`), paint each with
+    /// probability equal to its share, as a full view, instead of every one
+    /// at its share: the same evidence in expectation for the painting of
+    /// `max_looks_per_pose` looks a pose cell. Which looks are painted follows
+    /// from each look's own content (`density::keeps`), not its place in the
+    /// stream, so the map stays order-independent and tile-exact.
+    pub thin_crowded_looks: bool,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
 }
@@ -85,6 +92,7 @@ impl Default for CarvingParams {
             max_looks_per_pose: 45.0,
             pose_cell_m: 0.3,
             pose_cell_beamwidths: 0.25,
+            thin_crowded_looks: true,
             no_target: NoTarget::Free,
         }
     }
@@ -104,6 +112,7 @@ pub const CARVING_KEYS: &[&str] = &[
     "max_looks_per_pose",
     "pose_cell_m",
     "pose_cell_beamwidths",
+    "thin_crowded_looks",
     "no_target",
 ];
 
@@ -150,6 +159,7 @@ impl CarvingParams {
             "pose_cell_m" => self.pose_cell_m = num(0.001, 100.0, "a radius in m, 0.001 … 100")?,
             "pose_cell_beamwidths" => self.pose_cell_beamwidths = num(0.01, 10.0, "a number of beamwidths, 0.01 … 10")?,
             "share_by_belief" => self.share_by_belief = flag(name, v)?,
+            "thin_crowded_looks" => self.thin_crowded_looks = flag(name, v)?,
             "transparent_ratio" => self.transparent_ratio = num(0.0, 1000.0, "a power ratio, 0 (off) … 1000")?,
             "no_target" => {
                 self.no_target = match v {
@@ -182,6 +192,7 @@ impl CarvingParams {
             ("max_looks_per_pose", ParamValue::Num(self.max_looks_per_pose)),
             ("pose_cell_m", ParamValue::Num(self.pose_cell_m)),
             ("pose_cell_beamwidths", ParamValue::Num(self.pose_cell_beamwidths)),
+            ("thin_crowded_looks", ParamValue::Num(if self.thin_crowded_looks { 1.0 } else { 0.0 })),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }

@@ -7,9 +7,13 @@
 //! does the second, which reads only the frozen first pass: a map split into
 //! tiles gives the same cells as one process.
 
-use super::density::{view_weights, Pose};
+use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
+
+use super::density::{content_key, keeps, view_weights, Pose};
 use super::evidence::{Belief, EvidenceTile, Refined};
 use super::{CarvingMapper, Echo, Look, Preview};
+use crate::tiles::KeyHasher;
 
 /// A look as kept for `refine` (its echoes are a range of `kept_echoes`).
 #[derive(Clone, Copy)]
@@ -24,6 +28,13 @@ pub(super) struct KeptLook {
 }
 
 impl KeptLook {
+    /// A key of the look's pose and echoes (`density::keeps`).
+    fn key(&self, echoes: &[Echo]) -> u64 {
+        let pose = [self.sensor_xy_m.0, self.sensor_xy_m.1, self.bearing_rad];
+        let own = echoes[self.echoes.0..self.echoes.1].iter().flat_map(|e| [e.range_m, e.sigma_m, e.weight]);
+        content_key(pose.into_iter().chain(own))
+    }
+
     /// The look again, its evidence scaled by `share` of a view.
     fn look<'a>(&self, echoes: &'a [Echo], share: f64) -> Look<'a> {
         Look {
@@ -56,6 +67,19 @@ impl CarvingMapper {
         let p = &self.params;
         self.view_weights =
             view_weights(&poses, p.pose_cell_m, p.pose_cell_beamwidths * beamwidth_rad, p.max_looks_per_pose);
+        if p.thin_crowded_looks {
+            // Identical looks (a replayed log, a noiseless stationary sensor) are
+            // told apart by their occurrence: the k-th of them has its own key,
+            // whatever the order they came in.
+            let mut seen: HashMap<u64, u64, BuildHasherDefault<KeyHasher>> = HashMap::default();
+            let (kept, echoes) = (&self.kept, &self.kept_echoes);
+            for (w, k) in self.view_weights.iter_mut().zip(kept) {
+                let key = k.key(echoes);
+                let nth = seen.entry(key).or_insert(0);
+                *w = keeps(*w, key ^ nth.wrapping_mul(0xd6e8_feb8_6659_fd93));
+                *nth += 1;
+            }
+        }
         let stats = self.stats;
         self.tiles.clear();
         self.index.clear();
@@ -70,11 +94,15 @@ impl CarvingMapper {
     }
 
     /// Paints kept looks (`paint_look`), each at its share of a view (`shares`
-    /// by index; missing: a full view). Returns cells painted.
+    /// by index; missing: a full view; 0: thinned out, not painted). Returns cells painted.
     fn paint_kept(&mut self, kept: &[KeptLook], echoes: &[Echo], shares: &[f64]) -> u64 {
         let share = |i: usize| shares.get(i).copied().unwrap_or(1.0);
         // Every look was checked when first integrated.
-        kept.iter().enumerate().map(|(i, k)| self.paint_look(&k.look(echoes, share(i))).unwrap_or(0)).sum()
+        kept.iter()
+            .enumerate()
+            .filter(|&(i, _)| share(i) > 0.0)
+            .map(|(i, k)| self.paint_look(&k.look(echoes, share(i))).unwrap_or(0))
+            .sum()
     }
 
     /// The kept looks painted as a first pass, unweighted, as they came: the
