@@ -41,6 +41,8 @@ TRAVERSED_DEFAULTS: dict[str, Any] = {"traversed_radius_m": 0.2}
 # (off by default: −10 dB maps 2.3× faster at the same mean F1 but with more
 # wall holes, docs/mapper.md "Speed").
 ECHO_WEIGHTS = ("power", "amplitude", "flat")
+# The Lambda's −3 dB beamwidth (thesis 6.1.1): the reading's miss kernel before any look has come.
+LAMBDA_BEAMWIDTH_RAD = math.radians(26.0)
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0,
                                     "echo_weight": "power", "echo_floor_db": -200.0}
 
@@ -122,20 +124,54 @@ def _ridge(h3: np.ndarray, best: np.ndarray) -> np.ndarray:
     return ridge
 
 
+def reflector_axis(hit: np.ndarray, best: np.ndarray) -> np.ndarray:
+    """Per cell, the line-of-sight orientation (rad, mod π) of its reflector
+    evidence: the doubled-angle mean over its best orientation bin and the two
+    beside it, so that it does not snap to the bins' centres."""
+    bins = hit.shape[2]
+    centre = (np.arange(bins) + 0.5) * (math.pi / bins)
+    c = np.zeros(best.shape)
+    s = np.zeros(best.shape)
+    for off in (-1, 0, 1):
+        k = (best + off) % bins
+        h = np.take_along_axis(hit, k[..., None], axis=2)[..., 0]
+        c += h * np.cos(2 * centre[k])
+        s += h * np.sin(2 * centre[k])
+    return np.where((c != 0) | (s != 0), 0.5 * np.arctan2(s, c), centre[best])
+
+
+def facing_misses(free: np.ndarray, axis_rad: np.ndarray, halfwidth_rad: float) -> np.ndarray:
+    """Σ_k free_k · (1 − Δ_k / halfwidth)⁺, Δ_k the angle between orientation
+    bin k and a reflector's axis: the misses a reflector there should have
+    answered. A view sees a flat reflector when the reflector's normal lies in
+    its beam; its line of sight to the cell lies anywhere in the beam, so for
+    a line of sight Δ off the normal that happens with probability
+    1 − Δ / beamwidth (uniform over the beam) — the beamwidth is the half-width."""
+    bins = free.shape[2]
+    out = np.zeros(axis_rad.shape)
+    for k in range(bins):
+        d = np.abs((((k + 0.5) * math.pi / bins - axis_rad) + math.pi / 2) % math.pi - math.pi / 2)
+        out += free[..., k] * np.maximum(0.0, 1.0 - d / halfwidth_rad)
+    return out
+
+
 def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0, full_free_bins: float = 4,
                        p_free_floor: float = 0.05, lam: float = 1.0, lam_other: float = 0.0,
-                       thin: bool = True) -> dict[str, np.ndarray]:
+                       thin: bool = True, miss_halfwidth_rad: float = LAMBDA_BEAMWIDTH_RAD) -> dict[str, np.ndarray]:
     """Evidence (rows, cols, bins) → layers. Per cell the orientation with the
-    most reflector evidence (a bin and its two neighbours: ±34°, the wall
-    visibility angle plus a bin) is weighed against the free evidence of those
-    same orientations: p = (H + a) / (H + F + 2a). A cell without reflector
-    evidence is free as far as its free views cover the orientations."""
+    most reflector evidence (a bin and its two neighbours: ±34°) is weighed
+    against the free evidence of the views that should have seen a reflector
+    of that orientation (`facing_misses`: their share falls off linearly to 0
+    at `miss_halfwidth_rad`, the beamwidth, from its axis; the rest count at
+    `lam_other`): p = (H + a) / (H + λ·F_facing + λ_other·F_rest + 2a). A cell
+    without reflector evidence is free as far as its free views cover the orientations."""
     bins = hit.shape[2]
     h3 = hit + np.roll(hit, 1, axis=2) + np.roll(hit, -1, axis=2)
-    f3 = free + np.roll(free, 1, axis=2) + np.roll(free, -1, axis=2)
     best = np.argmax(h3, axis=2)
     hb = np.take_along_axis(h3, best[..., None], axis=2)[..., 0]
-    fb = np.take_along_axis(f3, best[..., None], axis=2)[..., 0]
+    # At least one orientation bin wide: a narrower beam (a Navtech's 1.8°) is
+    # finer than the bins resolve.
+    fb = facing_misses(free, reflector_axis(hit, best), max(miss_halfwidth_rad, math.pi / bins))
     a = float(prior)
     free_tot = free.sum(axis=2)
     p_hit = (hb + a) / (hb + lam * fb + lam_other * (free_tot - fb) + 2 * a)
@@ -223,6 +259,7 @@ class CarvingBackend:
         self.grid = CarvingMapper(resolution_m, grid)
         self._dirty = False
         self._path = SensorPath()
+        self._beamwidth_rad = 0.0  # the widest look's: how far off its axis a miss counts against a reflector
         self._fe_kwargs = {k: (int(v) if k in ("padding", "guard_bins", "training_bins") else float(v))
                            for k, v in self.fe.items()}
 
@@ -260,6 +297,7 @@ class CarvingBackend:
         vec = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))  # noqa: E731
         self._dirty = True
         self._path.add(xy)
+        self._beamwidth_rad = max(self._beamwidth_rad, float(np.max(vec(beamwidth_rad), initial=0.0)))
         targets = strong_echoes(targets, float(self.prof["echo_floor_db"]))
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
@@ -309,7 +347,8 @@ class CarvingBackend:
 
     def _read(self, e: dict[str, Any], path_xy_m: np.ndarray) -> dict[str, Any]:
         res = self.resolution_m
-        layers = interpret_evidence(e["hit"], e["free"], **self.interp)
+        width = self._beamwidth_rad if self._beamwidth_rad > 0 else LAMBDA_BEAMWIDTH_RAD
+        layers = interpret_evidence(e["hit"], e["free"], miss_halfwidth_rad=width, **self.interp)
         if e["hit"].shape[0] == 0:
             layers = {k: np.zeros((0, 0), dtype=v.dtype) for k, v in layers.items()}
         else:
