@@ -182,9 +182,11 @@ def test_the_live_map_is_read_outside_the_state_lock(monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(carving, "interpret_evidence", probing)
-    image = state.map_image()
-    assert image is not None and image["known_cells"] > 0
-    assert other_thread_got_lock == [True], "the lock was held while the map was read"
+    image = state.map_image()  # the online map, read here; the two-pass one starts in the background
+    state.wait_for_two_pass_map(60.0)
+    assert image is not None and image["known_cells"] > 0 and image["form"] == "online"
+    assert len(other_thread_got_lock) == 2, "expected the online read and the two-pass run's"
+    assert all(other_thread_got_lock), "the lock was held while the map was read"
 
 
 def test_the_saved_map_is_the_two_pass_map_of_the_stream_and_the_live_map_the_online_one():
@@ -205,3 +207,36 @@ def test_the_saved_map_is_the_two_pass_map_of_the_stream_and_the_live_map_the_on
     assert saved.occupancy.shape == expected.occupancy.shape and np.array_equal(saved.occupancy, expected.occupancy)
     live = state.mapper.map()
     assert state.mapper.params["passes"] == 1 and not np.array_equal(live.occupancy, saved.occupancy)
+
+
+def test_the_live_view_shows_the_two_pass_map_once_it_is_ready_and_keeps_it_current():
+    from radarmap.gui.state import GuiState
+    from radarmap.mapping import Mapper
+    from radarmap.measurement import Measurement
+
+    config, records = indoor_records(6.0)
+    half = len(records) // 2
+    state = GuiState()
+    state.set_config(config, 0)
+    for r in records[:half]:
+        state.ingest(r, quiet=True)
+    first = state.map_image()
+    assert first is not None and first["form"] == "online"  # before the first two-pass run is done
+    state.wait_for_two_pass_map(60.0)
+    shown = state.map_image()
+    reference = Mapper(0.05)  # both passes over the same measurements, as `radarmap map` runs them
+    for r in records[:half]:
+        if isinstance(r, Measurement):
+            reference.integrate(r)
+    expected = reference.map()
+    assert shown["form"] == "two-pass" and shown["version"] == first["version"]
+    assert shown["known_cells"] == int(np.count_nonzero(expected.known)) and shown["shape"] == list(expected.shape)
+    # More measurements: the last two-pass map stands until a run over all of them is done.
+    for r in records[half:]:
+        state.ingest(r, quiet=True)
+    stale = state.map_image()
+    assert stale["version"] == first["version"] < state.map_version
+    state.wait_for_two_pass_map(60.0)
+    current = state.map_image()
+    assert current["form"] == "two-pass" and current["version"] == state.map_version
+    assert current["known_cells"] > shown["known_cells"]

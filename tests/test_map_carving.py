@@ -518,3 +518,27 @@ def test_free_space_between_echoes_is_counted_once_by_the_second_pass() -> None:
     between = (first["x"] > 3.4) & (first["x"] < 4.6)
     assert first["free"][between].sum() > 0
     assert np.allclose(final["free"], first["free"], rtol=1e-5), "the free layers differ"
+
+
+def test_a_fork_maps_the_looks_so_far_while_the_mapper_goes_on() -> None:
+    # The live view of the two-pass map (radarmap.gui.two_pass) runs both passes on a fork.
+    sim = Simulator(load_scene({"version": 1, "name": "t", "seed": 1, **WALL_SCENE}), seed=1)
+    ms = [r for r in sim.run() if isinstance(r, Measurement)]
+    half = len(ms) // 2
+    mapper, first_half, whole = Mapper(RES_M), Mapper(RES_M), Mapper(RES_M)
+    for m in ms[:half]:
+        mapper.integrate(m)
+        first_half.integrate(m)
+    fork = mapper.fork()
+    for m in ms[half:]:
+        mapper.integrate(m)
+    for m in ms:
+        whole.integrate(m)
+    for a, b in ((fork, first_half), (mapper, whole)):
+        la, lb = a.layers(), b.layers()
+        assert np.array_equal(la["occupancy"], lb["occupancy"]) and np.array_equal(la["known"], lb["known"])
+    assert fork.layers()["known"].sum() < whole.layers()["known"].sum()  # the fork holds the first half only
+    with pytest.raises(InputError, match="passes"):
+        Mapper(RES_M, passes=1).fork()
+    with pytest.raises(InputError, match="fork"):
+        Mapper(RES_M, "thesis").fork()

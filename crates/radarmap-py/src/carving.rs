@@ -283,6 +283,15 @@ impl PyCarvingMapper {
         self.inner.set_solid_cells(cells.as_deref());
     }
 
+    /// A new mapper with this one's kept looks and nothing painted (`passes` ≥ 2):
+    /// its `refine` gives the two-pass map of the looks so far while this one
+    /// goes on. Counts of skipped looks are carried.
+    fn fork(&self, py: Python<'_>) -> PyCarvingMapper {
+        let inner = &self.inner;
+        let forked = py.detach(|| inner.fork());
+        PyCarvingMapper { inner: forked, skipped: self.skipped.clone() }
+    }
+
     /// Second pass (`passes` 2): replay every look against the finished map.
     fn refine(&mut self, py: Python<'_>) {
         let inner = &mut self.inner;

@@ -25,6 +25,7 @@ import numpy as np
 
 from radarmap._core import SensorConfig
 from radarmap.gui.slam_map import SlamMap
+from radarmap.gui.two_pass import TwoPassView
 from radarmap.measurement import LaserScan, Measurement, Pose2D
 
 log = logging.getLogger(__name__)
@@ -106,6 +107,10 @@ class GuiState:
 
             self._mapper = make_mapper()
             self._saved_mapper = saved
+            # The live view of the saved mapper's two-pass map (a new one: a run of
+            # the old stream that finishes after this reset is not shown).
+            self._two_pass = TwoPassView(lambda m, v: render_map_image(m, v, "two-pass"))
+            self._two_pass_shown: int | None = None
             self._map_version = 0
             old = getattr(self, "slam_map", None)
             if old is not None:
@@ -355,39 +360,66 @@ class GuiState:
             mapper = self._saved_mapper if self._saved_mapper is not None else self.mapper
             return mapper.map(overlays=ov) if mapper.stats.get("integrated", 0) else None
 
+    def wait_for_two_pass_map(self, timeout_s: float | None = None) -> None:
+        """Until the two-pass map run under way (if any) is done (tests, scripts)."""
+        with self.lock:
+            view = self._two_pass
+        view.wait(timeout_s)
+
     def map_image(self) -> dict[str, Any] | None:
-        """{"png": base64, "extent_m": [x0, x1, y0, y1], "version"} of the map,
-        downsampled to MAP_MAX_PIXELS (cached per map version)."""
+        """{"png": base64, "extent_m": [x0, x1, y0, y1], "version", "form"} of the
+        map, downsampled to MAP_MAX_PIXELS (cached per map version). With a
+        two-pass mapper beside the live one (arc-carving's default), the latest
+        two-pass map of the stream (`form` "two-pass", gui/two_pass.py: its
+        version is the one it was forked at; a newer run is started here), the
+        online map until the first is done."""
+        read, shown = None, None
         with self.lock:
             version = self.map_version
-            if self._map_cache is not None and self._map_cache[0] == version:
+            if self._saved_mapper is not None and self._saved_mapper.stats.get("integrated", 0):
+                self._two_pass.request(self._saved_mapper, version)
+            latest = self._two_pass.latest()
+            if latest is not None:
+                out, m = latest
+                shown, self._two_pass_shown = self._two_pass_shown, out["version"]
+            elif self._map_cache is not None and self._map_cache[0] == version:
                 return self._map_cache[1]
-            # Copy the mapper's state under the lock; read it into a map after.
-            read = self.mapper.map_deferred() if self.mapper.stats.get("integrated", 0) else None
+            elif self.mapper.stats.get("integrated", 0):
+                # Copy the mapper's state under the lock; read it into a map after.
+                read = self.mapper.map_deferred()
+        if latest is not None:
+            if shown != out["version"] and self.viewer is not None:
+                self.viewer.map(m)
+            return out
         m = read() if read is not None else None
         if m is None or not all(m.shape):
             return None
-        from PIL import Image
-
-        from radarmap.sinks.mappng import occupancy_rgb
-
-        rgb = np.round(occupancy_rgb(m) * 255).astype(np.uint8)[::-1]  # top row = largest y
-        img = Image.fromarray(rgb, "RGB")
-        h, w = m.shape
-        scale = min(1.0, MAP_MAX_PIXELS / max(h, w))
-        if scale < 1.0:
-            img = img.resize((max(1, round(w * scale)), max(1, round(h * scale))), Image.Resampling.BOX)
-        buf = io.BytesIO()
-        img.save(buf, "PNG", optimize=False, compress_level=3)
-        x0, x1, y0, y1 = m.extent_m()
-        out = {"type": "map", "png": base64.b64encode(buf.getvalue()).decode("ascii"), "extent_m": [x0, x1, y0, y1],
-               "shape": [h, w], "resolution_m": m.resolution_m, "version": version,
-               "known_cells": int(np.count_nonzero(m.known))}
+        out = render_map_image(m, version, "online" if self._saved_mapper is not None else "live")
         with self.lock:
             self._map_cache = (version, out)
         if self.viewer is not None:
             self.viewer.map(m)
         return out
+
+
+def render_map_image(m: Any, version: int, form: str) -> dict[str, Any]:
+    """A MapData as the page's map message: a PNG downsampled to MAP_MAX_PIXELS."""
+    from PIL import Image
+
+    from radarmap.sinks.mappng import occupancy_rgb
+
+    rgb = np.round(occupancy_rgb(m) * 255).astype(np.uint8)[::-1]  # top row = largest y
+    img = Image.fromarray(rgb, "RGB")
+    h, w = m.shape
+    scale = min(1.0, MAP_MAX_PIXELS / max(h, w))
+    if scale < 1.0:
+        img = img.resize((max(1, round(w * scale)), max(1, round(h * scale))), Image.Resampling.BOX)
+    buf = io.BytesIO()
+    img.save(buf, "PNG", optimize=False, compress_level=3)
+    x0, x1, y0, y1 = m.extent_m()
+    return {"type": "map", "png": base64.b64encode(buf.getvalue()).decode("ascii"), "extent_m": [x0, x1, y0, y1],
+            "shape": [h, w], "resolution_m": m.resolution_m, "version": version, "form": form,
+            "known_cells": int(np.count_nonzero(m.known))}
 
 
 __all__ = ["GuiState", "derived", "amplitude_db", "DB_FLOOR", "DB_CEIL"]

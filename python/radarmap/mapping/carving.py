@@ -263,6 +263,19 @@ class CarvingBackend:
         self._fe_kwargs = {k: (int(v) if k in ("padding", "guard_bins", "training_bins") else float(v))
                            for k, v in self.fe.items()}
 
+    def fork(self) -> CarvingBackend:
+        """A backend holding the looks this one keeps for its two passes, nothing
+        painted (`CarvingMapper.fork`): its `finish()` maps the looks so far while
+        this one goes on taking looks. With `passes` 1 nothing is kept: refused."""
+        if int(self.grid.params()["passes"]) < 2:
+            raise InputError("passes: 1 keeps no looks to fork (expected 2 or 3)")
+        other = object.__new__(CarvingBackend)
+        other.__dict__.update(self.__dict__)
+        other.grid = self.grid.fork()
+        other._path = self._path.copy()
+        other._dirty = True
+        return other
+
     # -- front end -------------------------------------------------------------
     def targets_raw(self, raw: np.ndarray, config: Any) -> dict[str, Any]:
         blocks = np.ascontiguousarray(np.atleast_2d(raw), dtype=np.int16)

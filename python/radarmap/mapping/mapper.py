@@ -189,6 +189,20 @@ class Mapper:
         self._backend.grid.set_clip((int(col0), int(row0), int(col1), int(row1)))
         self._cache = None
 
+    def fork(self) -> Mapper:
+        """arc-carving (two passes): a Mapper holding every look so far, its
+        passes not yet run, while this one goes on taking looks — the live view
+        of the two-pass map runs them on the fork, outside the viewer's lock."""
+        fork = getattr(self._backend, "fork", None)
+        if fork is None:
+            raise InputError(f"fork: algorithm {self.algorithm} is invalid (expected arc-carving)")
+        other = object.__new__(Mapper)
+        other.__dict__.update(self.__dict__)
+        other._backend = fork()
+        other._py_skipped = dict(self._py_skipped)
+        other._cache = None
+        return other
+
     # -- output ------------------------------------------------------------
     def finish(self) -> None:
         """Run what the algorithm defers to the end now (arc-carving's second

@@ -25,6 +25,12 @@ class SensorPath:
         if ok.any():
             self._parts.append(xy[ok])  # a new array: boolean indexing copies
 
+    def copy(self) -> SensorPath:
+        """A path with the same positions, extended independently from now on."""
+        other = SensorPath()
+        other._parts = list(self._parts)  # the parts are never written to
+        return other
+
     def snapshot(self) -> np.ndarray:
         """(n, 2) positions so far (not to be written to). The parts are joined
         once here, so a live map's redraws do not join every measurement's row again."""

@@ -129,6 +129,18 @@ impl CarvingMapper {
         self.preview.insert(pv)
     }
 
+    /// A new mapper holding the looks this one keeps for its passes (with
+    /// `passes` 2 or more), nothing painted: both passes of the stream so far
+    /// can be run on it while this one goes on taking looks (a live view of
+    /// the two-pass map). The clip and reflector cells handed in are not carried.
+    pub fn fork(&self) -> CarvingMapper {
+        let mut m = CarvingMapper::new(self.resolution_m, self.params.clone()).expect("checked when self was made");
+        m.kept = self.kept.clone();
+        m.kept_echoes = self.kept_echoes.clone();
+        m.stats = self.stats;
+        m
+    }
+
     /// Keeps a look for `refine` (with `passes` 2, not while refining).
     pub(super) fn keep(&mut self, look: &Look) {
         if self.params.passes >= 2 && self.belief.is_none() {
