@@ -141,6 +141,21 @@ def test_a_miss_counts_against_a_reflector_as_likely_as_its_beam_held_the_reflec
     assert min(abs(reflector_axis(wrap, b)[0, 0]), abs(abs(reflector_axis(wrap, b)[0, 0]) - math.pi)) < 1e-9
 
 
+def test_a_cell_seen_once_behind_a_reflector_is_never_called_free_by_the_views_that_saw_through_it() -> None:
+    from radarmap.mapping.carving import interpret_evidence
+
+    # One view of an echo behind a mapped reflector adds `occluded_weight` (0.1)
+    # of a view; many views from the other orientations saw through the cell.
+    hit, free = np.zeros((1, 3, 8)), np.zeros((1, 3, 8))
+    hit[0, 0, 2], hit[0, 1, 2] = 0.1, 0.02  # a wall seen once through glass; a stray tail
+    free[:, :, [0, 4, 5, 6, 7]] = 10.0      # ten views in each of five other orientations
+    p = interpret_evidence(hit, free, **{k: v for k, v in default_params(DEFAULT_ALGORITHM).items()
+                                        if k in ("prior", "full_free_bins", "p_free_floor", "lam", "lam_other")})
+    occ = p["occupancy"][0]
+    assert occ[0] >= 0.3, f"the wall seen through glass is called free: p = {occ[0]}"
+    assert occ[1] < 0.196 and occ[2] < 0.196, f"stray evidence or none: free, p = {occ[1:]}"
+
+
 # -- maps --------------------------------------------------------------------------
 def _map(scene: dict, algorithm: str = DEFAULT_ALGORITHM, **params) -> Mapper:
     sim = Simulator(load_scene({"version": 1, "name": "t", "seed": 1, **scene}), seed=1)

@@ -101,6 +101,11 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
 
 P_DOUBTFUL = 0.3
 KNOWN_MIN_EVIDENCE = 0.5
+# Reflector evidence (views) that keeps a cell from being called free: one
+# view of an echo behind a mapped reflector (`occluded_weight`'s 0.1) — a wall
+# seen only through glass has nothing more, and the views that see through
+# both at other angles would carve it (docs/mapper.md, "Holes behind glass").
+PROTECT_MIN_EVIDENCE = 0.1
 
 
 def _ridge(h3: np.ndarray, best: np.ndarray) -> np.ndarray:
@@ -178,12 +183,12 @@ def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0,
     covered = (free >= 0.5).sum(axis=2)
     cover = np.minimum(1.0, covered / float(full_free_bins)) * free_tot / (free_tot + a)
     p_free = 0.5 - (0.5 - p_free_floor) * cover
-    # A cell that returned echoes (half a view's worth or more) is never called
-    # free: the views that saw through it can have missed a weak or badly
-    # oriented reflector there (glass, a wall at grazing incidence) — it is at
-    # most "doubtful". Stray evidence below that protects a cell only while its
-    # free views leave orientations untested.
-    protected = (hb >= KNOWN_MIN_EVIDENCE) | ((hb > 0) & (covered < full_free_bins))
+    # A cell that returned echoes (a view's worth seen behind a reflector, or
+    # more) is never called free: the views that saw through it can have missed
+    # a weak or badly oriented reflector there (glass, a wall at grazing
+    # incidence, a wall behind glass) — it is at most "doubtful". Stray evidence
+    # below that protects a cell only while its free views leave orientations untested.
+    protected = (hb >= PROTECT_MIN_EVIDENCE) | ((hb > 0) & (covered < full_free_bins))
     p = np.where(protected, np.maximum(p_hit, P_DOUBTFUL), np.where(hb > 0, np.minimum(p_hit, p_free), p_free))
     if thin:
         ridge = _ridge(h3, best)
