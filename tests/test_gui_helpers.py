@@ -182,14 +182,14 @@ def test_the_live_map_is_read_outside_the_state_lock(monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(carving, "interpret_evidence", probing)
-    image = state.map_image()  # the online map, read here; the two-pass one starts in the background
+    image = state.map_image()  # the first pass, read here; the two-pass map starts in the background
     state.wait_for_two_pass_map(60.0)
-    assert image is not None and image["known_cells"] > 0 and image["form"] == "online"
-    assert len(other_thread_got_lock) == 2, "expected the online read and the two-pass run's"
+    assert image is not None and image["known_cells"] > 0 and image["form"] == "first-pass"
+    assert len(other_thread_got_lock) == 2, "expected the first pass's read and the two-pass run's"
     assert all(other_thread_got_lock), "the lock was held while the map was read"
 
 
-def test_the_saved_map_is_the_two_pass_map_of_the_stream_and_the_live_map_the_online_one():
+def test_the_saved_map_is_the_two_pass_map_of_the_stream():
     from radarmap.gui.state import GuiState
     from radarmap.mapping import Mapper
     from radarmap.measurement import Measurement
@@ -205,8 +205,9 @@ def test_the_saved_map_is_the_two_pass_map_of_the_stream_and_the_live_map_the_on
             reference.integrate(r)
     saved, expected = state.map_data(overlays=False), reference.map()
     assert saved.occupancy.shape == expected.occupancy.shape and np.array_equal(saved.occupancy, expected.occupancy)
-    live = state.mapper.map()
-    assert state.mapper.params["passes"] == 1 and not np.array_equal(live.occupancy, saved.occupancy)
+    assert state.mapper.params["passes"] == 2
+    # With --poses slam the GUI maps online (each look against the map the earlier ones left).
+    assert GuiState(mapper_options={"poses": "slam"}).mapper.params["passes"] == 1
 
 
 def test_the_live_view_shows_the_two_pass_map_once_it_is_ready_and_keeps_it_current():
@@ -221,7 +222,7 @@ def test_the_live_view_shows_the_two_pass_map_once_it_is_ready_and_keeps_it_curr
     for r in records[:half]:
         state.ingest(r, quiet=True)
     first = state.map_image()
-    assert first is not None and first["form"] == "online"  # before the first two-pass run is done
+    assert first is not None and first["form"] == "first-pass"  # before the first two-pass run is done
     state.wait_for_two_pass_map(60.0)
     shown = state.map_image()
     reference = Mapper(0.05)  # both passes over the same measurements, as `radarmap map` runs them

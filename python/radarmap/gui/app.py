@@ -209,7 +209,8 @@ class GuiApp:
         cursor = 0
         laser_version = -1
         config_version = -1
-        map_version = -1
+        map_stamp: tuple[int, int] = (-1, -1)
+        sent_map: tuple[int, str | None] = (-1, None)
         loop = asyncio.get_running_loop()
         next_status = next_map = 0.0
         try:
@@ -231,13 +232,15 @@ class GuiApp:
                     laser_version, om = await asyncio.to_thread(st.overlay_message, laser_version)
                     if om is not None:
                         msgs.append(om)
-                if now >= next_map and st.map_version != map_version:
-                    t_render = loop.time()
+                if now >= next_map and st.map_stamp() != map_stamp:
+                    t_render, stamp = loop.time(), st.map_stamp()
                     mm = await asyncio.to_thread(st.map_image)
                     next_map = now + max(MAP_PERIOD_S, MAP_RENDER_DUTY * (loop.time() - t_render))
                     if mm is not None:
-                        map_version = mm["version"]
-                        msgs.append(mm)
+                        map_stamp = stamp  # taken before the render: a run finished meanwhile is sent next
+                        if (mm["version"], mm.get("form")) != sent_map:  # the last two-pass map again: not resent
+                            sent_map = (mm["version"], mm.get("form"))
+                            msgs.append(mm)
                 for m in msgs:
                     await websocket.send_text(json.dumps(m, separators=(",", ":")))
                 await asyncio.sleep(max(0.0, FRAME_PERIOD_S - (loop.time() - now)))

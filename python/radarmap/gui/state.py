@@ -62,7 +62,7 @@ def _finite(x: float) -> float | None:
 
 
 RECENT_REVISIONS = 8     # configurations kept for frames still in flight after a change
-LIVE_CARVING_PASSES = 1  # docs/gui.md: the live map is arc-carving's online form
+LIVE_CARVING_PASSES = 1  # docs/gui.md: with --poses slam arc-carving maps online, one pass
 
 
 class GuiState:
@@ -92,23 +92,21 @@ class GuiState:
             algorithm = o.get("algorithm") or DEFAULT_ALGORITHM
             params = dict(o.get("params") or {})
             resolution_m = o.get("resolution_m") or 0.05
-            # The live map is redrawn every second: arc-carving's second pass would replay
-            # every look so far each time, so the GUI maps online unless told otherwise —
-            # and keeps the two-pass mapper beside it for the map it saves (`map_data`),
-            # which is then the map `radarmap map` makes of a recording of the stream.
-            saved = None
-            if algorithm == "arc-carving" and "passes" not in params and o.get("poses") != "slam":
-                saved = Mapper(resolution_m=resolution_m, algorithm=algorithm, **params)
-            if algorithm == "arc-carving":
+            # arc-carving with two (or three) passes, the default: the live map is their map of the stream so
+            # far, run in the background on forks of the mapper (gui/two_pass.py; the
+            # first pass as the looks came stands in until the first run is done) — the
+            # map `radarmap map` makes of a recording of the stream, and the one saved.
+            # With --poses slam the map follows the SLAM's estimate and maps online.
+            self._live_two_pass = (algorithm == "arc-carving" and o.get("poses") != "slam"
+                                   and params.get("passes", 2) != LIVE_CARVING_PASSES)
+            if algorithm == "arc-carving" and not self._live_two_pass:
                 params.setdefault("passes", LIVE_CARVING_PASSES)
 
             def make_mapper() -> Any:
                 return Mapper(resolution_m=resolution_m, algorithm=algorithm, **params)
 
             self._mapper = make_mapper()
-            self._saved_mapper = saved
-            # The live view of the saved mapper's two-pass map (a new one: a run of
-            # the old stream that finishes after this reset is not shown).
+            # A new view: a run over the old stream that finishes after this reset is not shown.
             self._two_pass = TwoPassView(lambda m, v: render_map_image(m, v, "two-pass"))
             self._two_pass_shown: int | None = None
             self._map_version = 0
@@ -192,8 +190,6 @@ class GuiState:
                         shown = replace(rec, robot=Pose2D(*map(float, now)))
                 else:
                     self._mapper.integrate(rec)
-                    if self._saved_mapper is not None:
-                        self._saved_mapper.integrate(rec)  # kept: both passes run when the map is saved
                     self._map_version += 1
                     p = rec.robot
                     if math.isfinite(p.x_m) and math.isfinite(p.y_m) and len(self.trajectory) < MAX_TRAJECTORY:
@@ -349,16 +345,21 @@ class GuiState:
             return self.slam_map.slam.rows()
 
     def map_data(self, overlays: bool = True):
-        """The map to save: arc-carving's two-pass map of every measurement so far
-        (the live map is the online form), else the live mapper's. Both passes
-        run here, under the lock: seconds for an hour's stream."""
+        """The map to save: the live mapper's — with arc-carving's default, its
+        two-pass map of every measurement so far. Both passes run here, under
+        the lock: seconds for an hour's stream."""
         with self.lock:
             traj = self._trajectory_xy() if overlays else np.zeros((0, 2))
             ov = {"trajectory_xy_m": traj} if len(traj) else {}
             if overlays and self.laser_xy is not None and len(self.laser_xy):
                 ov["laser_xy_m"] = self.laser_xy
-            mapper = self._saved_mapper if self._saved_mapper is not None else self.mapper
-            return mapper.map(overlays=ov) if mapper.stats.get("integrated", 0) else None
+            return self.mapper.map(overlays=ov) if self.mapper.stats.get("integrated", 0) else None
+
+    def map_stamp(self) -> tuple[int, int]:
+        """Changes when `map_image` has something new to show: a measurement
+        mapped, or a two-pass run finished (which may come after the stream stops).
+        Without the state lock (as `map_version`): the web loop asks it between renders."""
+        return self.map_version, self._two_pass.stamp()
 
     def wait_for_two_pass_map(self, timeout_s: float | None = None) -> None:
         """Until the two-pass map run under way (if any) is done (tests, scripts)."""
@@ -368,25 +369,26 @@ class GuiState:
 
     def map_image(self) -> dict[str, Any] | None:
         """{"png": base64, "extent_m": [x0, x1, y0, y1], "version", "form"} of the
-        map, downsampled to MAP_MAX_PIXELS (cached per map version). With a
-        two-pass mapper beside the live one (arc-carving's default), the latest
-        two-pass map of the stream (`form` "two-pass", gui/two_pass.py: its
-        version is the one it was forked at; a newer run is started here), the
-        online map until the first is done."""
+        map, downsampled to MAP_MAX_PIXELS (cached per map version). With
+        arc-carving's default the latest two-pass map of the stream (`form`
+        "two-pass", gui/two_pass.py: its version is the one it was forked at; a
+        newer run is started here), and its first pass as the looks came
+        ("first-pass") until the first run is done; else the live map ("live")."""
         read, shown = None, None
         with self.lock:
             version = self.map_version
-            if self._saved_mapper is not None and self._saved_mapper.stats.get("integrated", 0):
-                self._two_pass.request(self._saved_mapper, version)
+            integrated = self.mapper.stats.get("integrated", 0)
+            if self._live_two_pass and integrated:
+                self._two_pass.request(self.mapper, version)
             latest = self._two_pass.latest()
             if latest is not None:
                 out, m = latest
                 shown, self._two_pass_shown = self._two_pass_shown, out["version"]
             elif self._map_cache is not None and self._map_cache[0] == version:
                 return self._map_cache[1]
-            elif self.mapper.stats.get("integrated", 0):
+            elif integrated:
                 # Copy the mapper's state under the lock; read it into a map after.
-                read = self.mapper.map_deferred()
+                read = self.mapper.map_deferred(preview=self._live_two_pass)
         if latest is not None:
             if shown != out["version"] and self.viewer is not None:
                 self.viewer.map(m)
@@ -394,7 +396,7 @@ class GuiState:
         m = read() if read is not None else None
         if m is None or not all(m.shape):
             return None
-        out = render_map_image(m, version, "online" if self._saved_mapper is not None else "live")
+        out = render_map_image(m, version, "first-pass" if self._live_two_pass else "live")
         with self.lock:
             self._map_cache = (version, out)
         if self.viewer is not None:

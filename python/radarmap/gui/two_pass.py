@@ -43,8 +43,9 @@ class TwoPassView:
                 return
             self._forked_version = version
             fork = mapper.fork()  # milliseconds: the kept looks, nothing painted
-            self._thread = threading.Thread(target=self._run, args=(fork, version), name="two-pass-map",
-                                            daemon=True)
+            # Not a daemon: at exit the interpreter waits for the run (at most one) —
+            # a daemon thread stopped inside the Rust passes aborts the process.
+            self._thread = threading.Thread(target=self._run, args=(fork, version), name="two-pass-map")
             self._thread.start()
 
     def _run(self, fork: Any, version: int) -> None:
@@ -61,6 +62,11 @@ class TwoPassView:
                 self._latest = (out, m)
                 self.runs += 1
             self._thread = None
+
+    def stamp(self) -> int:
+        """Runs finished so far: changes when a newer map is ready to be shown."""
+        with self._lock:
+            return self.runs
 
     def latest(self) -> tuple[dict[str, Any], Any] | None:
         """(the rendered map, its MapData) of the last finished run, or None."""
