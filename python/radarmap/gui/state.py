@@ -92,11 +92,12 @@ class GuiState:
             algorithm = o.get("algorithm") or DEFAULT_ALGORITHM
             params = dict(o.get("params") or {})
             resolution_m = o.get("resolution_m") or 0.05
-            # arc-carving with two (or three) passes, the default: the live map is their map of the stream so
-            # far, run in the background on forks of the mapper (gui/two_pass.py; the
-            # first pass as the looks came stands in until the first run is done) — the
-            # map `radarmap map` makes of a recording of the stream, and the one saved.
-            # With --poses slam the map follows the SLAM's estimate and maps online.
+            # arc-carving with two (or three) passes, the default: the live map is their
+            # map of the stream so far, run in the background on forks of the mapper
+            # (gui/two_pass.py; the first pass as the looks came stands in until the
+            # first run is done) — the map `radarmap map` makes of a recording of the
+            # stream, and the one saved. With --poses slam the map follows the SLAM's
+            # estimate and maps online.
             self._live_two_pass = (algorithm == "arc-carving" and o.get("poses") != "slam"
                                    and params.get("passes", 2) != LIVE_CARVING_PASSES)
             if algorithm == "arc-carving" and not self._live_two_pass:
