@@ -41,6 +41,20 @@ def test_run_map_writes_everything(tmp_path, algorithm):
     assert m.known[row, col] and m.occupancy[row, col] > 0.5
 
 
+def test_the_default_config_writes_its_flags_as_booleans_and_reads_back_the_same(tmp_path):
+    s = run_map(MemorySource(_records()), tmp_path, params={"thin_crowded_looks": False}, progress=False)
+    assert s["integrated"] == 60
+    cfg = yaml.safe_load((tmp_path / "config.yaml").read_text())
+    params = cfg["mapper"]["params"]
+    assert cfg["mapper"]["algorithm"] == "arc-carving"
+    assert params["share_by_belief"] is True and params["thin_crowded_looks"] is False and params["thin"] is True
+    again = load_map_config(tmp_path / "config.yaml")
+    assert again["params"] == params
+    from radarmap.mapping import Mapper
+
+    assert Mapper(0.05, **again["params"]).params == params
+
+
 def test_cli_map_uses_open_source(tmp_path, monkeypatch):
     from radarmap import cli
 

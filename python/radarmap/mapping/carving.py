@@ -99,6 +99,8 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
 
+# The evidence grid's on/off parameters (radarmap_grid::carving::CarvingParams).
+GRID_FLAGS = ("share_by_belief", "thin_crowded_looks")
 P_DOUBTFUL = 0.3
 KNOWN_MIN_EVIDENCE = 0.5
 # Reflector evidence (views) that keeps a cell from being called free: one
@@ -383,4 +385,7 @@ class CarvingBackend:
         return dict(self.grid.stats())
 
     def params(self) -> dict[str, Any]:
-        return {**self.fe, **dict(self.grid.params()), **self.interp, **self.prof}
+        grid = dict(self.grid.params())
+        # The Rust grid reports its flags as 1.0 / 0.0; config.yaml says true / false.
+        grid.update({k: bool(grid[k]) for k in GRID_FLAGS if k in grid})
+        return {**self.fe, **grid, **self.interp, **self.prof}
