@@ -1,13 +1,13 @@
 """The live view of arc-carving's two-pass map: the map `radarmap map` makes
 of a recording of the stream, redrawn while the stream goes on.
 
-The GUI maps online (one pass) as the measurements come. Both passes over
-every look so far take longer the longer the stream (≈ 0.2 s for 12 s of the
-indoor scene at 256/s, seconds for an hour), so they run here, in a thread
-of their own, on a fork of the two-pass mapper (its kept looks, copied under
+The GUI's mapper only keeps the looks as the measurements come. Both passes
+over every look so far take longer the longer the stream (≈ 0.2 s for 12 s
+of the indoor scene at 256/s, seconds for an hour), so they run here, in a
+thread of their own, on a fork of the mapper (its kept looks, copied under
 the state lock), one run at a time. The view shows the latest finished run,
 stamped with the map version it was forked at; until the first is done the
-online map stands in.
+first pass as the looks came stands in (gui/state.py).
 """
 
 from __future__ import annotations

@@ -107,7 +107,7 @@ pub(super) fn share(max_looks: f64, n: usize) -> f64 {
 /// probability `share`, else none (0), drawn from `key` — a hash of the look's
 /// own pose and echoes, so the same look is kept or dropped wherever and in
 /// whatever order it comes. The expected evidence stays `share` of a view.
-pub(super) fn keeps(share: f64, key: u64) -> f64 {
+fn keeps(share: f64, key: u64) -> f64 {
     if share >= 1.0 {
         return 1.0;
     }
@@ -121,6 +121,19 @@ pub(super) fn keeps(share: f64, key: u64) -> f64 {
         1.0
     } else {
         0.0
+    }
+}
+
+/// Thins crowded looks (`thin_crowded_looks`): each share below 1 becomes
+/// `keeps` of it, drawn from the look's content key. Identical looks (a
+/// replayed log, a noiseless stationary sensor) are told apart by their
+/// occurrence: the k-th of them has its own draw, whatever the order they came in.
+pub(super) fn thin(shares: &mut [f64], keys: impl Iterator<Item = u64>) {
+    let mut seen: HashMap<u64, u64, BuildHasherDefault<KeyHasher>> = HashMap::default();
+    for (w, key) in shares.iter_mut().zip(keys) {
+        let nth = seen.entry(key).or_insert(0);
+        *w = keeps(*w, key ^ nth.wrapping_mul(0xd6e8_feb8_6659_fd93));
+        *nth += 1;
     }
 }
 

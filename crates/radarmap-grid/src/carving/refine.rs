@@ -7,13 +7,9 @@
 //! does the second, which reads only the frozen first pass: a map split into
 //! tiles gives the same cells as one process.
 
-use std::collections::HashMap;
-use std::hash::BuildHasherDefault;
-
-use super::density::{content_key, keeps, view_weights, Pose};
+use super::density::{content_key, thin, view_weights, Pose};
 use super::evidence::{Belief, EvidenceTile, Refined};
 use super::{CarvingMapper, Echo, Look, Preview};
-use crate::tiles::KeyHasher;
 
 /// A look as kept for `refine` (its echoes are a range of `kept_echoes`).
 #[derive(Clone, Copy)]
@@ -68,17 +64,8 @@ impl CarvingMapper {
         self.view_weights =
             view_weights(&poses, p.pose_cell_m, p.pose_cell_beamwidths * beamwidth_rad, p.max_looks_per_pose);
         if p.thin_crowded_looks {
-            // Identical looks (a replayed log, a noiseless stationary sensor) are
-            // told apart by their occurrence: the k-th of them has its own key,
-            // whatever the order they came in.
-            let mut seen: HashMap<u64, u64, BuildHasherDefault<KeyHasher>> = HashMap::default();
-            let (kept, echoes) = (&self.kept, &self.kept_echoes);
-            for (w, k) in self.view_weights.iter_mut().zip(kept) {
-                let key = k.key(echoes);
-                let nth = seen.entry(key).or_insert(0);
-                *w = keeps(*w, key ^ nth.wrapping_mul(0xd6e8_feb8_6659_fd93));
-                *nth += 1;
-            }
+            let echoes = &self.kept_echoes;
+            thin(&mut self.view_weights, self.kept.iter().map(|k| k.key(echoes)));
         }
         let stats = self.stats;
         self.tiles.clear();

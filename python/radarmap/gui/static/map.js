@@ -15,7 +15,7 @@ export class MapPanel {
     this.maps++;
     const [h, w] = msg.shape;
     // "two-pass": the map `radarmap map` makes of the stream so far (redrawn in the background);
-    // "online": arc-carving's one-pass form, shown until the first two-pass map is ready.
+    // "first-pass": the first pass as the looks came, shown until the first two-pass map is ready.
     const form = msg.form && msg.form !== 'live' ? ` · ${msg.form}` : '';
     this.info.textContent = `${w}×${h} cells of ${(msg.resolution_m * 100).toFixed(0)} cm · ${msg.known_cells} known${form}`;
     this.canvas.dataset.maps = this.maps; this.canvas.dataset.knownCells = msg.known_cells;
