@@ -25,8 +25,10 @@ def test_walls_rasterized_where_the_yaml_says():
     g = st.grid
     for x, y in [(5.0, 0.0), (10.0, 3.0), (5.0, 6.05), (0.0, 1.0), (5.0, 2.0)]:
         assert g.p[_cell(st, x, y)] == 1.0 and g.known[_cell(st, x, y)]
-    # thickness 0.3 centred on the line: ±0.15 m occupied, 0.25 m away not
-    assert g.p[_cell(st, 5.0, 0.12)] == 1.0 and g.p[_cell(st, 5.0, 0.25)] == 0.0
+    # thickness 0.3 centred on the line: three cell rows (its faces run through
+    # rows of cell centres: one side's row is in, the other's not), 0.25 m away not
+    assert g.p[_cell(st, 5.0, -0.12)] == 1.0 and g.p[_cell(st, 5.0, 0.25)] == 0.0
+    assert st.walls[:, _cell(st, 5.0, 0.0)[1]][:_cell(st, 5.0, 1.0)[0]].sum() == 3
     # a 1 cm pane still occupies one cell row
     assert st.walls[:, _cell(st, 5.0, 2.0)[1]].sum() >= 1 + 6  # pane + bottom wall + top wall cells
     # free inside, unknown behind the opaque wall
@@ -53,3 +55,26 @@ def test_material_masks_partition_walls():
     assert set(st.material_masks) == {"brick", "glass"}
     union = st.material_masks["brick"] | st.material_masks["glass"]
     assert np.array_equal(union, st.walls)
+
+
+def _one_wall(angle_deg: float) -> str:
+    a = np.radians(angle_deg)
+    end = [round(float(12 * np.cos(a)), 6), round(float(12 * np.sin(a)), 6)]
+    start_robot = [round(float(6 * np.cos(a) - 2 * np.sin(a)), 6), round(float(6 * np.sin(a) + 2 * np.cos(a)), 6)]
+    return f"""
+name: one-wall
+walls:
+  - {{material: brick, thickness: 0.5, points: [[0, 0], {end}]}}
+robot:
+  trajectory: {{waypoints: [{start_robot}, [{start_robot[0] + 0.01}, {start_robot[1]}]], speed: 0.5}}
+"""
+
+
+def test_a_thick_wall_is_as_many_cells_thick_along_the_axes_as_rotated():
+    # 0.5 m on 0.1 m cells: both faces run through rows of cell centres when the
+    # wall lies along x at y = 0; the half-open band takes one of the two rows
+    along = scene_truth(_one_wall(0.0), resolution_m=0.1, margin_m=1.0)
+    assert along.walls[:, _cell(along, 6.05, 0.0)[1]].sum() == 5
+    cells_per_m = {deg: scene_truth(_one_wall(deg), resolution_m=0.1, margin_m=1.0).walls.sum() / 12.0
+                   for deg in (0.0, 11.25, 22.5, 37.0)}
+    assert max(cells_per_m.values()) / min(cells_per_m.values()) < 1.05, cells_per_m

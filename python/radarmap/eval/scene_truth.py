@@ -170,8 +170,27 @@ def rasterize_walls(segs, origin_xy_m, shape, resolution_m: float) -> np.ndarray
         d = b - a
         u = np.clip(((X - a[0]) * d[0] + (Y - a[1]) * d[1]) / float(d @ d), 0.0, 1.0)
         dist = np.hypot(X - (a[0] + u * d[0]), Y - (a[1] + u * d[1]))
-        mask[r0:r1, c0:c1] |= dist <= half + 1e-9
+        mask[r0:r1, c0:c1] |= _within_half_open(dist, half, _signed_offset(X, Y, a, d))
     return mask
+
+
+def _signed_offset(X: np.ndarray, Y: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Offset (m) of each point from the line through `a` along `d`, on a normal
+    that points the same way for a piece and its reverse (+y, or +x if vertical)."""
+    n = np.array([-d[1], d[0]]) / float(np.hypot(*d))
+    if n[1] < 0 or (n[1] == 0 and n[0] < 0):
+        n = -n
+    return (X - a[0]) * n[0] + (Y - a[1]) * n[1]
+
+
+def _within_half_open(dist: np.ndarray, half: float, offset: np.ndarray) -> np.ndarray:
+    """Cell centres inside the wall's band, a half-open interval [−half, half):
+    a face through a row of centres (an axis-aligned wall whose half-thickness is
+    an odd number of half cells) takes that row on one side only. Closed on both
+    sides, a 0.5 m wall on 0.1 m cells was six cells thick along the axes and five
+    on average when rotated, and a building scored differently in another frame."""
+    tie = np.abs(dist - half) <= 1e-9
+    return (dist < half - 1e-9) | (tie & (offset < 0))
 
 
 def _ray_hits(origin: np.ndarray, angles: np.ndarray, A: np.ndarray, B: np.ndarray,
