@@ -148,6 +148,17 @@ def test_unknown_algorithm_and_parameter_are_named():
         Mapper(algorithm="bayes", l_occ=-1.0)
     with pytest.raises(InputError, match="arc"):
         Mapper(algorithm="thesis", arc="curvy")
+    with pytest.raises(InputError, match=r"hit_occ: true is invalid \(expected a finite number\)"):
+        Mapper(algorithm="thesis", hit_occ=True)
+
+
+def test_flags_travel_as_booleans():
+    m = Mapper(algorithm="arc-carving", share_by_belief=False)
+    assert m.params["share_by_belief"] is False and m.params["thin_crowded_looks"] is True
+    with pytest.raises(InputError, match=r"occluded_weight: true is invalid \(expected a weight"):
+        Mapper(algorithm="arc-carving", occluded_weight=True)
+    with pytest.raises(InputError, match=r"share_by_belief: 2 is invalid \(expected true or false\)"):
+        Mapper(algorithm="arc-carving", share_by_belief=2)
 
 
 @pytest.mark.parametrize("name", ["hit_occ", "hit_free", "miss_occ", "miss_free"])

@@ -172,6 +172,7 @@ impl Default for BayesParams {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {
     Num(f64),
+    Bool(bool),
     Text(String),
     Null,
 }
@@ -180,6 +181,7 @@ impl std::fmt::Display for ParamValue {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ParamValue::Num(x) => write!(f, "{x}"),
+            ParamValue::Bool(b) => write!(f, "{b}"),
             ParamValue::Text(s) => write!(f, "'{s}'"),
             ParamValue::Null => write!(f, "None"),
         }
@@ -189,7 +191,7 @@ impl std::fmt::Display for ParamValue {
 fn num(name: &str, v: &ParamValue) -> Result<f64, Error> {
     match v {
         ParamValue::Num(x) if x.is_finite() => Ok(*x),
-        other => Err(Error::invalid(name, format!("{other:?}"), "a finite number")),
+        other => Err(Error::invalid(name, other, "a finite number")),
     }
 }
 
@@ -277,14 +279,14 @@ impl InterpretParams {
                 self.no_target = match v {
                     ParamValue::Text(s) if s == "free" => NoTarget::Free,
                     ParamValue::Text(s) if s == "ignore" => NoTarget::Ignore,
-                    other => return Err(Error::invalid(name, format!("{other:?}"), "one of free, ignore")),
+                    other => return Err(Error::invalid(name, other, "one of free, ignore")),
                 }
             }
             "arc" => {
                 self.arc = match v {
                     ParamValue::Text(s) if s == "exact" => ArcMode::Exact,
                     ParamValue::Text(s) if s == "line" => ArcMode::Line,
-                    other => return Err(Error::invalid(name, format!("{other:?}"), "one of exact, line")),
+                    other => return Err(Error::invalid(name, other, "one of exact, line")),
                 }
             }
             "interp_step_m" => {

@@ -27,8 +27,9 @@ pub(crate) fn to_value(v: &Bound<'_, PyAny>) -> PyResult<ParamValue> {
     if let Ok(s) = v.extract::<String>() {
         return Ok(ParamValue::Text(s));
     }
+    // before the number: a Python bool is also an int; the parameter says which it takes
     if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(input_error(format!("parameter: {v} is invalid (expected a number or a string)")));
+        return Ok(ParamValue::Bool(v.is_truthy()?));
     }
     match v.extract::<f64>() {
         Ok(x) => Ok(ParamValue::Num(x)),
@@ -70,6 +71,7 @@ pub(crate) fn pairs_to_dict<'py>(
                     d.set_item(k, x)?
                 }
             }
+            ParamValue::Bool(b) => d.set_item(k, b)?,
             ParamValue::Text(s) => d.set_item(k, s)?,
             ParamValue::Null => d.set_item(k, py.None())?,
         }

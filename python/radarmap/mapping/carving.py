@@ -56,8 +56,7 @@ def _split(params: dict[str, Any]) -> tuple[dict, dict, dict, dict]:
     """(front end, grid, interpretation, profile/echo) parameters, defaults filled in."""
     grid_keys = set(CarvingMapper.param_names())
     fe = {k: params.get(k, v) for k, v in FRONT_END_DEFAULTS.items()}
-    # The grid takes numbers and names; a flag travels as 0 / 1.
-    grid = {k: (float(v) if isinstance(v, bool) else v) for k, v in params.items() if k in grid_keys}
+    grid = {k: v for k, v in params.items() if k in grid_keys}
     interp = {k: params.get(k, v) for k, v in INTERPRET_DEFAULTS.items()}
     prof = {k: params.get(k, v) for k, v in {**PROFILE_DEFAULTS, **TRAVERSED_DEFAULTS}.items()}
     return fe, grid, interp, prof
@@ -99,8 +98,6 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
 
-# The evidence grid's on/off parameters (radarmap_grid::carving::CarvingParams).
-GRID_FLAGS = ("share_by_belief", "thin_crowded_looks")
 P_DOUBTFUL = 0.3
 KNOWN_MIN_EVIDENCE = 0.5
 # Reflector evidence (views) that keeps a cell from being called free: one
@@ -385,7 +382,4 @@ class CarvingBackend:
         return dict(self.grid.stats())
 
     def params(self) -> dict[str, Any]:
-        grid = dict(self.grid.params())
-        # The Rust grid reports its flags as 1.0 / 0.0; config.yaml says true / false.
-        grid.update({k: bool(grid[k]) for k in GRID_FLAGS if k in grid})
-        return {**self.fe, **grid, **self.interp, **self.prof}
+        return {**self.fe, **dict(self.grid.params()), **self.interp, **self.prof}

@@ -184,7 +184,7 @@ impl CarvingParams {
             ("behind_hit_weight", ParamValue::Num(self.behind_hit_weight)),
             ("solid_hits", ParamValue::Num(self.solid_hits)),
             ("occluded_weight", ParamValue::Num(self.occluded_weight)),
-            ("share_by_belief", ParamValue::Num(if self.share_by_belief { 1.0 } else { 0.0 })),
+            ("share_by_belief", ParamValue::Bool(self.share_by_belief)),
             ("transparent_ratio", ParamValue::Num(self.transparent_ratio)),
             ("evidence_floor", ParamValue::Num(self.evidence_floor)),
             ("passes", ParamValue::Num(self.passes as f64)),
@@ -192,15 +192,16 @@ impl CarvingParams {
             ("max_looks_per_pose", ParamValue::Num(self.max_looks_per_pose)),
             ("pose_cell_m", ParamValue::Num(self.pose_cell_m)),
             ("pose_cell_beamwidths", ParamValue::Num(self.pose_cell_beamwidths)),
-            ("thin_crowded_looks", ParamValue::Num(if self.thin_crowded_looks { 1.0 } else { 0.0 })),
+            ("thin_crowded_looks", ParamValue::Bool(self.thin_crowded_looks)),
             ("no_target", ParamValue::Text(nt.into())),
         ]
     }
 }
 
-/// A flag given as true/false or 1/0.
+/// A flag given as true/false (a bool or its name) or 1/0.
 fn flag(name: &str, v: &ParamValue) -> Result<bool, Error> {
     match v {
+        ParamValue::Bool(b) => Ok(*b),
         ParamValue::Num(x) if *x == 0.0 || *x == 1.0 => Ok(*x == 1.0),
         ParamValue::Text(t) if t == "true" || t == "false" => Ok(t == "true"),
         _ => Err(Error::invalid(name, v, "true or false")),
@@ -237,5 +238,21 @@ mod tests {
         p.set("no_target", &ParamValue::Text("ignore".into())).unwrap();
         assert!(p.set("evidence_floor", &ParamValue::Num(2.0)).unwrap_err().to_string().contains("evidence_floor"));
         assert_eq!(p.no_target, NoTarget::Ignore);
+    }
+
+    #[test]
+    fn flags_are_booleans_both_ways() {
+        let mut p = CarvingParams::default();
+        p.set("share_by_belief", &ParamValue::Bool(false)).unwrap();
+        p.set("thin_crowded_looks", &ParamValue::Text("false".into())).unwrap();
+        assert!(!p.share_by_belief && !p.thin_crowded_looks);
+        let pairs = p.pairs();
+        let reported = |k: &str| pairs.iter().find(|(name, _)| *name == k).map(|(_, v)| v.clone());
+        assert_eq!(reported("share_by_belief"), Some(ParamValue::Bool(false)));
+        assert_eq!(reported("thin_crowded_looks"), Some(ParamValue::Bool(false)));
+        // a flag where a number belongs names the field and what it takes
+        let bad = p.set("occluded_weight", &ParamValue::Bool(true)).unwrap_err().to_string();
+        assert!(bad.contains("occluded_weight") && bad.contains("true") && bad.contains("weight"), "{bad}");
+        assert!(p.set("share_by_belief", &ParamValue::Num(2.0)).unwrap_err().to_string().contains("true or false"));
     }
 }
