@@ -199,6 +199,20 @@ def test_a_wall_seen_from_several_positions_is_one_thin_wall_at_its_place(passes
         assert not np.any(known[behind] & (p[behind] >= 0.65))
 
 
+def test_captures_shorter_than_one_ramp_map_the_wall_too() -> None:
+    # 96 samples at Table 4.1 are a little less than one ramp (≈ 96.4): no ramp
+    # restart inside, so the capture is transformed as the part of a ramp it is
+    cfg = SensorConfig(samples=96)
+    assert cfg.samples < cfg.sweep_duration_s * cfg.sample_rate_hz
+    scene = {**WALL_SCENE, "sensor": {**WALL_SCENE["sensor"], "config": {**SENSOR["config"], "samples": 96}}}
+    mapper = _map(scene)
+    for x in (3.0, 5.0, 7.0):
+        ys, p, known = _column(mapper, x)
+        occ = ys[known & (p >= 0.65)]
+        assert 1 <= occ.size <= 2, f"band of {occ.size} cells at x = {x}: {occ}"
+        assert abs(occ.min() - 3.0) <= 0.05 + RES_M / 2, f"wall face at {occ.min()} m, expected 3.0"
+
+
 def test_the_ground_the_robot_drove_over_is_free_and_nothing_else_changes() -> None:
     # The side-facing sensor never looks at its own path; the robot was there.
     on, off = _map(WALL_SCENE), _map(WALL_SCENE, traversed_radius_m=0.0)

@@ -14,9 +14,15 @@ use crate::dsp::triangle::{half_config, mean_of_ramps, split_ramps, TriangleOpti
 use crate::dsp::RangeProcessor;
 use std::ops::Range;
 
+/// The shortest capture transformed as a part of one ramp: fewer samples
+/// resolve too little (16 samples at Table 4.1 sweep a sixth of the bandwidth:
+/// 3.6 m resolution cells).
+pub const MIN_PARTIAL_RAMP_SAMPLES: usize = 16;
+
 /// Averages the magnitude spectra of the whole ramps of a saw block.
 pub struct RampMeanProcessor {
     ramps: Vec<Range<usize>>,
+    swept_fraction: f64,
     proc: RangeProcessor,
     range_bin_m: f64,
     buf: Vec<f32>,
@@ -47,19 +53,30 @@ impl RampMeanProcessor {
         let split = split_ramps(config);
         let mut ramps: Vec<Range<usize>> = split.up.iter().chain(&split.down).cloned().collect();
         ramps.sort_by_key(|r| r.start);
-        let ramp_len = split.min_ramp_len();
+        let mut ramp_len = split.min_ramp_len();
+        let samples = config.samples as usize;
+        let per_ramp = config.sweep_duration_s() * config.sample_rate_hz();
+        let mut swept_fraction = 1.0;
+        if ramps.is_empty() && samples >= MIN_PARTIAL_RAMP_SAMPLES {
+            // A capture shorter than one ramp holds no restart (it starts with
+            // the sweep): its IF is one beat tone throughout, so the block is its
+            // own ramp, sweeping the share samples / ramp of the bandwidth.
+            ramps.push(0..samples);
+            ramp_len = samples;
+            swept_fraction = samples as f64 / per_ramp;
+        }
         if ramps.is_empty() || ramp_len < 2 {
-            let per_ramp = config.sweep_duration_s() * config.sample_rate_hz();
             return Err(ConfigError {
                 field: "samples".into(),
                 value: config.samples.to_string(),
-                expected: format!("at least {} samples (one whole ramp)", per_ramp.ceil()),
+                expected: format!("at least {MIN_PARTIAL_RAMP_SAMPLES} samples"),
             });
         }
         let opts = TriangleOptions { padding, window, ..Default::default() };
         let ramp_cfg = half_config(config, ramp_len, &opts);
         let n_fft = if pow2 { (ramp_len * padding as usize).next_power_of_two() } else { ramp_cfg.fft_len() };
         Ok(RampMeanProcessor {
+            swept_fraction,
             proc: RangeProcessor::with_fft_len(&ramp_cfg, n_fft),
             range_bin_m: ramp_cfg.sample_rate_hz() / n_fft as f64 * ramp_cfg.range_per_beat_hz_m(),
             buf: Vec::with_capacity(ramp_len),
@@ -78,9 +95,17 @@ impl RampMeanProcessor {
         self.proc.n_bins()
     }
 
-    /// Number of whole ramps averaged per block.
+    /// Number of ramps averaged per block (whole ramps, or the one part of a
+    /// ramp a capture shorter than a ramp holds).
     pub fn n_ramps(&self) -> usize {
         self.ramps.len()
+    }
+
+    /// Share of the sweep's bandwidth one transformed ramp covers: 1 for whole
+    /// ramps (to the sample), samples / ramp for a capture shorter than a ramp.
+    /// The range resolution is c / (2 B · this).
+    pub fn swept_fraction(&self) -> f64 {
+        self.swept_fraction
     }
 
     /// Averaged profile of one block of `config.samples` values.
@@ -133,9 +158,28 @@ mod tests {
     }
 
     #[test]
-    fn too_few_samples_for_a_ramp_is_named() {
-        let cfg = SensorConfig { samples: 50, ..Default::default() };
+    fn too_few_samples_are_named() {
+        let cfg = SensorConfig { samples: (MIN_PARTIAL_RAMP_SAMPLES - 1) as u32, ..Default::default() };
         let e = RampMeanProcessor::new(&cfg, 4, Window::Hann).err().unwrap();
         assert_eq!(e.field, "samples");
+        assert!(e.expected.contains(&MIN_PARTIAL_RAMP_SAMPLES.to_string()), "{}", e.expected);
+    }
+
+    #[test]
+    fn a_capture_shorter_than_a_ramp_is_its_own_ramp() {
+        let cfg = SensorConfig { samples: 60, ..Default::default() };
+        let per_ramp = cfg.sweep_duration_s() * cfg.sample_rate_hz();
+        assert!(per_ramp > 60.0, "the test needs a capture shorter than one ramp ({per_ramp} samples)");
+        let mut proc = RampMeanProcessor::new(&cfg, 4, Window::Hann).unwrap();
+        assert_eq!(proc.n_ramps(), 1);
+        assert!((proc.swept_fraction() - 60.0 / per_ramp).abs() < 1e-12);
+        // one resolution cell of the bandwidth the 60 samples sweep
+        let cell_m = crate::constants::SPEED_OF_LIGHT_MPS / (2.0 * cfg.bandwidth_hz() * proc.swept_fraction());
+        for r in [3.1, 7.3, 12.45] {
+            let m = proc.process(&ramp_periodic_tone(&cfg, r));
+            let peak = m.iter().enumerate().skip(3).max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
+            let err = (peak as f64 * proc.range_bin_m() - r).abs();
+            assert!(err <= 0.5 * cell_m, "target at {r} m peaks {err:.3} m off (cell {cell_m:.2} m)");
+        }
     }
 }

@@ -266,12 +266,13 @@ impl TargetDetector {
             "a fraction in (0, 1]",
         )?;
         let proc = RampMeanProcessor::new_pow2(config, params.padding, Window::Hann)?;
+        // c / 2B of the bandwidth one transformed ramp sweeps
+        let resolution_m = SPEED_OF_LIGHT_MPS / (2.0 * config.bandwidth_hz() * proc.swept_fraction());
         let geometry = ProfileGeometry {
             range_bin_m: proc.range_bin_m(),
             // Independent bins are 1/T apart: n_fft / ramp length padded bins.
-            padding: ((SPEED_OF_LIGHT_MPS / (2.0 * config.bandwidth_hz())) / proc.range_bin_m()).round().max(1.0)
-                as usize,
-            resolution_m: SPEED_OF_LIGHT_MPS / (2.0 * config.bandwidth_hz()),
+            padding: (resolution_m / proc.range_bin_m()).round().max(1.0) as usize,
+            resolution_m,
             looks: proc.n_ramps() as f64,
             enbw_bins: HANN_ENBW_BINS,
             // Searched from the near field: a wall closer than the high-pass
@@ -340,6 +341,23 @@ mod tests {
             assert!((best.range_m - r).abs() < 0.03, "target at {r}: found {}", best.range_m);
             assert!(best.snr > 100.0, "snr {}", best.snr);
             assert!(best.sigma_m > 0.0 && best.sigma_m < 0.03, "sigma {}", best.sigma_m);
+        }
+    }
+
+    #[test]
+    fn a_capture_shorter_than_a_ramp_finds_its_target_with_the_coarser_resolution() {
+        let full = SensorConfig::default();
+        let per_ramp = full.sweep_duration_s() * full.sample_rate_hz();
+        let short = SensorConfig { samples: (0.75 * per_ramp) as u32, ..full.clone() };
+        let mut det = TargetDetector::new(&short, TargetParams::default()).unwrap();
+        let cell_m = det.geometry().resolution_m;
+        let whole_cell_m = SPEED_OF_LIGHT_MPS / (2.0 * full.bandwidth_hz());
+        assert!(cell_m > 1.3 * whole_cell_m, "a part of a ramp sweeps part of the bandwidth: {cell_m} m");
+        for (k, r) in [2.4, 7.3, 13.9].into_iter().enumerate() {
+            let t = det.detect(&block(&short, &[(r, 100.0)], 10.0, k as u64));
+            let best = t.iter().max_by(|a, b| a.amplitude.total_cmp(&b.amplitude)).expect("a detection");
+            assert!((best.range_m - r).abs() < 0.05, "target at {r}: found {}", best.range_m);
+            assert!((best.range_m - r).abs() < 4.0 * best.sigma_m.max(0.01), "σ {} too small", best.sigma_m);
         }
     }
 
