@@ -4,6 +4,7 @@
 pub mod detect;
 pub mod ramp_mean;
 pub mod range;
+pub mod relax;
 pub mod targets;
 pub mod triangle;
 

@@ -12,6 +12,7 @@
 use crate::config::{ConfigError, SensorConfig, Window};
 use crate::dsp::triangle::{half_config, mean_of_ramps, split_ramps, TriangleOptions};
 use crate::dsp::RangeProcessor;
+use rustfft::num_complex::Complex32;
 use std::ops::Range;
 
 /// The shortest capture transformed as a part of one ramp: fewer samples
@@ -112,6 +113,33 @@ impl RampMeanProcessor {
     pub fn process<T: Copy + Into<f32>>(&mut self, block: &[T]) -> Vec<f32> {
         assert_eq!(block.len(), self.samples, "block length must equal configured samples");
         mean_of_ramps(&mut self.proc, &self.ramps, block, &mut self.buf)
+    }
+
+    /// As [`RampMeanProcessor::process`], also leaving each ramp's complex
+    /// spectrum (the same scale) in `spectra` — one per ramp, `n_bins` each.
+    pub fn process_keeping_spectra<T: Copy + Into<f32>>(
+        &mut self,
+        block: &[T],
+        spectra: &mut Vec<Vec<Complex32>>,
+    ) -> Vec<f32> {
+        assert_eq!(block.len(), self.samples, "block length must equal configured samples");
+        let (n, bins) = (self.proc.samples(), self.proc.n_bins());
+        spectra.resize_with(self.ramps.len(), Vec::new);
+        let mut acc = vec![0.0f32; bins];
+        for (r, spec) in self.ramps.iter().zip(spectra.iter_mut()) {
+            spec.resize(bins, Complex32::new(0.0, 0.0));
+            self.buf.clear();
+            self.buf.extend(block[r.start..r.start + n].iter().map(|&v| v.into()));
+            self.proc.process_complex_into(&self.buf, spec);
+            acc.iter_mut().zip(spec.iter()).for_each(|(a, c)| *a += c.norm_sqr().sqrt());
+        }
+        acc.iter_mut().for_each(|a| *a /= self.ramps.len() as f32);
+        acc
+    }
+
+    /// The range processor of one ramp (its window and transform length).
+    pub fn ramp_processor(&self) -> &RangeProcessor {
+        &self.proc
     }
 }
 

@@ -61,8 +61,18 @@ impl RangeProcessor {
 
     /// Processes one block of `samples` values into `out` (length `n_bins`).
     pub fn process_into<T: Copy + Into<f32>>(&mut self, block: &[T], out: &mut [f32]) {
-        assert_eq!(block.len(), self.samples, "block length must equal configured samples");
         assert_eq!(out.len(), self.n_bins(), "output length must equal n_bins");
+        self.transform(block);
+        // √(re² + im²), not hypot: no overflow to guard against here, and hypot
+        // was a tenth of the front end's time
+        for (o, c) in out.iter_mut().zip(&self.spectrum) {
+            *o = c.norm_sqr().sqrt() * self.scale;
+        }
+    }
+
+    /// Mean removed, windowed, zero-padded and transformed into `self.spectrum`.
+    fn transform<T: Copy + Into<f32>>(&mut self, block: &[T]) {
+        assert_eq!(block.len(), self.samples, "block length must equal configured samples");
         let mean = block.iter().map(|&v| v.into()).sum::<f32>() / self.samples as f32;
         for (dst, (&v, &w)) in self.input.iter_mut().zip(block.iter().zip(&self.window)) {
             *dst = (v.into() - mean) * w;
@@ -73,9 +83,26 @@ impl RangeProcessor {
         self.fft
             .process_with_scratch(&mut self.input, &mut self.spectrum, &mut self.scratch)
             .expect("buffer sizes are fixed at construction");
+    }
+
+    /// As [`RangeProcessor::process_into`], but the complex spectrum (same
+    /// scale: a sine of amplitude A on an exact bin reads A·e^{iφ}).
+    pub fn process_complex_into<T: Copy + Into<f32>>(&mut self, block: &[T], out: &mut [Complex32]) {
+        assert_eq!(out.len(), self.n_bins(), "output length must equal n_bins");
+        self.transform(block);
         for (o, c) in out.iter_mut().zip(&self.spectrum) {
-            *o = c.norm() * self.scale;
+            *o = c * self.scale;
         }
+    }
+
+    /// The window (its gain is what the scale compensates).
+    pub fn window(&self) -> &[f32] {
+        &self.window
+    }
+
+    /// Points of the (zero-padded) transform.
+    pub fn fft_len(&self) -> usize {
+        self.input.len()
     }
 
     /// Processes one block and returns a fresh profile.

@@ -16,7 +16,9 @@
 use crate::config::{ConfigError, SensorConfig, Window};
 use crate::constants::{NEAR_FIELD_M, SPEED_OF_LIGHT_MPS};
 use crate::dsp::detect::{interpolate_peak, os_cfar_alpha, os_rank, Interpolation};
+use crate::dsp::relax::{refine_group, HannKernel, CLOSE_AMPLITUDE_RATIO, CLOSE_CELLS};
 use crate::dsp::RampMeanProcessor;
+use rustfft::num_complex::Complex32;
 
 /// Hann's equivalent noise bandwidth in bins: the factor by which windowing
 /// widens the peak and so the frequency estimate's variance.
@@ -240,11 +242,24 @@ fn widen_for_neighbours(targets: &mut [Target], lobe_m: f64) {
     }
 }
 
-/// Raw IF blocks → targets: comb-free profile, then [`detect_targets`].
+/// Two echoes whose amplitudes are within [`CLOSE_AMPLITUDE_RATIO`] of each
+/// other: a much weaker neighbour sits on the stronger one's flank, where a
+/// wall's echo (spread over the ranges the beam spans) is wider than one tone,
+/// and a refit would slide it into that flank.
+fn comparable(a: &Target, b: &Target) -> bool {
+    let (lo, hi) = if a.amplitude < b.amplitude { (a.amplitude, b.amplitude) } else { (b.amplitude, a.amplitude) };
+    lo >= CLOSE_AMPLITUDE_RATIO * hi
+}
+
+/// Raw IF blocks → targets: comb-free profile, then [`detect_targets`], then
+/// echoes closer than two resolution cells refitted together on the ramps'
+/// complex spectra ([`crate::dsp::relax`]).
 pub struct TargetDetector {
     proc: RampMeanProcessor,
     geometry: ProfileGeometry,
     params: TargetParams,
+    kernel: HannKernel,
+    spectra: Vec<Vec<Complex32>>,
 }
 
 impl TargetDetector {
@@ -281,7 +296,9 @@ impl TargetDetector {
             max_range_m: config.max_range_m(),
             reliable_min_range_m: config.min_range_m(),
         };
-        Ok(TargetDetector { proc, geometry, params })
+        let ramp = proc.ramp_processor();
+        let kernel = HannKernel::new(ramp.samples(), ramp.fft_len());
+        Ok(TargetDetector { proc, geometry, params, kernel, spectra: Vec::new() })
     }
 
     pub fn geometry(&self) -> &ProfileGeometry {
@@ -290,8 +307,44 @@ impl TargetDetector {
 
     /// Targets of one block of `config.samples` values, nearest first.
     pub fn detect<T: Copy + Into<f32>>(&mut self, block: &[T]) -> Vec<Target> {
-        let prof = self.proc.process(block);
-        detect_targets(&prof, &self.geometry, &self.params, NoiseModel::Amplitude)
+        let prof = self.proc.process_keeping_spectra(block, &mut self.spectra);
+        let mut targets = detect_targets(&prof, &self.geometry, &self.params, NoiseModel::Amplitude);
+        self.refine_close(&mut targets);
+        targets
+    }
+
+    /// Each run of echoes less than [`CLOSE_CELLS`] resolution cells apart,
+    /// refitted together: range and amplitude (its SNR scaled with the
+    /// amplitude²). σ stays as the neighbours' widening made it: an upper
+    /// bound now (what is left after the refit is up to a tenth of a cell for
+    /// echoes under a cell apart, docs/mapper.md "Close echoes").
+    fn refine_close(&self, targets: &mut [Target]) {
+        let bin_m = self.geometry.range_bin_m;
+        let close_m = CLOSE_CELLS * self.geometry.resolution_m;
+        let mut start = 0;
+        while start < targets.len() {
+            let mut end = start + 1;
+            while end < targets.len()
+                && targets[end].range_m - targets[end - 1].range_m < close_m
+                && comparable(&targets[end - 1], &targets[end])
+            {
+                end += 1;
+            }
+            if end - start >= 2 {
+                let group = &mut targets[start..end];
+                let mut at_bin: Vec<f64> = group.iter().map(|t| t.range_m / bin_m).collect();
+                let mut amp: Vec<f64> = group.iter().map(|t| t.amplitude).collect();
+                refine_group(&self.kernel, &self.spectra, &mut at_bin, &mut amp);
+                for (t, (&b, &a)) in group.iter_mut().zip(at_bin.iter().zip(&amp)) {
+                    if a > 0.0 && t.amplitude > 0.0 {
+                        t.snr *= (a / t.amplitude).powi(2);
+                    }
+                    t.range_m = b * bin_m;
+                    t.amplitude = a;
+                }
+            }
+            start = end;
+        }
     }
 }
 
@@ -359,6 +412,28 @@ mod tests {
             assert!((best.range_m - r).abs() < 0.05, "target at {r}: found {}", best.range_m);
             assert!((best.range_m - r).abs() < 4.0 * best.sigma_m.max(0.01), "σ {} too small", best.sigma_m);
         }
+    }
+
+    #[test]
+    fn two_echoes_closer_than_two_cells_are_not_pushed_apart() {
+        let cfg = SensorConfig::default();
+        let mut det = TargetDetector::new(&cfg, TargetParams::default()).unwrap();
+        let cell_m = det.geometry().resolution_m;
+        let mut worst: f64 = 0.0;
+        let mut pairs = 0;
+        for k in 0..60u64 {
+            let r1 = 2.0 + 6.0 * (k as f64 * 0.618034).fract();
+            let r2 = r1 + 1.25 * cell_m;
+            let t = det.detect(&block(&cfg, &[(r1, 100.0), (r2, 80.0)], 0.0, k));
+            let near = t.iter().filter(|x| (x.range_m - r1).abs() < 0.3).map(|x| x.range_m - r1).next();
+            let far = t.iter().filter(|x| (x.range_m - r2).abs() < 0.3).map(|x| x.range_m - r2).next();
+            if let (Some(a), Some(b)) = (near, far) {
+                pairs += 1;
+                worst = worst.max(a.abs()).max(b.abs());
+            }
+        }
+        assert!(pairs >= 10, "only {pairs} pairs resolved");
+        assert!(worst < 0.01, "worst error {worst:.3} m over {pairs} resolved pairs");
     }
 
     #[test]
