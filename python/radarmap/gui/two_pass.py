@@ -32,7 +32,7 @@ class TwoPassView:
         self._thread: threading.Thread | None = None
         self._latest: tuple[dict[str, Any], Any] | None = None  # (rendered, MapData)
         self._forked_version: int | None = None
-        self.runs = 0
+        self._runs = 0  # finished runs: read through stamp(), under the lock
         self.error: str | None = None
 
     def request(self, mapper: Any, version: int) -> None:
@@ -60,13 +60,13 @@ class TwoPassView:
         with self._lock:
             if out is not None:
                 self._latest = (out, m)
-                self.runs += 1
+                self._runs += 1
             self._thread = None
 
     def stamp(self) -> int:
         """Runs finished so far: changes when a newer map is ready to be shown."""
         with self._lock:
-            return self.runs
+            return self._runs
 
     def latest(self) -> tuple[dict[str, Any], Any] | None:
         """(the rendered map, its MapData) of the last finished run, or None."""
