@@ -95,11 +95,6 @@ impl RangeProcessor {
         }
     }
 
-    /// The window (its gain is what the scale compensates).
-    pub fn window(&self) -> &[f32] {
-        &self.window
-    }
-
     /// Points of the (zero-padded) transform.
     pub fn fft_len(&self) -> usize {
         self.input.len()

@@ -28,10 +28,10 @@ pub const CLOSE_AMPLITUDE_RATIO: f64 = 0.316;
 const MARGIN_BINS: f64 = 2.0;
 /// Gauss–Newton steps for a group's positions, at most, …
 const ROUNDS: usize = 4;
-/// A step that does not improve the fit is halved this many times at most.
-const HALVINGS: usize = 3;
 /// … until none moves by more than this (independent bins; 1.8 mm at Table 4.1).
 const TOLERANCE_BINS: f64 = 0.003;
+/// A step that does not improve the fit is halved this many times at most.
+const HALVINGS: usize = 3;
 /// A tone moves this far at most (independent bins): measured, the lobes push
 /// two echoes apart by up to a third of one.
 const MAX_MOVE_BINS: f64 = 0.4;
