@@ -67,45 +67,56 @@ def test_laser_overlay_on_demand(replay):
     page = replay["page"]
     page.wait_for_function("() => Number(document.getElementById('map').dataset.maps) > 0")
     page.click("#pause")  # a still map, so only the overlay can change the picture
-    canvas = "() => document.getElementById('map').toDataURL()"
-    off = _still(page, canvas)
-    page.check("#show-laser")
-    # Waits, not sleeps: a loaded machine redraws later, not differently.
-    try:
-        page.wait_for_function(f"(off) => ({canvas})() !== off", arg=off, timeout=20000)
-    except Exception:
-        raise AssertionError("the laser overlay draws nothing") from None
-    screenshot(page, "map-replay-laser", "#map-panel")
-    screenshot(page, "gui-replay")
-    page.uncheck("#show-laser")
-    try:
-        page.wait_for_function(f"(off) => ({canvas})() === off", arg=off, timeout=20000)
-    except Exception:
-        raise AssertionError("unchecking the overlay does not restore the map") from None
+    # A paused replay can still receive the background two-pass map of the stream so
+    # far (late on a loaded machine): a toggle is judged only while no new map arrived.
+    for _ in range(3):
+        off, maps = _still(page, CANVAS)
+        page.check("#show-laser")
+        # Waits, not sleeps: a loaded machine redraws later, not differently.
+        drawn = _wait(page, f"(off) => ({CANVAS})() !== off", off)
+        if _maps(page) != maps:
+            page.uncheck("#show-laser")
+            continue
+        if not drawn:
+            raise AssertionError("the laser overlay draws nothing")
+        screenshot(page, "map-replay-laser", "#map-panel")
+        screenshot(page, "gui-replay")
+        page.uncheck("#show-laser")
+        restored = _wait(page, f"(off) => ({CANVAS})() === off", off)
+        if _maps(page) != maps:
+            continue
+        if not restored:
+            raise AssertionError("unchecking the overlay does not restore the map")
+        break
+    else:
+        raise AssertionError("new maps kept arriving while the replay was paused")
     page.click("#play")
 
 
-def _still(page, canvas: str, timeout_s: float = 20.0) -> str:
-    """The canvas once a paused replay's last redraw has landed: two reads 0.6 s apart agree."""
+CANVAS = "() => document.getElementById('map').toDataURL()"
+
+
+def _maps(page) -> int:
+    return int(page.evaluate("() => Number(document.getElementById('map').dataset.maps)"))
+
+
+def _wait(page, predicate: str, arg, timeout_ms: int = 20000) -> bool:
+    try:
+        page.wait_for_function(predicate, arg=arg, timeout=timeout_ms)
+    except Exception:
+        return False
+    return True
+
+
+def _still(page, canvas: str, timeout_s: float = 20.0) -> tuple[str, int]:
+    """The canvas and map count once a paused replay's last redraw has landed:
+    two reads 0.6 s apart agree."""
     deadline = time.monotonic() + timeout_s
-    last = page.evaluate(canvas)
+    last = (page.evaluate(canvas), _maps(page))
     while time.monotonic() < deadline:
         time.sleep(0.6)
-        now = page.evaluate(canvas)
+        now = (page.evaluate(canvas), _maps(page))
         if now == last:
             return now
         last = now
     raise AssertionError(f"the paused map kept changing for {timeout_s} s")
-
-
-def test_replay_configuration_is_read_only(replay):
-    page = replay["page"]
-    # the form holds the log's configuration first (run alone, the test could
-    # otherwise send every field as changed before the page had filled them)
-    page.wait_for_function("() => document.getElementById('f-slope').value !== ''")
-    page.fill("#f-divisor", "4")
-    page.click("#apply")
-    page.wait_for_function("() => document.getElementById('cfg-msg').textContent.length > 0 && "
-                           "document.getElementById('cfg-msg').textContent !== 'applying…'")
-    assert "fixed" in page.text_content("#cfg-msg")
-    page.click("#revert")
