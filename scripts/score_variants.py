@@ -49,6 +49,14 @@ def parse_variant(spec: str) -> tuple[str, dict[str, Any]]:
     return name, params
 
 
+def seeds(text: str) -> list[int]:
+    """'1-4' or '1,3,5' → seeds."""
+    if "-" in text:
+        lo, hi = (int(v) for v in text.split("-"))
+        return list(range(lo, hi + 1))
+    return [int(v) for v in text.split(",")]
+
+
 def score_all(variants: list[tuple[str, dict]], algorithm: str, cases: set[str] | None) -> dict:
     """{variant: {case: scores}} over the report's cases with truth (Oxford has none)."""
     results: dict[str, dict[str, dict]] = {name: {} for name, _ in variants}

@@ -32,7 +32,7 @@ from radarmap.pipeline.carmen_scene import simulated_odometry
 from radarmap.pipeline.report.cases import FULL, RESOLUTION_M, carmen_drive, shared_data_dir
 from radarmap.pipeline.report.poses import SWEEP_DEG
 from radarmap.slam.lambda_slam import SlamParams, run_slam
-from score_variants import parse_variant
+from score_variants import parse_variant, seeds
 
 
 def slam_params(name: str, values: dict[str, Any]) -> SlamParams:
@@ -56,14 +56,6 @@ def drive(name: str, work: Path) -> tuple[list, np.ndarray]:
     ms, _ = carmen_drive(log, grid, FULL, work, SWEEP_DEG)
     truth = np.array([[m.t_s, m.robot.x_m, m.robot.y_m, m.robot.theta_rad] for m in ms])
     return ms, truth
-
-
-def seeds(text: str) -> list[int]:
-    """'1-4' or '1,3,5' → seeds."""
-    if "-" in text:
-        lo, hi = (int(v) for v in text.split("-"))
-        return list(range(lo, hi + 1))
-    return [int(v) for v in text.split(",")]
 
 
 def main() -> None:
