@@ -18,7 +18,9 @@ within 0.3 m of the truth, within 8 m of the trajectory, 0.1 m cells; holes:
 truth wall cells the map calls free). Prints one row per seed and variant,
 then per variant the means, the cases below the report's target
 min(thesis + 0.15, 0.90) and those with more than 2 % holes; `--json FILE`
-writes the rows. A development tool, not a claim.
+writes the rows; `--draw 1,12 --picture F.png` draws those seeds' maps of
+the first variant cell by cell against the truth (found green, false red,
+missed dark blue, as `map_errors.py`). A development tool, not a claim.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from radarmap.atomic import write_text
+from radarmap.atomic import atomic_path, write_text
 from radarmap.eval.scene_truth import scene_truth
 from radarmap.pipeline.report.cases import RESOLUTION_M, Case, _budgeted, _simulate
 from radarmap.pipeline.report.scoring import build_map, score_case
@@ -138,15 +140,48 @@ def scene_as_case(scene: dict, work: Path) -> Case:
     return Case(scene["name"], "scene", ms, truth.grid, truth.trajectory[:, 1:3], {})
 
 
-def score_seed(seed: int, variants: list[tuple[str, dict]], work: Path) -> dict[str, Any]:
+def score_seed(seed: int, variants: list[tuple[str, dict]], work: Path,
+               drawn: dict[int, tuple] | None = None) -> dict[str, Any]:
+    """The thesis's and every variant's scores on one seed's scene; with `drawn`,
+    also keeps (scene, case, first variant's map) for the picture."""
     scene = random_scene(seed)
     case = scene_as_case(scene, work)
     row: dict[str, Any] = {"seed": seed, "scene": scene["description"],
                            "thesis": score_case(case, build_map(case.measurements, "thesis", {"arc": "exact"},
                                                                 RESOLUTION_M))}
-    for name, params in variants:
-        row[name] = score_case(case, build_map(case.measurements, "arc-carving", params, RESOLUTION_M))
+    for k, (name, params) in enumerate(variants):
+        grid = build_map(case.measurements, "arc-carving", params, RESOLUTION_M)
+        row[name] = score_case(case, grid)
+        if drawn is not None and k == 0:
+            drawn[seed] = (scene, case, grid)
     return row
+
+
+def draw(drawn: dict[int, tuple], variant: str, out: Path) -> None:
+    """One panel per seed: the map against the truth, cell by cell."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from map_errors import error_image
+
+    fig, axes = plt.subplots(1, len(drawn), figsize=(6.5 * len(drawn), 6.0), squeeze=False)
+    for ax, (seed, (scene, case, grid)) in zip(axes[0], sorted(drawn.items())):
+        img, counts = error_image(case, grid)
+        t = case.truth
+        (ox, oy), (h, w), r = t.origin_xy_m, t.p.shape, t.resolution_m
+        ax.imshow(img, origin="lower", extent=(ox, ox + w * r, oy, oy + h * r), interpolation="nearest")
+        ax.plot(case.trajectory_xy_m[:, 0], case.trajectory_xy_m[:, 1], "k-", lw=0.4)
+        for target in scene["targets"]:
+            ax.plot(*target["position"], "m*", ms=7)
+        score = score_case(case, grid)
+        ax.set_title(f"seed {seed}: {scene['description']}\n{variant} wall F1 {score['f1']:.3f}, "
+                     f"holes {score['hole_fraction'] * 100:.1f} %", fontsize=9)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    fig.suptitle("found (green), false (red), missed (dark blue) wall cells; grey: free; magenta: people", fontsize=10)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=70, bbox_inches="tight", format="png")
 
 
 def summary(rows: list[dict], variants: list[tuple[str, dict]]) -> list[str]:
@@ -170,13 +205,19 @@ def main() -> None:
     ap.add_argument("variants", nargs="*", default=["default:"], help="NAME:KEY=VALUE,... of arc-carving")
     ap.add_argument("--seeds", default="1-40", help="scene seeds: 1-40 or 3,5")
     ap.add_argument("--json", type=Path, help="write the rows here")
+    ap.add_argument("--draw", default="", help="seeds to draw (e.g. 1,12), with --picture")
+    ap.add_argument("--picture", type=Path, help="PNG of the drawn seeds' maps")
     args = ap.parse_args()
+    if bool(args.draw) != bool(args.picture):
+        ap.error("--draw and --picture go together")
+    to_draw = set(parse_seeds(args.draw)) if args.draw else set()
+    drawn: dict[int, tuple] = {}
     variants = [parse_variant(v) for v in args.variants]
     rows = []
     with tempfile.TemporaryDirectory() as work:
         for seed in parse_seeds(args.seeds):
             t0 = time.perf_counter()
-            row = score_seed(seed, variants, Path(work))
+            row = score_seed(seed, variants, Path(work), drawn if seed in to_draw else None)
             rows.append(row)
             cells = "  ".join(f"{n} {row[n]['f1']:.3f}" for n in ["thesis"] + [v for v, _ in variants])
             print(f"seed {seed:3d} {row['scene']:<42} {cells}  ({time.perf_counter() - t0:.0f} s)", flush=True)
@@ -184,6 +225,9 @@ def main() -> None:
         print(line)
     if args.json:
         write_text(args.json, json.dumps(rows, indent=1))
+    if drawn:
+        draw(drawn, variants[0][0], args.picture)
+        print(f"{args.picture}: seeds {', '.join(str(s) for s in sorted(drawn))}")
 
 
 if __name__ == "__main__":
