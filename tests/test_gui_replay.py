@@ -120,3 +120,16 @@ def _still(page, canvas: str, timeout_s: float = 20.0) -> tuple[str, int]:
             return now
         last = now
     raise AssertionError(f"the paused map kept changing for {timeout_s} s")
+
+
+def test_replay_configuration_is_read_only(replay):
+    page = replay["page"]
+    # the form holds the log's configuration first (run alone, the test could
+    # otherwise send every field as changed before the page had filled them)
+    page.wait_for_function("() => document.getElementById('f-slope').value !== ''")
+    page.fill("#f-divisor", "4")
+    page.click("#apply")
+    page.wait_for_function("() => document.getElementById('cfg-msg').textContent.length > 0 && "
+                           "document.getElementById('cfg-msg').textContent !== 'applying…'")
+    assert "fixed" in page.text_content("#cfg-msg")
+    page.click("#revert")
