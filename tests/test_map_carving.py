@@ -571,3 +571,30 @@ def test_a_fork_maps_the_looks_so_far_while_the_mapper_goes_on() -> None:
         Mapper(RES_M, passes=1).fork()
     with pytest.raises(InputError, match="fork"):
         Mapper(RES_M, "thesis").fork()
+
+
+def test_range_attenuation_halves_an_echo_at_the_falloff_range_and_is_off_by_default() -> None:
+    from radarmap.mapping.carving import range_weights
+
+    assert default_params("arc-carving")["range_falloff_m"] == 0.0
+    np.testing.assert_allclose(range_weights(np.array([0.0, 10.0, 30.0]), 10.0), [1.0, 0.5, 0.1])
+    np.testing.assert_array_equal(range_weights(np.array([5.0, 50.0]), 0.0), [1.0, 1.0])
+    with pytest.raises(InputError, match=r"range_falloff_m: -1 is invalid \(expected a distance 0 … 10000 m"):
+        Mapper(range_falloff_m=-1)
+
+
+def test_range_attenuation_halves_a_looks_reflector_evidence_at_the_falloff_range() -> None:
+    from radarmap.mapping.carving import CarvingBackend
+
+    # One look along +x with one echo at 10 m: its reflector evidence (as the
+    # first pass paints it, before the belief sharing reweighs the arc) with the
+    # falloff at 10 m is half of what it is without.
+    t = {"offsets": np.array([0, 1]), "range_m": np.array([10.0]), "snr": np.array([1000.0]),
+         "sigma_m": np.array([0.05]), "amplitude": np.array([math.sqrt(1000.0)]),
+         "min_range_m": 0.5, "max_range_m": 25.0}
+    peaks = []
+    for falloff_m in (0.0, 10.0):
+        b = CarvingBackend(0.1, {**default_params("arc-carving"), "range_falloff_m": falloff_m})
+        b.integrate_targets(np.zeros((1, 2)), 0.0, math.radians(26.0), t)
+        peaks.append(float(b.export(preview=True)["hit_weight"].max()))
+    assert peaks[0] > 0.1 and peaks[1] == pytest.approx(0.5 * peaks[0], rel=1e-4), peaks

@@ -41,12 +41,15 @@ TRAVERSED_DEFAULTS: dict[str, Any] = {"traversed_radius_m": 0.2}
 # −18 dB for the Lambda (weaker echoes are mostly multipath and the beam's
 # flanks; measured, docs/mapper.md "Weak echoes dropped"); spinning radars,
 # whose far returns are real at −30 dB, declare −200 (every echo) in their
-# sources' `profile_model`.
+# sources' `profile_model`. Range attenuation (the thesis's, in this form; an
+# option, off by default): an echo at r weighs 1 / (1 + (r / `range_falloff_m`)²)
+# — a far echo's arc spans r × the beam and holds more multipath (docs/mapper.md
+# "Range attenuation, an option").
 ECHO_WEIGHTS = ("power", "amplitude", "flat")
 # The Lambda's −3 dB beamwidth (thesis 6.1.1): the reading's miss kernel before any look has come.
 LAMBDA_BEAMWIDTH_RAD = math.radians(26.0)
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0,
-                                    "echo_weight": "power", "echo_floor_db": -18.0}
+                                    "echo_weight": "power", "echo_floor_db": -18.0, "range_falloff_m": 0.0}
 
 
 def default_params() -> dict[str, Any]:
@@ -93,6 +96,9 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
     floor = prof["echo_floor_db"]
     if isinstance(floor, bool) or not isinstance(floor, (int, float)) or not -200.0 <= floor <= 0.0:
         raise InputError(f"echo_floor_db: {floor!r} is invalid (expected a number of dB −200 … 0; −200 keeps every echo)")
+    falloff = prof["range_falloff_m"]
+    if isinstance(falloff, bool) or not isinstance(falloff, (int, float)) or not 0.0 <= falloff <= 10000.0:
+        raise InputError(f"range_falloff_m: {falloff!r} is invalid (expected a distance 0 … 10000 m; 0 = off)")
     radius = prof["traversed_radius_m"]
     if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not 0.0 <= radius <= 5.0:
         raise InputError(f"traversed_radius_m: {radius!r} is invalid (expected a distance 0 … 5 m; 0 = off)")
@@ -254,6 +260,13 @@ def echo_weights(offsets: np.ndarray, snr: np.ndarray, mode: str) -> np.ndarray:
     raise InputError(f"echo_weight: {mode!r} is invalid (expected one of amplitude, power, flat)")
 
 
+def range_weights(range_m: np.ndarray, falloff_m: float) -> np.ndarray:
+    """Per echo, 1 / (1 + (r / falloff_m)²): half weight at the falloff range; 1 when off (0)."""
+    if falloff_m <= 0:
+        return np.ones(np.shape(range_m))
+    return 1.0 / (1.0 + (np.asarray(range_m, dtype=np.float64) / falloff_m) ** 2)
+
+
 class CarvingBackend:
     """Front end + evidence grid; the Mapper's backend for `arc-carving`."""
 
@@ -320,6 +333,8 @@ class CarvingBackend:
         targets = strong_echoes(targets, float(self.prof["echo_floor_db"]))
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
+        weight = weight * range_weights(np.asarray(targets["range_m"], dtype=np.float64),
+                                        float(self.prof["range_falloff_m"]))
         return self.grid.integrate_batch(
             xy, vec(bearing_rad), vec(beamwidth_rad), vec(targets["min_range_m"]), vec(targets["max_range_m"]),
             offsets, np.ascontiguousarray(targets["range_m"], dtype=np.float64),
