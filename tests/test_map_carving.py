@@ -286,8 +286,10 @@ def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
 
     def columns(**params) -> tuple[int, int]:
         # (every look a full view: this drive's 48 looks per pose cell sit at
-        # max_looks_per_pose, whose 0.93 of a view moves the wall's margin)
-        mapper = _map(scene, **{"occluded_weight": 0.0, "occluder_seen_sigma": 0.0, "max_looks_per_pose": 0, **params})
+        # max_looks_per_pose, whose 0.93 of a view moves the wall's margin; and
+        # every echo at its own weight: range attenuation moves it too)
+        mapper = _map(scene, **{"occluded_weight": 0.0, "occluder_seen_sigma": 0.0, "max_looks_per_pose": 0,
+                                "range_falloff_m": 0.0, **params})
         layers = mapper.layers()
         x0, y0 = mapper.origin_xy_m
         rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
@@ -397,25 +399,31 @@ def test_a_drive_recorded_ten_times_as_densely_maps_the_same() -> None:
     # denser log must not hold ten times their evidence (max_looks_per_pose).
     scene = {**GHOST_SCENE, "sensor": {k: v for k, v in GHOST_SCENE["sensor"].items() if k != "sweep"}}
 
-    def occupied(rate_hz: float, **params) -> tuple[int, int]:
+    def occupied(rate_hz: float, **params) -> tuple[int, int, float]:
         m = Mapper(RES_M, **params)
         for r in _records({**scene, "sensor": {**scene["sensor"], "rate_hz": rate_hz}}):
             m.integrate(r)
         layers = m.layers()
         rows, _ = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))
         ys = m.origin_xy_m[1] + (rows + 0.5) * RES_M
-        return len(ys), int(np.sum(ys > 3.3))  # all occupied cells, those behind the metal wall
+        behind = m.origin_xy_m[1] + (np.arange(layers["hit_weight"].shape[0]) + 0.5) * RES_M > 3.3
+        # All occupied cells, those behind the metal wall, and the reflector
+        # evidence there (views): the ghost cells near the threshold come and go
+        # with which crowded looks are drawn (`thin_crowded_looks` keys each look
+        # by its bits: a weight changed by 1e-7 moved them from 9 / 5 to 16 / 27
+        # cells at 50 / 500 per s), their evidence does not.
+        return len(ys), int(np.sum(ys > 3.3)), float(layers["hit_weight"][behind].sum())
 
-    (n_slow, ghosts_slow), (n_fast, ghosts_fast) = occupied(50), occupied(500)
+    (n_slow, _, ev_slow), (n_fast, _, ev_fast) = occupied(50), occupied(500)
     assert n_slow > 200 and abs(n_fast - n_slow) <= 0.2 * n_slow, f"{n_fast} occupied cells at 500/s, {n_slow} at 50/s"
-    assert ghosts_fast <= 2 * ghosts_slow + 10, f"{ghosts_fast} cells behind the metal at 500/s, {ghosts_slow} at 50/s"
+    assert ev_slow > 10 and ev_fast <= 1.5 * ev_slow, f"{ev_fast:.0f} views behind the metal at 500/s, {ev_slow:.0f} at 50/s"
     # Every look a full view: the denser log paints the ghosts ten times over.
-    n_off, ghosts_off = occupied(500, max_looks_per_pose=0)
-    assert n_off > 2 * n_fast and ghosts_off > 5 * max(ghosts_fast, 10), (n_off, ghosts_off)
+    n_off, ghosts_off, ev_off = occupied(500, max_looks_per_pose=0)
+    assert n_off > 2 * n_fast and ghosts_off > 100 and ev_off > 3 * ev_fast, (n_off, ghosts_off, ev_off)
     # Online (passes 1) a look counts the looks before it: the ghosts grow as
     # the logarithm of the density, not ten times (without the share: 4×).
-    (_, online_slow), (_, online_fast) = occupied(50, passes=1), occupied(500, passes=1)
-    _, online_off = occupied(500, passes=1, max_looks_per_pose=0)
+    (_, online_slow, _), (_, online_fast, _) = occupied(50, passes=1), occupied(500, passes=1)
+    _, online_off, _ = occupied(500, passes=1, max_looks_per_pose=0)
     assert online_fast <= 2 * online_slow and online_off > 2 * online_fast, (online_slow, online_fast, online_off)
 
 
@@ -573,10 +581,10 @@ def test_a_fork_maps_the_looks_so_far_while_the_mapper_goes_on() -> None:
         Mapper(RES_M, "thesis").fork()
 
 
-def test_range_attenuation_halves_an_echo_at_the_falloff_range_and_is_off_by_default() -> None:
+def test_range_attenuation_halves_an_echo_at_the_falloff_range() -> None:
     from radarmap.mapping.carving import range_weights
 
-    assert default_params("arc-carving")["range_falloff_m"] == 0.0
+    assert default_params("arc-carving")["range_falloff_m"] == 20.0
     np.testing.assert_allclose(range_weights(np.array([0.0, 10.0, 30.0]), 10.0), [1.0, 0.5, 0.1])
     np.testing.assert_array_equal(range_weights(np.array([5.0, 50.0]), 0.0), [1.0, 1.0])
     with pytest.raises(InputError, match=r"range_falloff_m: -1 is invalid \(expected a distance 0 … 10000 m"):

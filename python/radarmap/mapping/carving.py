@@ -41,15 +41,15 @@ TRAVERSED_DEFAULTS: dict[str, Any] = {"traversed_radius_m": 0.2}
 # −18 dB for the Lambda (weaker echoes are mostly multipath and the beam's
 # flanks; measured, docs/mapper.md "Weak echoes dropped"); spinning radars,
 # whose far returns are real at −30 dB, declare −200 (every echo) in their
-# sources' `profile_model`. Range attenuation (the thesis's, in this form; an
-# option, off by default): an echo at r weighs 1 / (1 + (r / `range_falloff_m`)²)
-# — a far echo's arc spans r × the beam and holds more multipath (docs/mapper.md
-# "Range attenuation, an option").
+# sources' `profile_model`. Range attenuation (the thesis's, in this form): an
+# echo at r weighs 1 / (1 + (r / `range_falloff_m`)²), half at 20 m for the
+# Lambda — a far echo's arc spans r × the beam and holds more multipath
+# (docs/mapper.md "Range attenuation"); spinning radars declare 0 (off).
 ECHO_WEIGHTS = ("power", "amplitude", "flat")
 # The Lambda's −3 dB beamwidth (thesis 6.1.1): the reading's miss kernel before any look has come.
 LAMBDA_BEAMWIDTH_RAD = math.radians(26.0)
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0,
-                                    "echo_weight": "power", "echo_floor_db": -18.0, "range_falloff_m": 0.0}
+                                    "echo_weight": "power", "echo_floor_db": -18.0, "range_falloff_m": 20.0}
 
 
 def default_params() -> dict[str, Any]:
