@@ -167,7 +167,7 @@ def draw(drawn: dict[int, tuple], variant: str, out: Path) -> None:
 
     fig, axes = plt.subplots(1, len(drawn), figsize=(6.5 * len(drawn), 6.0), squeeze=False)
     for ax, (seed, (scene, case, grid)) in zip(axes[0], sorted(drawn.items())):
-        img, counts = error_image(case, grid)
+        img, _ = error_image(case, grid)
         t = case.truth
         (ox, oy), (h, w), r = t.origin_xy_m, t.p.shape, t.resolution_m
         ax.imshow(img, origin="lower", extent=(ox, ox + w * r, oy, oy + h * r), interpolation="nearest")
