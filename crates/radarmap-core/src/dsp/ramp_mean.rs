@@ -10,7 +10,7 @@
 //! for in 4.4.2; the server's block profile stays as the thesis computes it.
 
 use crate::config::{ConfigError, SensorConfig, Window};
-use crate::dsp::triangle::{half_config, mean_of_ramps, split_ramps, TriangleOptions};
+use crate::dsp::triangle::{half_config, mean_of_ramps, mean_of_ramps_with, split_ramps, TriangleOptions};
 use crate::dsp::RangeProcessor;
 use rustfft::num_complex::Complex32;
 use std::ops::Range;
@@ -123,18 +123,14 @@ impl RampMeanProcessor {
         spectra: &mut Vec<Vec<Complex32>>,
     ) -> Vec<f32> {
         assert_eq!(block.len(), self.samples, "block length must equal configured samples");
-        let (n, bins) = (self.proc.samples(), self.proc.n_bins());
+        let bins = self.proc.n_bins();
         spectra.resize_with(self.ramps.len(), Vec::new);
-        let mut acc = vec![0.0f32; bins];
-        for (r, spec) in self.ramps.iter().zip(spectra.iter_mut()) {
-            spec.resize(bins, Complex32::new(0.0, 0.0));
-            self.buf.clear();
-            self.buf.extend(block[r.start..r.start + n].iter().map(|&v| v.into()));
-            self.proc.process_complex_into(&self.buf, spec);
-            acc.iter_mut().zip(spec.iter()).for_each(|(a, c)| *a += c.norm_sqr().sqrt());
-        }
-        acc.iter_mut().for_each(|a| *a /= self.ramps.len() as f32);
-        acc
+        spectra.iter_mut().for_each(|spec| spec.resize(bins, Complex32::new(0.0, 0.0)));
+        mean_of_ramps_with(&mut self.proc, &self.ramps, block, &mut self.buf, |proc, k, samples, prof| {
+            let spec = &mut spectra[k];
+            proc.process_complex_into(samples, spec);
+            prof.iter_mut().zip(spec.iter()).for_each(|(p, c)| *p = c.norm_sqr().sqrt());
+        })
     }
 
     /// The range processor of one ramp (its window and transform length).

@@ -130,13 +130,26 @@ pub(crate) fn mean_of_ramps<T: Copy + Into<f32>>(
     block: &[T],
     buf: &mut Vec<f32>,
 ) -> Vec<f32> {
+    mean_of_ramps_with(proc, ramps, block, buf, |proc, _, samples, prof| proc.process_into(samples, prof))
+}
+
+/// The mean over the ramps of the magnitude profile `profile` makes of each
+/// ramp's samples (given the processor, the ramp's index, its samples and the
+/// profile to fill); ramps are cut to their common length.
+pub(crate) fn mean_of_ramps_with<T: Copy + Into<f32>>(
+    proc: &mut RangeProcessor,
+    ramps: &[Range<usize>],
+    block: &[T],
+    buf: &mut Vec<f32>,
+    mut profile: impl FnMut(&mut RangeProcessor, usize, &[f32], &mut [f32]),
+) -> Vec<f32> {
     let n = proc.samples();
     let mut acc = vec![0.0f32; proc.n_bins()];
     let mut prof = vec![0.0f32; proc.n_bins()];
-    for r in ramps {
+    for (k, r) in ramps.iter().enumerate() {
         buf.clear();
         buf.extend(block[r.start..r.start + n].iter().map(|&v| v.into()));
-        proc.process_into(buf, &mut prof);
+        profile(proc, k, buf, &mut prof);
         acc.iter_mut().zip(&prof).for_each(|(a, p)| *a += p);
     }
     acc.iter_mut().for_each(|a| *a /= ramps.len() as f32);
