@@ -581,10 +581,10 @@ def test_a_fork_maps_the_looks_so_far_while_the_mapper_goes_on() -> None:
         Mapper(RES_M, "thesis").fork()
 
 
-def test_range_attenuation_halves_an_echo_at_the_falloff_range() -> None:
+def test_range_attenuation_halves_an_echo_at_the_falloff_range_and_is_off_by_default() -> None:
     from radarmap.mapping.carving import range_weights
 
-    assert default_params("arc-carving")["range_falloff_m"] == 20.0
+    assert default_params("arc-carving")["range_falloff_m"] == 0.0
     np.testing.assert_allclose(range_weights(np.array([0.0, 10.0, 30.0]), 10.0), [1.0, 0.5, 0.1])
     np.testing.assert_array_equal(range_weights(np.array([5.0, 50.0]), 0.0), [1.0, 1.0])
     with pytest.raises(InputError, match=r"range_falloff_m: -1 is invalid \(expected a distance 0 … 10000 m"):

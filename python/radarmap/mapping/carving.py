@@ -37,19 +37,17 @@ INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free
 TRAVERSED_DEFAULTS: dict[str, Any] = {"traversed_radius_m": 0.2}
 # Profiles that come without raw IF (a server's block profile, a ROS bag's, a
 # Navtech azimuth): their noise model; each echo's weight relative to the
-# strongest of its measurement, and the floor below which an echo is dropped:
-# −18 dB for the Lambda (weaker echoes are mostly multipath and the beam's
-# flanks; measured, docs/mapper.md "Weak echoes dropped"); spinning radars,
-# whose far returns are real at −30 dB, declare −200 (every echo) in their
-# sources' `profile_model`. Range attenuation (the thesis's, in this form): an
-# echo at r weighs 1 / (1 + (r / `range_falloff_m`)²), half at 20 m for the
-# Lambda — a far echo's arc spans r × the beam and holds more multipath
-# (docs/mapper.md "Range attenuation"); spinning radars declare 0 (off).
+# strongest of its measurement, and two options, off by default: the floor
+# below which an echo is dropped (−18 dB maps the report's cases better but
+# breaks forward-facing drives down corridors: a dropped grazing side-wall echo
+# lets a far corner's wide arc through) and range attenuation, an echo at r
+# weighing 1 / (1 + (r / `range_falloff_m`)²) (better in large rooms, worse
+# outdoors); measured in docs/mapper.md "Weak echoes dropped", "Range attenuation".
 ECHO_WEIGHTS = ("power", "amplitude", "flat")
 # The Lambda's −3 dB beamwidth (thesis 6.1.1): the reading's miss kernel before any look has come.
 LAMBDA_BEAMWIDTH_RAD = math.radians(26.0)
 PROFILE_DEFAULTS: dict[str, Any] = {"profile_noise": "amplitude", "profile_db_per_unit": 1.0,
-                                    "echo_weight": "power", "echo_floor_db": -18.0, "range_falloff_m": 20.0}
+                                    "echo_weight": "power", "echo_floor_db": -200.0, "range_falloff_m": 0.0}
 
 
 def default_params() -> dict[str, Any]:

@@ -32,13 +32,8 @@ from radarmap.sources.base import Source, Trajectory
 # How a mapper reads a Navtech profile (arc-carving's noise model): the 8-bit
 # power is in 0.5 dB steps, so one unit of value/255 is 127.5 dB of log power.
 # Declared in every Navtech source's metadata (`profile_model`); `radarmap map`
-# uses it unless the user's config sets these parameters. Every echo is kept at
-# its own weight (`echo_floor_db` −200, `range_falloff_m` 0): an azimuth's
-# returns out to 165 m are real far below its strongest and far from the sensor
-# (the Lambda's −18 dB floor takes Oxford's halves F1 from 0.902 to 0.772, its
-# 20 m range attenuation to 0.836; docs/mapper.md "Weak echoes dropped").
-NAVTECH_PROFILE_MODEL = {"profile_noise": "log-power", "profile_db_per_unit": 127.5, "echo_floor_db": -200.0,
-                         "range_falloff_m": 0.0}
+# uses it unless the user's config sets these parameters.
+NAVTECH_PROFILE_MODEL = {"profile_noise": "log-power", "profile_db_per_unit": 127.5}
 
 POSE_MODES = ("truth", "none")
 

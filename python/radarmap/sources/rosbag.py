@@ -212,8 +212,6 @@ class RosbagSource(Source):
             odom_topic=self.odom_topic, tf_topics=self.tf_topics, pose_source=self.pose_source,
             n_scans=n_records, n_radar_images=counts.get(self.radar_topic, 0) if self.radar_topic else 0,
             n_records=n_records, radar=self.radar, start_ns=self.start_ns,
-            # A spinning radar's azimuth: every echo kept at its own weight, as for the Navtech sources.
-            profile_model={"echo_floor_db": -200.0, "range_falloff_m": 0.0},
         )
 
     @staticmethod
