@@ -131,6 +131,49 @@ def random_scene(seed: int) -> dict:
             "sensor": sensor, "ceiling": {"height_m": 3.0, "material": "concrete"}, "seed": seed}
 
 
+def random_corridor(seed: int) -> dict:
+    """One procedural corridor (SPEC §4): 16–35 m long, 1.8–3.2 m wide, with
+    doorways (some with a room behind), inset doors and a closed end; the robot
+    drives down its middle and back, the sensor mounted as in `random_scene`."""
+    rng = np.random.default_rng(10_000 + seed)
+    length_m, width_m = rng.uniform(16, 35), rng.uniform(1.8, 3.2)
+    material = str(rng.choice(OUTER))
+    walls = [{"material": material, "thickness": 0.3, "points": [[0, 0], [0, width_m]]},
+             {"material": material, "thickness": 0.3, "points": [[length_m, 0], [length_m, width_m]]}]
+    for y, side in ((0.0, -1.0), (width_m, 1.0)):
+        x = 0.0
+        while x < length_m:
+            gap_at = min(length_m, x + rng.uniform(2.5, 6.0))
+            walls.append({"material": material, "thickness": 0.2, "points": [[x, y], [gap_at, y]]})
+            x = gap_at + 1.0
+            if x >= length_m:
+                break
+            if rng.random() < 0.5:  # a room behind the doorway
+                depth = rng.uniform(2.5, 5.0)
+                walls.append({"material": str(rng.choice(INNER)), "thickness": 0.15,
+                              "points": [[gap_at, y], [gap_at, y + side * depth], [x, y + side * depth], [x, y]]})
+            elif rng.random() < 0.5:  # an inset door leaf
+                walls.append({"material": "spruce", "thickness": 0.04,
+                              "points": [[gap_at, y + side * 0.3], [x, y + side * 0.3]]})
+    mid = width_m / 2
+    drive = [[1.0, mid], [length_m - 1.0, mid], [1.0, mid + 0.05]]
+    yaw_deg = float(rng.choice([90, -90, 0, 60, -60]))
+    sensor: dict[str, Any] = {"mount": {"x": 0.0, "y": 0.0, "z": 0.5, "yaw_deg": yaw_deg}, "rate_hz": RATE_HZ,
+                              "config": dict(TABLE_4_1)}
+    sweep_deg = float(rng.choice([0, 0, 30, 70]))
+    if sweep_deg:
+        sensor["sweep"] = {"amplitude_deg": sweep_deg, "period_s": float(rng.choice([4, 6, 10]))}
+    return {"version": 1, "name": f"corridor-{seed}",
+            "description": f"corridor {material} {length_m:.1f} × {width_m:.1f} m, mount {yaw_deg:+.0f}°, "
+                           f"sweep ±{sweep_deg:.0f}°",
+            "walls": walls, "targets": [],
+            "robot": {"trajectory": {"speed": 0.4, "turn_rate_deg_s": 30, "waypoints": drive}},
+            "sensor": sensor, "ceiling": {"height_m": 3.0, "material": "concrete"}, "seed": seed}
+
+
+SCENE_KINDS = {"rooms": random_scene, "corridors": random_corridor}
+
+
 def scene_as_case(scene: dict, work: Path) -> Case:
     """The scene simulated at RATE_HZ, with its truth raster, as a report case."""
     path = work / f"{scene['name']}.yaml"
@@ -141,10 +184,10 @@ def scene_as_case(scene: dict, work: Path) -> Case:
 
 
 def score_seed(seed: int, variants: list[tuple[str, dict]], work: Path,
-               drawn: dict[int, tuple] | None = None) -> dict[str, Any]:
-    """The thesis's and every variant's scores on one seed's scene; with `drawn`,
-    also keeps (scene, case, first variant's map) for the picture."""
-    scene = random_scene(seed)
+               drawn: dict[int, tuple] | None = None, kind: str = "rooms") -> dict[str, Any]:
+    """The thesis's and every variant's scores on one seed's scene of `kind`;
+    with `drawn`, also keeps (scene, case, first variant's map) for the picture."""
+    scene = SCENE_KINDS[kind](seed)
     case = scene_as_case(scene, work)
     row: dict[str, Any] = {"seed": seed, "scene": scene["description"],
                            "thesis": score_case(case, build_map(case.measurements, "thesis", {"arc": "exact"},
@@ -204,6 +247,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("variants", nargs="*", default=["default:"], help="NAME:KEY=VALUE,... of arc-carving")
     ap.add_argument("--seeds", default="1-40", help="scene seeds: 1-40 or 3,5")
+    ap.add_argument("--kind", default="rooms", choices=sorted(SCENE_KINDS),
+                    help="rooms (a loop round a room) or corridors (down a corridor and back)")
     ap.add_argument("--json", type=Path, help="write the rows here")
     ap.add_argument("--draw", default="", help="seeds to draw (e.g. 1,12), with --picture")
     ap.add_argument("--picture", type=Path, help="PNG of the drawn seeds' maps")
@@ -217,7 +262,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as work:
         for seed in parse_seeds(args.seeds):
             t0 = time.perf_counter()
-            row = score_seed(seed, variants, Path(work), drawn if seed in to_draw else None)
+            row = score_seed(seed, variants, Path(work), drawn if seed in to_draw else None, args.kind)
             rows.append(row)
             cells = "  ".join(f"{n} {row[n]['f1']:.3f}" for n in ["thesis"] + [v for v, _ in variants])
             print(f"seed {seed:3d} {row['scene']:<42} {cells}  ({time.perf_counter() - t0:.0f} s)", flush=True)
