@@ -103,6 +103,18 @@ def _middle(rng: np.random.Generator, box: tuple[float, float, float, float]) ->
     return walls
 
 
+def _random_sensor(rng: np.random.Generator) -> tuple[dict[str, Any], float, float]:
+    """The sensor at Table 4.1 and RATE_HZ, mounted facing left, right, forward
+    or 60° off either side, fixed or sweeping: (scene entry, yaw °, sweep ±°)."""
+    yaw_deg = float(rng.choice([90, -90, 0, 60, -60]))
+    sensor: dict[str, Any] = {"mount": {"x": 0.0, "y": 0.0, "z": 0.5, "yaw_deg": yaw_deg}, "rate_hz": RATE_HZ,
+                              "config": dict(TABLE_4_1)}
+    sweep_deg = float(rng.choice([0, 0, 30, 70]))
+    if sweep_deg:
+        sensor["sweep"] = {"amplitude_deg": sweep_deg, "period_s": float(rng.choice([4, 6, 10]))}
+    return sensor, yaw_deg, sweep_deg
+
+
 def random_scene(seed: int) -> dict:
     """One procedural building as a scene dict (SPEC §4)."""
     rng = np.random.default_rng(seed)
@@ -113,12 +125,7 @@ def random_scene(seed: int) -> dict:
             [ring_m, ring_m]]
     if rng.random() < 0.5:
         loop = loop[::-1]
-    yaw_deg = float(rng.choice([90, -90, 0, 60, -60]))
-    sensor: dict[str, Any] = {"mount": {"x": 0.0, "y": 0.0, "z": 0.5, "yaw_deg": yaw_deg}, "rate_hz": RATE_HZ,
-                              "config": dict(TABLE_4_1)}
-    sweep_deg = float(rng.choice([0, 0, 30, 70]))
-    if sweep_deg:
-        sensor["sweep"] = {"amplitude_deg": sweep_deg, "period_s": float(rng.choice([4, 6, 10]))}
+    sensor, yaw_deg, sweep_deg = _random_sensor(rng)
     x0, x1, y0, y1 = middle
     targets = [{"kind": "point", "position": [float(rng.uniform(x0, max(x0 + 0.1, x1))),
                                               float(rng.uniform(y0, max(y0 + 0.1, y1)))], "rcs_dbsm": -1}
@@ -157,12 +164,7 @@ def random_corridor(seed: int) -> dict:
                               "points": [[gap_at, y + side * 0.3], [x, y + side * 0.3]]})
     mid = width_m / 2
     drive = [[1.0, mid], [length_m - 1.0, mid], [1.0, mid + 0.05]]
-    yaw_deg = float(rng.choice([90, -90, 0, 60, -60]))
-    sensor: dict[str, Any] = {"mount": {"x": 0.0, "y": 0.0, "z": 0.5, "yaw_deg": yaw_deg}, "rate_hz": RATE_HZ,
-                              "config": dict(TABLE_4_1)}
-    sweep_deg = float(rng.choice([0, 0, 30, 70]))
-    if sweep_deg:
-        sensor["sweep"] = {"amplitude_deg": sweep_deg, "period_s": float(rng.choice([4, 6, 10]))}
+    sensor, yaw_deg, sweep_deg = _random_sensor(rng)
     return {"version": 1, "name": f"corridor-{seed}",
             "description": f"corridor {material} {length_m:.1f} × {width_m:.1f} m, mount {yaw_deg:+.0f}°, "
                            f"sweep ±{sweep_deg:.0f}°",
