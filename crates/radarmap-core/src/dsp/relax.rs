@@ -16,7 +16,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use rustfft::num_complex::Complex64;
+use rustfft::num_traits::Zero;
 use std::f64::consts::PI;
+use std::iter::Sum;
+use std::ops::{Div, Mul, Sub, SubAssign};
 
 /// Echoes this close (in resolution cells, as detected) are refined together:
 /// two echoes 1.2 m apart at Table 4.1 (two cells) are detected up to 1.3 m
@@ -272,15 +275,32 @@ impl Group<'_> {
 /// Solves the small system G c = b (the first `t` rows) by Gaussian
 /// elimination with partial pivoting.
 fn solve(g: &[[C; MAX_TONES]; MAX_TONES], b: &[C; MAX_TONES], t: usize) -> [C; MAX_TONES] {
-    let mut a = *g;
-    let mut y = *b;
-    let mut x = [ZERO; MAX_TONES];
+    eliminate(*g, *b, t, |c| c.norm_sqr())
+}
+
+/// As [`solve`], real.
+fn solve_real(a: [[f64; MAX_TONES]; MAX_TONES], b: [f64; MAX_TONES], t: usize) -> [f64; MAX_TONES] {
+    eliminate(a, b, t, f64::abs)
+}
+
+/// Gaussian elimination with partial pivoting on the first `t` rows, the
+/// pivot chosen by `size` (a zero pivot, `size` below 1e-300, leaves 0).
+fn eliminate<T>(
+    mut a: [[T; MAX_TONES]; MAX_TONES],
+    mut y: [T; MAX_TONES],
+    t: usize,
+    size: impl Fn(T) -> f64,
+) -> [T; MAX_TONES]
+where
+    T: Copy + Zero + Sum + Sub<Output = T> + Mul<Output = T> + Div<Output = T> + SubAssign,
+{
+    let mut x = [T::zero(); MAX_TONES];
     for col in 0..t {
-        let piv = (col..t).max_by(|&i, &j| a[i][col].norm_sqr().total_cmp(&a[j][col].norm_sqr())).unwrap_or(col);
+        let piv = (col..t).max_by(|&i, &j| size(a[i][col]).total_cmp(&size(a[j][col]))).unwrap_or(col);
         a.swap(col, piv);
         y.swap(col, piv);
         let p = a[col][col];
-        if p.norm_sqr() < 1e-300 {
+        if size(p) < 1e-300 {
             return x;
         }
         for row in col + 1..t {
@@ -294,33 +314,8 @@ fn solve(g: &[[C; MAX_TONES]; MAX_TONES], b: &[C; MAX_TONES], t: usize) -> [C; M
         }
     }
     for row in (0..t).rev() {
-        let s: C = (row + 1..t).map(|k| a[row][k] * x[k]).sum();
+        let s: T = (row + 1..t).map(|k| a[row][k] * x[k]).sum();
         x[row] = (y[row] - s) / a[row][row];
-    }
-    x
-}
-
-/// As [`solve`], real.
-fn solve_real(mut a: [[f64; MAX_TONES]; MAX_TONES], mut b: [f64; MAX_TONES], t: usize) -> [f64; MAX_TONES] {
-    let mut x = [0.0; MAX_TONES];
-    for col in 0..t {
-        let piv = (col..t).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap_or(col);
-        a.swap(col, piv);
-        b.swap(col, piv);
-        if a[col][col].abs() < 1e-300 {
-            return x;
-        }
-        for row in col + 1..t {
-            let f = a[row][col] / a[col][col];
-            for k in col..t {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
-    }
-    for row in (0..t).rev() {
-        let s: f64 = (row + 1..t).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - s) / a[row][row];
     }
     x
 }
