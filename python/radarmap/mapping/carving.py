@@ -331,8 +331,9 @@ class CarvingBackend:
         targets = strong_echoes(targets, float(self.prof["echo_floor_db"]))
         offsets = np.ascontiguousarray(targets["offsets"], dtype=np.int64)
         weight = echo_weights(offsets, np.asarray(targets["snr"], dtype=np.float64), self.prof["echo_weight"])
-        weight = weight * range_weights(np.asarray(targets["range_m"], dtype=np.float64),
-                                        float(self.prof["range_falloff_m"]))
+        falloff_m = float(self.prof["range_falloff_m"])
+        if falloff_m > 0:  # off by default: nothing to compute on the mapping's hot path
+            weight = weight * range_weights(np.asarray(targets["range_m"], dtype=np.float64), falloff_m)
         return self.grid.integrate_batch(
             xy, vec(bearing_rad), vec(beamwidth_rad), vec(targets["min_range_m"]), vec(targets["max_range_m"]),
             offsets, np.ascontiguousarray(targets["range_m"], dtype=np.float64),
