@@ -49,6 +49,19 @@ def error_image(case, grid) -> tuple[np.ndarray, dict[str, int]]:
     return img, {k: int(v.sum()) for k, v in classes.items() if k not in ("free", "truth")}
 
 
+def draw_errors(ax, case, grid, lw: float = 0.3) -> dict[str, int]:
+    """The map against the truth on `ax` (cells as `error_image`, the trajectory
+    over them, metres on both axes); returns the cell counts per class."""
+    img, counts = error_image(case, grid)
+    t = case.truth
+    (ox, oy), (h, w), r = t.origin_xy_m, t.p.shape, t.resolution_m
+    ax.imshow(img, origin="lower", extent=(ox, ox + w * r, oy, oy + h * r), interpolation="nearest")
+    ax.plot(case.trajectory_xy_m[:, 0], case.trajectory_xy_m[:, 1], "k-", lw=lw)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    return counts
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("case", help="a building case of `radarmap report` (e.g. aces, freiburg-101, atrium-sweep)")
@@ -70,16 +83,12 @@ def main() -> None:
         case = build_case(found[0], FULL, Path(work))
         grid = build_map(case.measurements, args.algorithm, {**case_params(case, args.algorithm), **extra},
                          case.resolution_m)
-    img, counts = error_image(case, grid)
     t = case.truth
     (ox, oy), (h, w), r = t.origin_xy_m, t.p.shape, t.resolution_m
     fig, ax = plt.subplots(figsize=(14, max(4.0, 14 * h / w + 1)))
-    ax.imshow(img, origin="lower", extent=(ox, ox + w * r, oy, oy + h * r), interpolation="nearest")
-    ax.plot(case.trajectory_xy_m[:, 0], case.trajectory_xy_m[:, 1], "k-", lw=0.3)
+    counts = draw_errors(ax, case, grid)
     ax.set_title(f"{case.name}, {args.algorithm}: found {counts['found']} (green), false {counts['false']} (red), "
                  f"missed {counts['missed']} (dark blue) cells\nlight blue: truth not scored; grey: free")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
     # The scored region: within NEAR_M of the trajectory.
     lo, hi = case.trajectory_xy_m.min(axis=0) - NEAR_M, case.trajectory_xy_m.max(axis=0) + NEAR_M
     ax.set_xlim(max(lo[0], ox), min(hi[0], ox + w * r))

@@ -208,22 +208,16 @@ def draw(drawn: dict[int, tuple], variant: str, out: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from map_errors import error_image
+    from map_errors import draw_errors
 
     fig, axes = plt.subplots(1, len(drawn), figsize=(6.5 * len(drawn), 6.0), squeeze=False)
     for ax, (seed, (scene, case, grid)) in zip(axes[0], sorted(drawn.items())):
-        img, _ = error_image(case, grid)
-        t = case.truth
-        (ox, oy), (h, w), r = t.origin_xy_m, t.p.shape, t.resolution_m
-        ax.imshow(img, origin="lower", extent=(ox, ox + w * r, oy, oy + h * r), interpolation="nearest")
-        ax.plot(case.trajectory_xy_m[:, 0], case.trajectory_xy_m[:, 1], "k-", lw=0.4)
+        draw_errors(ax, case, grid, lw=0.4)
         for target in scene["targets"]:
             ax.plot(*target["position"], "m*", ms=7)
         score = score_case(case, grid)
         ax.set_title(f"seed {seed}: {scene['description']}\n{variant} wall F1 {score['f1']:.3f}, "
                      f"holes {score['hole_fraction'] * 100:.1f} %", fontsize=9)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
     fig.suptitle("found (green), false (red), missed (dark blue) wall cells; grey: free; magenta: people", fontsize=10)
     with atomic_path(out) as tmp:
         fig.savefig(tmp, dpi=70, bbox_inches="tight", format="png")
