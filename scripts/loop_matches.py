@@ -26,10 +26,9 @@ from pathlib import Path
 
 import numpy as np
 import radarmap.slam.lambda_slam as lambda_slam
-from radarmap.pipeline.carmen_scene import simulated_odometry
 from radarmap.slam import poses as P
 from score_variants import parse_variant
-from slam_variants import drive, slam_params
+from slam_variants import drive, indoor_odometry, slam_params
 
 
 def loop_errors(ms: list, truth: np.ndarray, odometry: np.ndarray, params, add_closures: bool) -> np.ndarray:
@@ -70,7 +69,7 @@ def main() -> None:
     variants = [(n, slam_params(n, v)) for n, v in map(parse_variant, args.variants)]
     with tempfile.TemporaryDirectory() as work:
         ms, truth = drive(args.case, Path(work))
-    odometry = truth[:, 1:4] if args.seed is None else simulated_odometry(truth, "indoor", seed=args.seed)[:, 1:4]
+    odometry = truth[:, 1:4] if args.seed is None else indoor_odometry(truth, args.seed)
     guess = "exact guess" if args.seed is None else f"indoor odometry, seed {args.seed}"
     for name, params in variants:
         t0 = time.perf_counter()

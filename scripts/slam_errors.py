@@ -24,19 +24,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from radarmap.atomic import atomic_path  # noqa: E402
-from radarmap.eval.trajectory import align_rigid_2d, apply_se2, associate  # noqa: E402
-from radarmap.pipeline.carmen_scene import simulated_odometry  # noqa: E402
+from radarmap.eval.trajectory import aligned_errors  # noqa: E402
 from radarmap.slam.lambda_slam import run_slam  # noqa: E402
 from score_variants import parse_variant  # noqa: E402
-from slam_variants import drive, slam_params  # noqa: E402
-
-
-def aligned_errors(estimate: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(truth rows, aligned estimate rows, position error per pose in m) after the rigid 2-D alignment."""
-    e, r = associate(estimate, truth)
-    yaw, t = align_rigid_2d(e[:, 1:3], r[:, 1:3])
-    ea = apply_se2(yaw, t, e)
-    return r, ea, np.hypot(ea[:, 1] - r[:, 1], ea[:, 2] - r[:, 2])
+from slam_variants import drive, indoor_odometry, slam_params  # noqa: E402
 
 
 def main() -> None:
@@ -49,9 +40,9 @@ def main() -> None:
     params = slam_params("params", parse_variant(f"x:{args.params}")[1])
     with tempfile.TemporaryDirectory() as work:
         ms, truth = drive(args.case, Path(work))
-    odometry = simulated_odometry(truth, "indoor", seed=args.seed)[:, 1:4]
+    odometry = indoor_odometry(truth, args.seed)
     result = run_slam(ms, odometry, params)
-    ref, est, err = aligned_errors(np.column_stack([truth[:, 0], result.poses]), truth)
+    ref, est, err, _, _ = aligned_errors(np.column_stack([truth[:, 0], result.poses]), truth)
     ate = float(np.sqrt(np.mean(err ** 2)))
     worst = np.sort(err ** 2)[::-1]
     p50, p90, p99 = np.percentile(err, [50, 90, 99])

@@ -46,6 +46,12 @@ def slam_params(name: str, values: dict[str, Any]) -> SlamParams:
     return SlamParams(**out)
 
 
+def indoor_odometry(truth: np.ndarray, seed: int) -> np.ndarray:
+    """The report's simulated wheel odometry (the `indoor` profile) of seed `seed`
+    along the truth rows: (n, 3) x, y, θ per measurement."""
+    return simulated_odometry(truth, "indoor", seed=seed)[:, 1:4]
+
+
 def drive(name: str, work: Path) -> tuple[list, np.ndarray]:
     """The building's swept drive, as `radarmap report`'s poses section drives it:
     (measurements, truth rows t, x, y, θ)."""
@@ -71,7 +77,7 @@ def main() -> None:
         for case in args.cases.split(","):
             ms, truth = drive(case, Path(work))
             for seed in seeds(args.seeds):
-                odo = simulated_odometry(truth, "indoor", seed=seed)[:, 1:4]
+                odo = indoor_odometry(truth, seed)
                 for name, params in variants:
                     t0 = time.perf_counter()
                     r = run_slam(ms, odo, params)

@@ -99,12 +99,18 @@ def apply_se2(yaw_rad: float, t_xy_m: np.ndarray, rows: np.ndarray) -> np.ndarra
     return out
 
 
-def absolute_trajectory_error(est: Any, ref: Any) -> dict[str, Any]:
-    """ATE after the rigid 2-D alignment of the estimate onto the truth."""
+def aligned_errors(est: Any, ref: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
+    """(truth rows, estimate rows aligned onto them, position error per pose in m,
+    alignment yaw rad, alignment translation m) after the rigid 2-D alignment."""
     e, r = associate(est, ref)
     yaw, t = align_rigid_2d(e[:, 1:3], r[:, 1:3])
     ea = apply_se2(yaw, t, e)
-    d = np.hypot(ea[:, 1] - r[:, 1], ea[:, 2] - r[:, 2])
+    return r, ea, np.hypot(ea[:, 1] - r[:, 1], ea[:, 2] - r[:, 2]), yaw, t
+
+
+def absolute_trajectory_error(est: Any, ref: Any) -> dict[str, Any]:
+    """ATE after the rigid 2-D alignment of the estimate onto the truth."""
+    _, _, d, yaw, t = aligned_errors(est, ref)
     return {"ate_rms_m": float(np.sqrt(np.mean(d * d))), "ate_mean_m": float(d.mean()),
             "ate_max_m": float(d.max()), "ate_end_m": float(d[-1]), "poses": int(len(d)),
             "alignment_yaw_deg": math.degrees(yaw), "alignment_xy_m": [float(t[0]), float(t[1])]}
