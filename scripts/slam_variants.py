@@ -36,13 +36,23 @@ from score_variants import parse_variant, seeds
 
 
 def slam_params(name: str, values: dict[str, Any]) -> SlamParams:
-    """SlamParams with `values` cast to each field's type; exits naming a bad key."""
-    types = {f.name: type(getattr(SlamParams(), f.name)) for f in dataclasses.fields(SlamParams)}
-    out = {}
+    """SlamParams with `values` cast to each field's type (`matcher.KEY` for the
+    matcher's own); exits naming a bad key."""
+    base = SlamParams()
+    types = {f.name: type(getattr(base, f.name)) for f in dataclasses.fields(SlamParams)}
+    matcher_types = {f.name: type(getattr(base.matcher, f.name)) for f in dataclasses.fields(base.matcher)}
+    out: dict[str, Any] = {}
+    matcher: dict[str, Any] = {}
     for key, value in values.items():
-        if key not in types or types[key] not in (int, float, bool, str):
-            sys.exit(f"slam_variants: variant {name!r}: {key!r} is not a top-level SlamParams number or flag")
-        out[key] = types[key](value)
+        sub = key.removeprefix("matcher.")
+        if sub != key and matcher_types.get(sub) in (int, float, bool):
+            matcher[sub] = matcher_types[sub](value)
+        elif key not in types or types[key] not in (int, float, bool, str):
+            sys.exit(f"slam_variants: variant {name!r}: {key!r} is not a SlamParams or matcher number or flag")
+        else:
+            out[key] = types[key](value)
+    if matcher:
+        out["matcher"] = dataclasses.replace(base.matcher, **matcher)
     return SlamParams(**out)
 
 
