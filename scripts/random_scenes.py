@@ -177,19 +177,24 @@ SCENE_KINDS = {"rooms": random_scene, "corridors": random_corridor}
 
 
 def scene_as_case(scene: dict, work: Path) -> Case:
-    """The scene simulated at RATE_HZ, with its truth raster, as a report case."""
+    """The scene simulated at its sensor's rate (RATE_HZ), with its truth raster, as a report case."""
     path = work / f"{scene['name']}.yaml"
     path.write_text(yaml.safe_dump(scene, sort_keys=False))
     truth = scene_truth(path, resolution_m=RESOLUTION_M)
-    ms = _simulate(_budgeted(scene, RATE_HZ), work)
+    ms = _simulate(_budgeted(scene, scene["sensor"].get("rate_hz", RATE_HZ)), work)
     return Case(scene["name"], "scene", ms, truth.grid, truth.trajectory[:, 1:3], {})
 
 
 def score_seed(seed: int, variants: list[tuple[str, dict]], work: Path,
-               drawn: dict[int, tuple] | None = None, kind: str = "rooms") -> dict[str, Any]:
+               drawn: dict[int, tuple] | None = None, kind: str = "rooms",
+               sensor: dict[str, Any] | None = None) -> dict[str, Any]:
     """The thesis's and every variant's scores on one seed's scene of `kind`;
-    with `drawn`, also keeps (scene, case, first variant's map) for the picture."""
+    with `drawn`, also keeps (scene, case, first variant's map) for the picture.
+    `sensor`: overrides of the sensor's `config` entries, and `rate_hz`."""
     scene = SCENE_KINDS[kind](seed)
+    for key, value in (sensor or {}).items():
+        value = int(value) if isinstance(value, float) and value.is_integer() else value
+        (scene["sensor"] if key == "rate_hz" else scene["sensor"]["config"])[key] = value
     case = scene_as_case(scene, work)
     row: dict[str, Any] = {"seed": seed, "scene": scene["description"],
                            "thesis": score_case(case, build_map(case.measurements, "thesis", {"arc": "exact"},
@@ -245,6 +250,8 @@ def main() -> None:
     ap.add_argument("--seeds", default="1-40", help="scene seeds: 1-40 or 3,5")
     ap.add_argument("--kind", default="rooms", choices=sorted(SCENE_KINDS),
                     help="rooms (a loop round a room) or corridors (down a corridor and back)")
+    ap.add_argument("--sensor", default="", help="KEY=VALUE,... over Table 4.1 (config keys, rate_hz), "
+                    "e.g. pattern=triangle,samples=96")
     ap.add_argument("--json", type=Path, help="write the rows here")
     ap.add_argument("--draw", default="", help="seeds to draw (e.g. 1,12), with --picture")
     ap.add_argument("--picture", type=Path, help="PNG of the drawn seeds' maps")
@@ -254,11 +261,12 @@ def main() -> None:
     to_draw = set(parse_seeds(args.draw)) if args.draw else set()
     drawn: dict[int, tuple] = {}
     variants = [parse_variant(v) for v in args.variants]
+    sensor = parse_variant(f"sensor:{args.sensor}")[1]
     rows = []
     with tempfile.TemporaryDirectory() as work:
         for seed in parse_seeds(args.seeds):
             t0 = time.perf_counter()
-            row = score_seed(seed, variants, Path(work), drawn if seed in to_draw else None, args.kind)
+            row = score_seed(seed, variants, Path(work), drawn if seed in to_draw else None, args.kind, sensor)
             rows.append(row)
             cells = "  ".join(f"{n} {row[n]['f1']:.3f}" for n in ["thesis"] + [v for v, _ in variants])
             print(f"seed {seed:3d} {row['scene']:<42} {cells}  ({time.perf_counter() - t0:.0f} s)", flush=True)
