@@ -1,0 +1,111 @@
+"""Bounds what the Lambda SLAM's loop closures could give: the SLAM run on the
+report's CARMEN drives (`indoor` odometry, the sensor sweeping) with each loop
+closure it adds judged, or replaced, by the truth (docs/slam.md, "What
+perfect closures would give").
+
+    .venv/bin/python scripts/slam_oracle.py intel --seeds 1 none truth drop:0.3 truth-kept:0.3
+
+Modes, per loop closure the SLAM hands to its graph (its search, refusals and
+re-optimisation unchanged):
+- `none`: the SLAM as it is;
+- `truth[:SIGMA_M]`: its relative pose replaced by the truth's, σ SIGMA_M
+  (default 0.05 m) across and along, the heading σ the SLAM's floor (45°):
+  perfect matches at the places and times the SLAM matched;
+- `drop:TOL`: kept only if within TOL m of the truth (a perfect outlier test);
+- `truth-kept:TOL`: kept only if within TOL m, and then replaced by the truth
+  (σ 0.2 m): perfect matches, but only where the matcher was right.
+Prints the ATE per seed and mode with the closures added. A development tool,
+not a claim.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+import radarmap.slam.lambda_slam as lambda_slam
+from radarmap.eval.trajectory import absolute_trajectory_error
+from radarmap.slam import poses as P
+from radarmap.slam.graph import Constraint
+from score_variants import seeds
+from slam_variants import drive, indoor_odometry
+
+
+def judged(c: Constraint, truth_delta: np.ndarray, mode: str) -> Constraint | None:
+    """The closure as `mode` hands it to the graph (None: dropped)."""
+    kind, _, arg = mode.partition(":")
+    heading_var = lambda_slam.SlamParams().loop_sigma_rad_min ** 2
+    error_m = float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2])))
+    if kind == "none":
+        return c
+    if kind == "drop":
+        return c if error_m <= float(arg) else None
+    if kind == "truth" or (kind == "truth-kept" and error_m <= float(arg)):
+        sigma_m = float(arg) if kind == "truth" and arg else 0.05 if kind == "truth" else 0.2
+        return Constraint(c.i, c.j, tuple(truth_delta), np.diag([sigma_m ** 2, sigma_m ** 2, heading_var]), "loop",
+                          robust=True)
+    if kind == "truth-kept":
+        return None
+    sys.exit(f"slam_oracle: mode {mode!r} is not none, truth[:SIGMA_M], drop:TOL or truth-kept:TOL")
+
+
+@contextlib.contextmanager
+def oracle(truth: np.ndarray, mode: str, added: list[float]) -> Iterator[None]:
+    """While inside, every loop closure goes through `judged`; `added` gets the
+    error (m) of each closure as the SLAM matched it, for those handed on."""
+    init, add = lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add
+    current: list = []
+
+    def init_watched(slam, *a, **k):
+        init(slam, *a, **k)
+        current[:] = [slam]
+
+    def add_judged(graph, c):
+        if c.kind == "loop":
+            segs = current[0].segs
+            truth_delta = P.between(truth[segs[c.i][0], 1:4], truth[segs[c.j][0], 1:4])
+            out = judged(c, truth_delta, mode)
+            if out is None:
+                return None
+            added.append(float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2]))))
+            c = out
+        return add(graph, c)
+
+    lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add = init_watched, add_judged
+    try:
+        yield
+    finally:
+        lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add = init, add
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("case", help="a CARMEN building of the report (intel, aces)")
+    ap.add_argument("modes", nargs="*", default=["none", "truth"], help="none, truth[:SIGMA_M], drop:TOL, truth-kept:TOL")
+    ap.add_argument("--seeds", default="1", help="odometry seeds: 1-4 or 1,3")
+    args = ap.parse_args()
+    for mode in args.modes:
+        judged(Constraint(0, 1, (0.0, 0.0, 0.0), np.eye(3), "loop", True), np.zeros(3), mode)  # a bad mode exits now
+    with tempfile.TemporaryDirectory() as work:
+        ms, truth = drive(args.case, Path(work))
+    for seed in seeds(args.seeds):
+        odometry = indoor_odometry(truth, seed)
+        for mode in args.modes:
+            added: list[float] = []
+            t0 = time.perf_counter()
+            with oracle(truth, mode, added):
+                r = lambda_slam.run_slam(ms, odometry, lambda_slam.SlamParams())
+            ate = absolute_trajectory_error(np.column_stack([truth[:, 0], r.poses]), truth)["ate_rms_m"]
+            worst = f", the matcher's error up to {max(added):.2f} m" if added else ""
+            print(f"{args.case} seed {seed} {mode:16s}: ATE {ate:.3f} m, {len(added)} closures added{worst} "
+                  f"({time.perf_counter() - t0:.0f} s)", flush=True)
+
+
+if __name__ == "__main__":
+    main()
