@@ -3,7 +3,8 @@ report's CARMEN drives (`indoor` odometry, the sensor sweeping) with each loop
 closure it adds judged, or replaced, by the truth (docs/slam.md, "What
 perfect closures would give").
 
-    .venv/bin/python scripts/slam_oracle.py intel --seeds 1 none truth drop:0.3 truth-kept:0.3
+    .venv/bin/python scripts/slam_oracle.py intel none truth drop:0.3 truth-kept:0.3 --seeds 1
+    .venv/bin/python scripts/slam_oracle.py aces truth --seeds 1-4 --set loop_radius_m=8,loop_window_m=5
 
 Modes, per loop closure the SLAM hands to its graph (its search, refusals and
 re-optimisation unchanged):
@@ -33,8 +34,8 @@ import radarmap.slam.lambda_slam as lambda_slam
 from radarmap.eval.trajectory import absolute_trajectory_error
 from radarmap.slam import poses as P
 from radarmap.slam.graph import Constraint
-from score_variants import seeds
-from slam_variants import drive, indoor_odometry
+from score_variants import parse_variant, seeds
+from slam_variants import drive, indoor_odometry, slam_params
 
 
 def judged(c: Constraint, truth_delta: np.ndarray, mode: str) -> Constraint | None:
@@ -89,7 +90,9 @@ def main() -> None:
     ap.add_argument("case", help="a CARMEN building of the report (intel, aces)")
     ap.add_argument("modes", nargs="*", default=["none", "truth"], help="none, truth[:SIGMA_M], drop:TOL, truth-kept:TOL")
     ap.add_argument("--seeds", default="1", help="odometry seeds: 1-4 or 1,3")
+    ap.add_argument("--set", default="", help="SlamParams overrides KEY=VALUE,... (as slam_variants' variants)")
     args = ap.parse_args()
+    params = slam_params("--set", parse_variant(f"set:{args.set}")[1])
     for mode in args.modes:
         judged(Constraint(0, 1, (0.0, 0.0, 0.0), np.eye(3), "loop", True), np.zeros(3), mode)  # a bad mode exits now
     with tempfile.TemporaryDirectory() as work:
@@ -100,7 +103,7 @@ def main() -> None:
             added: list[float] = []
             t0 = time.perf_counter()
             with oracle(truth, mode, added):
-                r = lambda_slam.run_slam(ms, odometry, lambda_slam.SlamParams())
+                r = lambda_slam.run_slam(ms, odometry, params)
             ate = absolute_trajectory_error(np.column_stack([truth[:, 0], r.poses]), truth)["ate_rms_m"]
             worst = f", the matcher's error up to {max(added):.2f} m" if added else ""
             print(f"{args.case} seed {seed} {mode:16s}: ATE {ate:.3f} m, {len(added)} closures added{worst} "
