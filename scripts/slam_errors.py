@@ -1,7 +1,9 @@
 """Draws where the Lambda SLAM's trajectory is wrong on one of the report's
 CARMEN drives: each pose's position error after the rigid alignment (as the
-ATE aligns), over time and along the building, and prints its percentiles
-and how much of the squared error the worst tenth of the time holds.
+ATE aligns), over time and along the building, with every loop closure the
+SLAM added marked by its own error against the truth (green within 0.3 m,
+orange within 1 m, red beyond); prints the error's percentiles and how much
+of the squared error the worst tenth of the time holds.
 
     .venv/bin/python scripts/slam_errors.py intel --seed 1 -o intel-errors.png
     .venv/bin/python scripts/slam_errors.py aces --seed 2 --params loop_window_m=2 -o a.png
@@ -27,7 +29,10 @@ from radarmap.atomic import atomic_path  # noqa: E402
 from radarmap.eval.trajectory import aligned_errors  # noqa: E402
 from radarmap.slam.lambda_slam import run_slam  # noqa: E402
 from score_variants import parse_variant  # noqa: E402
+from slam_oracle import oracle  # noqa: E402
 from slam_variants import drive, indoor_odometry, slam_params  # noqa: E402
+
+CLOSURE_COLOURS = ("tab:green", "tab:orange", "tab:red")
 
 
 def main() -> None:
@@ -41,7 +46,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as work:
         ms, truth = drive(args.case, Path(work))
     odometry = indoor_odometry(truth, args.seed)
-    result = run_slam(ms, odometry, params)
+    closures: list[tuple[int, int, float]] = []
+    with oracle(truth, "none", closures):
+        result = run_slam(ms, odometry, params)
     ref, est, err, _, _ = aligned_errors(np.column_stack([truth[:, 0], result.poses]), truth)
     ate = float(np.sqrt(np.mean(err ** 2)))
     worst = np.sort(err ** 2)[::-1]
@@ -52,15 +59,24 @@ def main() -> None:
           "of the squared error")
     fig, (ax_t, ax_xy) = plt.subplots(1, 2, figsize=(16, 7))
     ax_t.plot(ref[:, 0], err)
-    ax_t.set_xlabel("t [s]")
     ax_t.set_ylabel("position error after alignment [m]")
     ax_t.set_title(f"{args.case}, indoor odometry seed {args.seed}: --poses slam, ATE {ate:.2f} m")
     dots = ax_xy.scatter(ref[:, 1], ref[:, 2], c=err, s=1, cmap="viridis", vmax=2.0)
     ax_xy.plot(est[:, 1], est[:, 2], "r-", lw=0.2)
+    for new, old, error_m in closures:
+        colour = CLOSURE_COLOURS[int(error_m > 0.3) + int(error_m > 1.0)]
+        ax_t.axvline(truth[new, 0], color=colour, lw=0.6, alpha=0.6, zorder=0)
+        ax_xy.plot(truth[[old, new], 1], truth[[old, new], 2], "o", color=colour, ms=3)
+    bad = sum(e > 1.0 for _, _, e in closures)
+    quarter = [min(3, 4 * new // len(truth)) for new, _, _ in closures]
+    per_quarter = " / ".join(f"{sum(q == k and e > 1.0 for q, (_, _, e) in zip(quarter, closures))} of "
+                             f"{quarter.count(k)}" for k in range(4))
+    print(f"loop closures more than 1 m off, per quarter of the drive: {per_quarter}")
+    ax_t.set_xlabel(f"t [s]; lines: the {len(closures)} loop closures (green ≤ 0.3 m, orange ≤ 1 m, red: {bad} > 1 m)")
     ax_xy.set_aspect("equal")
     ax_xy.set_xlabel("x [m]")
     ax_xy.set_ylabel("y [m]")
-    ax_xy.set_title("truth coloured by the error; red: the aligned SLAM estimate")
+    ax_xy.set_title("truth coloured by the error; red: the SLAM, aligned;\ndots: the loop closures' two anchors")
     fig.colorbar(dots, ax=ax_xy).set_label("position error [m] (clipped at 2)")
     with atomic_path(args.out) as tmp:
         fig.savefig(tmp, dpi=60, bbox_inches="tight", format="png")

@@ -57,9 +57,10 @@ def judged(c: Constraint, truth_delta: np.ndarray, mode: str) -> Constraint | No
 
 
 @contextlib.contextmanager
-def oracle(truth: np.ndarray, mode: str, added: list[float]) -> Iterator[None]:
-    """While inside, every loop closure goes through `judged`; `added` gets the
-    error (m) of each closure as the SLAM matched it, for those handed on."""
+def oracle(truth: np.ndarray, mode: str, added: list[tuple[int, int, float]]) -> Iterator[None]:
+    """While inside, every loop closure goes through `judged`; `added` gets, for
+    each closure handed on, (the measurement index of its new anchor, of its
+    old one, its error in m as the SLAM matched it)."""
     init, add = lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add
     current: list = []
 
@@ -74,7 +75,8 @@ def oracle(truth: np.ndarray, mode: str, added: list[float]) -> Iterator[None]:
             out = judged(c, truth_delta, mode)
             if out is None:
                 return None
-            added.append(float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2]))))
+            error_m = float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2])))
+            added.append((segs[c.j][0], segs[c.i][0], error_m))
             c = out
         return add(graph, c)
 
@@ -100,12 +102,12 @@ def main() -> None:
     for seed in seeds(args.seeds):
         odometry = indoor_odometry(truth, seed)
         for mode in args.modes:
-            added: list[float] = []
+            added: list[tuple[int, int, float]] = []
             t0 = time.perf_counter()
             with oracle(truth, mode, added):
                 r = lambda_slam.run_slam(ms, odometry, params)
             ate = absolute_trajectory_error(np.column_stack([truth[:, 0], r.poses]), truth)["ate_rms_m"]
-            worst = f", the matcher's error up to {max(added):.2f} m" if added else ""
+            worst = f", the matcher's error up to {max(e for _, _, e in added):.2f} m" if added else ""
             print(f"{args.case} seed {seed} {mode:16s}: ATE {ate:.3f} m, {len(added)} closures added{worst} "
                   f"({time.perf_counter() - t0:.0f} s)", flush=True)
 
