@@ -47,7 +47,7 @@ def main() -> None:
         ms, truth = drive(args.case, Path(work))
     odometry = indoor_odometry(truth, args.seed)
     closures: list[tuple[int, int, float]] = []
-    with oracle(truth, "none", closures):
+    with oracle(truth, ("none", None), closures):
         result = run_slam(ms, odometry, params)
     ref, est, err, _, _ = aligned_errors(np.column_stack([truth[:, 0], result.poses]), truth)
     ate = float(np.sqrt(np.mean(err ** 2)))
@@ -67,12 +67,11 @@ def main() -> None:
         colour = CLOSURE_COLOURS[int(error_m > 0.3) + int(error_m > 1.0)]
         ax_t.axvline(truth[new, 0], color=colour, lw=0.6, alpha=0.6, zorder=0)
         ax_xy.plot(truth[[old, new], 1], truth[[old, new], 2], "o", color=colour, ms=3)
-    bad = sum(e > 1.0 for _, _, e in closures)
-    quarter = [min(3, 4 * new // len(truth)) for new, _, _ in closures]
-    per_quarter = " / ".join(f"{sum(q == k and e > 1.0 for q, (_, _, e) in zip(quarter, closures))} of "
-                             f"{quarter.count(k)}" for k in range(4))
+    bad = np.array([e > 1.0 for _, _, e in closures], dtype=bool)
+    quarter = np.array([min(3, 4 * new // len(truth)) for new, _, _ in closures], dtype=int)
+    per_quarter = " / ".join(f"{np.sum(bad & (quarter == k))} of {np.sum(quarter == k)}" for k in range(4))
     print(f"loop closures more than 1 m off, per quarter of the drive: {per_quarter}")
-    ax_t.set_xlabel(f"t [s]; lines: the {len(closures)} loop closures (green ≤ 0.3 m, orange ≤ 1 m, red: {bad} > 1 m)")
+    ax_t.set_xlabel(f"t [s]; lines: the {len(closures)} loop closures (green ≤ 0.3 m, orange ≤ 1 m, red: {bad.sum()} > 1 m)")
     ax_xy.set_aspect("equal")
     ax_xy.set_xlabel("x [m]")
     ax_xy.set_ylabel("y [m]")

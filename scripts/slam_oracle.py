@@ -37,27 +37,43 @@ from radarmap.slam.graph import Constraint
 from score_variants import parse_variant, seeds
 from slam_variants import drive, indoor_odometry, slam_params
 
+MODES = ("none", "truth", "drop", "truth-kept")
 
-def judged(c: Constraint, truth_delta: np.ndarray, mode: str) -> Constraint | None:
-    """The closure as `mode` hands it to the graph (None: dropped)."""
-    kind, _, arg = mode.partition(":")
-    heading_var = lambda_slam.SlamParams().loop_sigma_rad_min ** 2
-    error_m = float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2])))
+
+def parse_mode(text: str) -> tuple[str, float | None]:
+    """'truth:0.1' → ('truth', 0.1); exits naming a bad mode."""
+    kind, _, arg = text.partition(":")
+    try:
+        value = float(arg) if arg else None
+    except ValueError:
+        value = None
+        kind = ""
+    needs_arg = kind in ("drop", "truth-kept")
+    if kind not in MODES or (needs_arg and value is None) or (kind == "none" and arg):
+        sys.exit(f"slam_oracle: mode {text!r} is not none, truth[:SIGMA_M], drop:TOL or truth-kept:TOL")
+    return kind, value
+
+
+def judged(c: Constraint, truth_delta: np.ndarray, error_m: float, mode: tuple[str, float | None]
+           ) -> Constraint | None:
+    """The closure as `mode` hands it to the graph (None: dropped); `error_m`
+    is its translation's distance from `truth_delta`."""
+    kind, arg = mode
     if kind == "none":
         return c
-    if kind == "drop":
-        return c if error_m <= float(arg) else None
-    if kind == "truth" or (kind == "truth-kept" and error_m <= float(arg)):
-        sigma_m = float(arg) if kind == "truth" and arg else 0.05 if kind == "truth" else 0.2
-        return Constraint(c.i, c.j, tuple(truth_delta), np.diag([sigma_m ** 2, sigma_m ** 2, heading_var]), "loop",
-                          robust=True)
-    if kind == "truth-kept":
+    if kind in ("drop", "truth-kept") and error_m > arg:
         return None
-    sys.exit(f"slam_oracle: mode {mode!r} is not none, truth[:SIGMA_M], drop:TOL or truth-kept:TOL")
+    if kind == "drop":
+        return c
+    sigma_m = (arg if arg is not None else 0.05) if kind == "truth" else 0.2
+    heading_var = lambda_slam.SlamParams().loop_sigma_rad_min ** 2
+    return Constraint(c.i, c.j, tuple(truth_delta), np.diag([sigma_m ** 2, sigma_m ** 2, heading_var]), "loop",
+                      robust=True)
 
 
 @contextlib.contextmanager
-def oracle(truth: np.ndarray, mode: str, added: list[tuple[int, int, float]]) -> Iterator[None]:
+def oracle(truth: np.ndarray, mode: tuple[str, float | None], added: list[tuple[int, int, float]]
+           ) -> Iterator[None]:
     """While inside, every loop closure goes through `judged`; `added` gets, for
     each closure handed on, (the measurement index of its new anchor, of its
     old one, its error in m as the SLAM matched it)."""
@@ -72,10 +88,10 @@ def oracle(truth: np.ndarray, mode: str, added: list[tuple[int, int, float]]) ->
         if c.kind == "loop":
             segs = current[0].segs
             truth_delta = P.between(truth[segs[c.i][0], 1:4], truth[segs[c.j][0], 1:4])
-            out = judged(c, truth_delta, mode)
+            error_m = float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2])))
+            out = judged(c, truth_delta, error_m, mode)
             if out is None:
                 return None
-            error_m = float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2])))
             added.append((segs[c.j][0], segs[c.i][0], error_m))
             c = out
         return add(graph, c)
@@ -95,20 +111,19 @@ def main() -> None:
     ap.add_argument("--set", default="", help="SlamParams overrides KEY=VALUE,... (as slam_variants' variants)")
     args = ap.parse_args()
     params = slam_params("--set", parse_variant(f"set:{args.set}")[1])
-    for mode in args.modes:
-        judged(Constraint(0, 1, (0.0, 0.0, 0.0), np.eye(3), "loop", True), np.zeros(3), mode)  # a bad mode exits now
+    modes = [(text, parse_mode(text)) for text in args.modes]  # a bad mode exits before the simulation
     with tempfile.TemporaryDirectory() as work:
         ms, truth = drive(args.case, Path(work))
     for seed in seeds(args.seeds):
         odometry = indoor_odometry(truth, seed)
-        for mode in args.modes:
+        for text, mode in modes:
             added: list[tuple[int, int, float]] = []
             t0 = time.perf_counter()
             with oracle(truth, mode, added):
                 r = lambda_slam.run_slam(ms, odometry, params)
             ate = absolute_trajectory_error(np.column_stack([truth[:, 0], r.poses]), truth)["ate_rms_m"]
             worst = f", the matcher's error up to {max(e for _, _, e in added):.2f} m" if added else ""
-            print(f"{args.case} seed {seed} {mode:16s}: ATE {ate:.3f} m, {len(added)} closures added{worst} "
+            print(f"{args.case} seed {seed} {text:16s}: ATE {ate:.3f} m, {len(added)} closures added{worst} "
                   f"({time.perf_counter() - t0:.0f} s)", flush=True)
 
 
