@@ -26,38 +26,20 @@ from pathlib import Path
 
 import numpy as np
 import radarmap.slam.lambda_slam as lambda_slam
-from radarmap.slam import poses as P
 from score_variants import parse_variant
+from slam_oracle import Closure, oracle
 from slam_variants import drive, indoor_odometry, slam_params
 
 
 def loop_errors(ms: list, truth: np.ndarray, odometry: np.ndarray, params, add_closures: bool) -> np.ndarray:
     """(k, 2) translation (m) and |heading| (rad) error of each accepted loop
     match against the truth; without `add_closures` the graph keeps none."""
-    seen: list = []
-    add, optimize = lambda_slam.PoseGraph.add, lambda_slam.PoseGraph.optimize
-
-    def add_recording(graph, c):
-        if c.kind == "loop":
-            seen.append(c)
-            if not add_closures:
-                return None
-        return add(graph, c)
-
+    closures: list[Closure] = []
     # The SLAM's own loop search, observed where it hands a closure to the graph.
-    lambda_slam.PoseGraph.add = add_recording
-    if not add_closures:
-        lambda_slam.PoseGraph.optimize = lambda graph, *a, **k: dict(graph.estimate)
-    try:
-        r = lambda_slam.run_slam(ms, odometry, params)
-    finally:
-        lambda_slam.PoseGraph.add, lambda_slam.PoseGraph.optimize = add, optimize
-    anchors = truth[r.anchor_index, 1:4]
-    out = []
-    for c in seen:
-        d = np.asarray(c.delta) - P.between(anchors[c.i], anchors[c.j])
-        out.append((float(np.hypot(d[0], d[1])), float(abs(P.wrap(d[2])))))
-    return np.array(out).reshape(-1, 2)
+    mode = ("none", None) if add_closures else ("observe", None)
+    with oracle(truth, mode, closures, optimize=add_closures):
+        lambda_slam.run_slam(ms, odometry, params)
+    return np.array([(c.error_m, c.heading_error_rad) for c in closures]).reshape(-1, 2)
 
 
 def main() -> None:

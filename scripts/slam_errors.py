@@ -29,7 +29,7 @@ from radarmap.atomic import atomic_path  # noqa: E402
 from radarmap.eval.trajectory import aligned_errors  # noqa: E402
 from radarmap.slam.lambda_slam import run_slam  # noqa: E402
 from score_variants import parse_variant  # noqa: E402
-from slam_oracle import oracle  # noqa: E402
+from slam_oracle import Closure, oracle  # noqa: E402
 from slam_variants import drive, indoor_odometry, slam_params  # noqa: E402
 
 CLOSURE_COLOURS = ("tab:green", "tab:orange", "tab:red")
@@ -46,7 +46,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as work:
         ms, truth = drive(args.case, Path(work))
     odometry = indoor_odometry(truth, args.seed)
-    closures: list[tuple[int, int, float]] = []
+    closures: list[Closure] = []
     with oracle(truth, ("none", None), closures):
         result = run_slam(ms, odometry, params)
     ref, est, err, _, _ = aligned_errors(np.column_stack([truth[:, 0], result.poses]), truth)
@@ -63,12 +63,12 @@ def main() -> None:
     ax_t.set_title(f"{args.case}, indoor odometry seed {args.seed}: --poses slam, ATE {ate:.2f} m")
     dots = ax_xy.scatter(ref[:, 1], ref[:, 2], c=err, s=1, cmap="viridis", vmax=2.0)
     ax_xy.plot(est[:, 1], est[:, 2], "r-", lw=0.2)
-    for new, old, error_m in closures:
-        colour = CLOSURE_COLOURS[int(error_m > 0.3) + int(error_m > 1.0)]
-        ax_t.axvline(truth[new, 0], color=colour, lw=0.6, alpha=0.6, zorder=0)
-        ax_xy.plot(truth[[old, new], 1], truth[[old, new], 2], "o", color=colour, ms=3)
-    bad = np.array([e > 1.0 for _, _, e in closures], dtype=bool)
-    quarter = np.array([min(3, 4 * new // len(truth)) for new, _, _ in closures], dtype=int)
+    for c in closures:
+        colour = CLOSURE_COLOURS[int(c.error_m > 0.3) + int(c.error_m > 1.0)]
+        ax_t.axvline(truth[c.new, 0], color=colour, lw=0.6, alpha=0.6, zorder=0)
+        ax_xy.plot(truth[[c.old, c.new], 1], truth[[c.old, c.new], 2], "o", color=colour, ms=3)
+    bad = np.array([c.error_m > 1.0 for c in closures], dtype=bool)
+    quarter = np.array([min(3, 4 * c.new // len(truth)) for c in closures], dtype=int)
     per_quarter = " / ".join(f"{np.sum(bad & (quarter == k))} of {np.sum(quarter == k)}" for k in range(4))
     print(f"loop closures more than 1 m off, per quarter of the drive: {per_quarter}")
     ax_t.set_xlabel(f"t [s]; lines: the {len(closures)} loop closures (green ≤ 0.3 m, orange ≤ 1 m, red: {bad.sum()} > 1 m)")

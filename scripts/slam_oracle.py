@@ -14,7 +14,9 @@ re-optimisation unchanged):
   perfect matches at the places and times the SLAM matched;
 - `drop:TOL`: kept only if within TOL m of the truth (a perfect outlier test);
 - `truth-kept:TOL`: kept only if within TOL m, and then replaced by the truth
-  (σ 0.2 m): perfect matches, but only where the matcher was right.
+  (σ 0.2 m): perfect matches, but only where the matcher was right;
+- `observe`: every closure recorded, none added (scripts/loop_matches.py: with
+  the truth as odometry, the matcher alone).
 Prints the ATE per seed and mode with the closures added. A development tool,
 not a claim.
 """
@@ -26,6 +28,7 @@ import contextlib
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
@@ -37,7 +40,7 @@ from radarmap.slam.graph import Constraint
 from score_variants import parse_variant, seeds
 from slam_variants import drive, indoor_odometry, slam_params
 
-MODES = ("none", "truth", "drop", "truth-kept")
+MODES = ("none", "truth", "drop", "truth-kept", "observe")
 
 
 def parse_mode(text: str) -> tuple[str, float | None]:
@@ -49,8 +52,8 @@ def parse_mode(text: str) -> tuple[str, float | None]:
         value = None
         kind = ""
     needs_arg = kind in ("drop", "truth-kept")
-    if kind not in MODES or (needs_arg and value is None) or (kind == "none" and arg):
-        sys.exit(f"slam_oracle: mode {text!r} is not none, truth[:SIGMA_M], drop:TOL or truth-kept:TOL")
+    if kind not in MODES or (needs_arg and value is None) or (kind in ("none", "observe") and arg):
+        sys.exit(f"slam_oracle: mode {text!r} is not none, truth[:SIGMA_M], drop:TOL, truth-kept:TOL or observe")
     return kind, value
 
 
@@ -61,6 +64,8 @@ def judged(c: Constraint, truth_delta: np.ndarray, error_m: float, mode: tuple[s
     kind, arg = mode
     if kind == "none":
         return c
+    if kind == "observe":
+        return None
     if kind in ("drop", "truth-kept") and error_m > arg:
         return None
     if kind == "drop":
@@ -71,13 +76,24 @@ def judged(c: Constraint, truth_delta: np.ndarray, error_m: float, mode: tuple[s
                       robust=True)
 
 
+@dataclass(frozen=True)
+class Closure:
+    """A loop closure the SLAM handed to its graph, against the truth."""
+
+    new: int                  # measurement index of its new anchor
+    old: int                  # … of its old one
+    error_m: float            # its translation's distance from the truth's, as the SLAM matched it
+    heading_error_rad: float  # |its heading − the truth's|
+    kept: bool                # handed on to the graph (by `judged`)
+
+
 @contextlib.contextmanager
-def oracle(truth: np.ndarray, mode: tuple[str, float | None], added: list[tuple[int, int, float]]
+def oracle(truth: np.ndarray, mode: tuple[str, float | None], closures: list[Closure], optimize: bool = True
            ) -> Iterator[None]:
-    """While inside, every loop closure goes through `judged`; `added` gets, for
-    each closure handed on, (the measurement index of its new anchor, of its
-    old one, its error in m as the SLAM matched it)."""
-    init, add = lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add
+    """While inside, every loop closure goes through `judged` and is recorded in
+    `closures`; `optimize` False: the graph is never re-optimised (nothing moves
+    with no closure added, and the loop search runs faster)."""
+    init, add, opt = lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add, lambda_slam.PoseGraph.optimize
     current: list = []
 
     def init_watched(slam, *a, **k):
@@ -88,19 +104,22 @@ def oracle(truth: np.ndarray, mode: tuple[str, float | None], added: list[tuple[
         if c.kind == "loop":
             segs = current[0].segs
             truth_delta = P.between(truth[segs[c.i][0], 1:4], truth[segs[c.j][0], 1:4])
-            error_m = float(np.hypot(*(np.asarray(c.delta)[:2] - truth_delta[:2])))
+            d = np.asarray(c.delta) - truth_delta
+            error_m = float(np.hypot(d[0], d[1]))
             out = judged(c, truth_delta, error_m, mode)
+            closures.append(Closure(segs[c.j][0], segs[c.i][0], error_m, float(abs(P.wrap(d[2]))), out is not None))
             if out is None:
                 return None
-            added.append((segs[c.j][0], segs[c.i][0], error_m))
             c = out
         return add(graph, c)
 
     lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add = init_watched, add_judged
+    if not optimize:
+        lambda_slam.PoseGraph.optimize = lambda graph, *a, **k: dict(graph.estimate)
     try:
         yield
     finally:
-        lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add = init, add
+        lambda_slam._Slam.__init__, lambda_slam.PoseGraph.add, lambda_slam.PoseGraph.optimize = init, add, opt
 
 
 def main() -> None:
@@ -117,12 +136,13 @@ def main() -> None:
     for seed in seeds(args.seeds):
         odometry = indoor_odometry(truth, seed)
         for text, mode in modes:
-            added: list[tuple[int, int, float]] = []
+            closures: list[Closure] = []
             t0 = time.perf_counter()
-            with oracle(truth, mode, added):
+            with oracle(truth, mode, closures):
                 r = lambda_slam.run_slam(ms, odometry, params)
             ate = absolute_trajectory_error(np.column_stack([truth[:, 0], r.poses]), truth)["ate_rms_m"]
-            worst = f", the matcher's error up to {max(e for _, _, e in added):.2f} m" if added else ""
+            added = [c for c in closures if c.kept]
+            worst = f", the matcher's error up to {max(c.error_m for c in added):.2f} m" if added else ""
             print(f"{args.case} seed {seed} {text:16s}: ATE {ate:.3f} m, {len(added)} closures added{worst} "
                   f"({time.perf_counter() - t0:.0f} s)", flush=True)
 
