@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import pytest
 from radarmap.sinks.mapfiles import read_map
 
 
@@ -39,3 +40,5 @@ def test_demo_writes_the_map_files_picture_and_report(tmp_path):
     scores = evaluate_files(out, "indoor")
     assert scores["trajectory_metrics"] is not None, scores["trajectory_note"]
     assert scores["trajectory_metrics"]["ate_rms_m"] < 0.01
+    # Moved by its (near-identity) rigid alignment, the map scores as it is.
+    assert scores["aligned"]["f1"] == pytest.approx(scores["f1"], abs=0.02)

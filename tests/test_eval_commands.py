@@ -121,6 +121,9 @@ def test_report_maps_a_carmen_drive_on_truth_odometry_and_slam_poses(tmp_path, s
     assert list(rows) == ["truth", "odometry", "slam"]
     assert rows["truth"]["ate_rms_m"] < 1e-6 < rows["odometry"]["ate_rms_m"]
     assert all(np.isfinite(r["ate_rms_m"]) and 0.0 <= r["f1"] <= 1.0 for r in rows.values())
+    # On the truth poses the alignment is the identity: the aligned map is the map.
+    assert rows["truth"]["f1_aligned"] == pytest.approx(rows["truth"]["f1"], abs=1e-9)
+    assert "| F1 aligned |" in text
     # The table's drive with a sweeping sensor (the SLAM's): its own truth-pose map, which finds walls.
     from radarmap.pipeline.report.poses import SWEEP_DEG
 

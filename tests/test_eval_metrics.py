@@ -105,3 +105,28 @@ def test_consistency_of_halves():
     assert 0 < c["overlap"] < 1
     moved = _copy(right, p=np.roll(right.p, 6, axis=0))
     assert consistency(left, moved)["f1"] < 0.9
+
+
+def test_a_map_built_in_a_rotated_frame_scores_on_the_truth_once_moved_back():
+    """A map drawn in a frame turned by 20° and shifted (a drifted SLAM's) misses
+    the truth's walls; moved by that rigid transform it finds them again."""
+    from radarmap.eval.grid import moved_onto
+
+    t = _room()
+    yaw, shift = np.radians(20.0), (1.3, -0.7)
+    # The map's frame: world = R(yaw)·map + shift, so each truth wall cell sits at R⁻¹(world − shift).
+    rows, cols = np.nonzero(t.p >= 0.65)
+    wx = t.origin_xy_m[0] + (cols + 0.5) * RES - shift[0]
+    wy = t.origin_xy_m[1] + (rows + 0.5) * RES - shift[1]
+    c, s = np.cos(yaw), np.sin(yaw)
+    mx, my = c * wx + s * wy, -s * wx + c * wy
+    m = Grid(np.full((160, 160), 0.5), np.zeros((160, 160), bool), (-4.0, -6.0), RES)
+    r, k, inside = m.cell_of(mx, my)
+    assert inside.all()
+    m.p[r, k], m.known[r, k] = 1.0, True
+    assert evaluate_map(m, t, tol_m=0.1).f1 < 0.3
+    moved = moved_onto(m, t, yaw, shift)
+    s = evaluate_map(moved, t, tol_m=0.1)
+    assert s.recall > 0.95 and s.precision > 0.95
+    # Turned the other way it is no better than unmoved.
+    assert evaluate_map(moved_onto(m, t, -yaw, shift), t, tol_m=0.1).f1 < 0.3

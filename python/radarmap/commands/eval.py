@@ -50,6 +50,31 @@ def trajectory_scores(est: Any, truth: Any, *, lengths_m: Any = None) -> dict[st
     return {"trajectory_metrics": trajectory_metrics(est, truth.poses, lengths_m), "trajectory_note": None}
 
 
+ALIGNED_KEYS = ("recall", "precision", "f1", "holes", "hole_fraction")
+
+
+def aligned_scores(grid: Any, truth_grid: Any, metrics: dict[str, Any], traj_xy_m: Any, traj_from: str,
+                   tol_m: float, near_m: float | None) -> dict[str, Any]:
+    """The map's wall scores in the truth's frame after the rigid alignment that
+    the trajectory's ATE uses: the map of an estimated trajectory is consistent
+    or not wherever its frame was anchored (docs/evaluation.md, "Aligned")."""
+    import numpy as np
+
+    from radarmap.eval import evaluate_map
+    from radarmap.eval.grid import moved_onto
+
+    yaw_rad, t_xy_m = math.radians(metrics["alignment_yaw_deg"]), metrics["alignment_xy_m"]
+    moved = moved_onto(grid, truth_grid, yaw_rad, t_xy_m)
+    xy = None if traj_xy_m is None else np.asarray(traj_xy_m, dtype=np.float64)
+    if xy is not None and traj_from == "map":
+        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+        xy = np.column_stack([c * xy[:, 0] - s * xy[:, 1] + t_xy_m[0], s * xy[:, 0] + c * xy[:, 1] + t_xy_m[1]])
+    d = evaluate_map(moved, truth_grid, tol_m=tol_m, trajectory_xy_m=xy, near_m=near_m if xy is not None else None)
+    scores = d.as_dict()
+    return {**{k: scores[k] for k in ALIGNED_KEYS}, "alignment_yaw_deg": metrics["alignment_yaw_deg"],
+            "alignment_xy_m": list(t_xy_m)}
+
+
 def evaluate_files(map_path: Path, truth_spec: str, *, tol_m: float = 0.3, near_m: float | None = 8.0,
                    resolution_m: float | None = None, lengths_m: Any = None) -> dict[str, Any]:
     """Scores of one map file (or a trajectory.csv: trajectory metrics only) against a truth
@@ -96,6 +121,8 @@ def evaluate_files(map_path: Path, truth_spec: str, *, tol_m: float = 0.3, near_
                 "tol_m": tol_m, "near_m": near_m if traj is not None else None,
                 "trajectory_from": traj_from})
     out.update(trajectory_scores(poses_beside(Path(map_path)), truth, lengths_m=lengths_m))
+    if out.get("trajectory_metrics") and truth.grid is not None:
+        out["aligned"] = aligned_scores(grid, truth.grid, out["trajectory_metrics"], traj, traj_from, tol_m, near_m)
     return _clean(out)
 
 
@@ -118,6 +145,11 @@ def _echo_summary(out: dict[str, Any], map_path: Path, truth: str, tol: float) -
                    f"{tm['poses']} poses)  drift {f('drift_pct', tm)} % and {f('drift_deg_per_100m', tm)} °/100 m "
                    f"over {tm['lengths_m']} m ({tm['lengths_rule']})  per step {f('rpe_trans_rms_m', tm)} m, "
                    f"{f('rpe_rot_rms_deg', tm)}° RMS")
+        al = out.get("aligned")
+        if al:
+            typer.echo(f"  aligned by the trajectory's rigid fit ({al['alignment_yaw_deg']:.2f}°, "
+                       f"{al['alignment_xy_m'][0]:.2f}, {al['alignment_xy_m'][1]:.2f} m): recall {f('recall', al)}  "
+                       f"precision {f('precision', al)}  F1 {f('f1', al)}  holes {f('holes', al)}")
     elif out.get("trajectory_note"):
         typer.echo(f"  trajectory: not scored ({out['trajectory_note']})")
 

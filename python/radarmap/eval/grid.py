@@ -93,3 +93,19 @@ def resample_to(src: Grid, dst: Grid) -> Grid:
     p = np.where(inside, src.p[rr, cc], 0.5)
     known = inside & src.known[rr, cc]
     return Grid(p, known, dst.origin_xy_m, dst.resolution_m)
+
+
+def moved_onto(src: Grid, dst: Grid, yaw_rad: float, t_xy_m: Any) -> Grid:
+    """`src` moved rigidly, a point x going to R(yaw)·x + t, and looked up at the
+    centre of every `dst` cell (nearest cell); cells outside `src` are unknown.
+    Scores a map built on an estimated trajectory in the truth's frame, moved by
+    the same rigid alignment as the trajectory's ATE (radarmap.eval.trajectory)."""
+    x, y = dst.cell_centres_xy_m()
+    X, Y = np.meshgrid(x - float(t_xy_m[0]), y - float(t_xy_m[1]))
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    # The inverse motion: where in `src` each destination centre came from.
+    sx, sy = c * X + s * Y, -s * X + c * Y
+    row, col, inside = src.cell_of(sx, sy)
+    rr, cc = np.clip(row, 0, src.shape[0] - 1), np.clip(col, 0, src.shape[1] - 1)
+    p = np.where(inside, src.p[rr, cc], 0.5)
+    return Grid(p, inside & src.known[rr, cc], dst.origin_xy_m, dst.resolution_m)

@@ -11,6 +11,7 @@ log's frame without alignment (a map is used where it was built)."""
 from __future__ import annotations
 
 import json
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -48,6 +49,7 @@ def _trajectories(case: Case) -> tuple[np.ndarray, dict[str, np.ndarray], dict[s
 def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray],
              progress: Any) -> tuple[list[dict[str, Any]], list[tuple[str, Any]]]:
     """Per trajectory: its ATE and its map's scores; the (label, map) panels."""
+    from radarmap.eval.grid import moved_onto
     from radarmap.eval.trajectory import absolute_trajectory_error
     from radarmap.pipeline.report.markdown import fmt
     from radarmap.pipeline.report.scoring import build_map, case_params, score_case
@@ -59,8 +61,11 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray],
         g = build_map(reposed(case.measurements, poses), DEFAULT_ALGORITHM, case_params(case, DEFAULT_ALGORITHM),
                       case.resolution_m)
         s = score_case(case, g)
+        # The same map moved by the trajectory's rigid alignment (the ATE's): its consistency, wherever it is anchored.
+        moved = moved_onto(g, case.truth, math.radians(ate["alignment_yaw_deg"]), ate["alignment_xy_m"])
         rows.append({"poses": label, "ate_rms_m": ate["ate_rms_m"], "ate_max_m": ate["ate_max_m"],
-                     "recall": s["recall"], "precision": s["precision"], "f1": s["f1"], "holes": s["holes"]})
+                     "recall": s["recall"], "precision": s["precision"], "f1": s["f1"], "holes": s["holes"],
+                     "f1_aligned": score_case(case, moved)["f1"]})
         maps.append((f"{label} poses: ATE {ate['ate_rms_m']:.2f} m, F1 {fmt(s['f1'], 2)}", g))
     return rows, maps
 
@@ -88,9 +93,11 @@ def poses_section(table_case: Case, log: Path, budget: Budget, work_dir: Path, o
              f"Simulated wheel odometry (`{ODOMETRY_PROFILE}` profile, seed {ODOMETRY_SEED}) along the drive; "
              f"`--poses slam` on the radar and that odometry took {info['slam_s']:.0f} s "
              f"({info.get('loops_accepted', 0)} loop closures accepted, {info.get('loops_rejected_by_kernel', 0)} rejected "
-             f"by the robust kernel). Maps by {DEFAULT_ALGORITHM}, scored in the log's frame (no alignment); "
-             "ATE after the rigid 2-D alignment (docs/slam.md).", "",
-             "| poses | ATE RMS (m) | ATE max (m) | wall R | P | F1 | holes |", "|---|---|---|---|---|---|---|"]
+             f"by the robust kernel). Maps by {DEFAULT_ALGORITHM}, scored in the log's frame (no alignment), and "
+             "again moved by the trajectory's rigid 2-D alignment, the one its ATE is measured after "
+             "(F1 aligned: the map's consistency wherever its frame was anchored; docs/slam.md).", "",
+             "| poses | ATE RMS (m) | ATE max (m) | wall R | P | F1 | holes | F1 aligned |",
+             "|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['poses']} | {r['ate_rms_m']:.2f} | {r['ate_max_m']:.2f} | {fmt(r['recall'])} | "
-              f"{fmt(r['precision'])} | {fmt(r['f1'])} | {r['holes']} |" for r in rows]
+              f"{fmt(r['precision'])} | {fmt(r['f1'])} | {r['holes']} | {fmt(r['f1_aligned'])} |" for r in rows]
     return "\n".join(lines) + f"\n\n![{case.name} poses]({png.name})\n"
