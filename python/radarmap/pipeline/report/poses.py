@@ -66,7 +66,8 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray],
         rows.append({"poses": label, "ate_rms_m": ate["ate_rms_m"], "ate_max_m": ate["ate_max_m"],
                      "recall": s["recall"], "precision": s["precision"], "f1": s["f1"], "holes": s["holes"],
                      "f1_aligned": score_case(case, moved)["f1"]})
-        maps.append((f"{label} poses: ATE {ate['ate_rms_m']:.2f} m, F1 {fmt(s['f1'], 2)}", g))
+        maps.append((f"{label} poses: ATE {ate['ate_rms_m']:.2f} m, F1 {fmt(s['f1'], 2)} "
+                     f"({fmt(rows[-1]['f1_aligned'], 2)} aligned)", g))
     return rows, maps
 
 
