@@ -57,18 +57,19 @@ def aligned_scores(grid: Any, truth_grid: Any, metrics: dict[str, Any], traj_xy_
                    tol_m: float, near_m: float | None) -> dict[str, Any]:
     """The map's wall scores in the truth's frame after the rigid alignment that
     the trajectory's ATE uses: the map of an estimated trajectory is consistent
-    or not wherever its frame was anchored (docs/evaluation.md, "Aligned")."""
+    or not wherever its frame was anchored (docs/evaluation.md, "Aligned map scores")."""
     import numpy as np
 
     from radarmap.eval import evaluate_map
     from radarmap.eval.grid import moved_onto
+    from radarmap.eval.trajectory import apply_se2
 
     yaw_rad, t_xy_m = math.radians(metrics["alignment_yaw_deg"]), metrics["alignment_xy_m"]
     moved = moved_onto(grid, truth_grid, yaw_rad, t_xy_m)
     xy = None if traj_xy_m is None else np.asarray(traj_xy_m, dtype=np.float64)
-    if xy is not None and traj_from == "map":
-        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-        xy = np.column_stack([c * xy[:, 0] - s * xy[:, 1] + t_xy_m[0], s * xy[:, 0] + c * xy[:, 1] + t_xy_m[1]])
+    if xy is not None and traj_from == "map":  # the truth's own trajectory is in its frame already
+        zeros = np.zeros((len(xy), 1))
+        xy = apply_se2(yaw_rad, np.asarray(t_xy_m), np.hstack([zeros, xy, zeros]))[:, 1:3]
     d = evaluate_map(moved, truth_grid, tol_m=tol_m, trajectory_xy_m=xy, near_m=near_m if xy is not None else None)
     scores = d.as_dict()
     return {**{k: scores[k] for k in ALIGNED_KEYS}, "alignment_yaw_deg": metrics["alignment_yaw_deg"],

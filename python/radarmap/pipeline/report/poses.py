@@ -6,7 +6,8 @@ the default algorithm on three trajectories, side by side: the corrected poses
 rate-independent) and `--poses slam`
 (radarmap.slam.lambda_slam on the radar and that odometry) — with each
 trajectory's absolute trajectory error and each map's wall F1, scored in the
-log's frame without alignment (a map is used where it was built)."""
+log's frame without alignment (a map is used where it was built) and again
+moved by the trajectory's rigid alignment, the ATE's (`f1_aligned`)."""
 
 from __future__ import annotations
 
