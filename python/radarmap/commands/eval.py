@@ -1,7 +1,8 @@
 """`radarmap eval (MAP.yaml | trajectory.csv) --truth (SCENE.yaml | LOG | TRUTH.yaml)`: score a map
 against ground truth (radarmap.eval.evaluate_map; definitions in docs/evaluation.md),
 and its trajectory (the trajectory.csv beside it) against the truth's poses
-(radarmap.eval.trajectory: ATE, KITTI drift, per-step error).
+(radarmap.eval.trajectory: ATE, KITTI drift, per-step error); with a scored
+trajectory, the map again moved by that trajectory's rigid alignment (`aligned`).
 
 Scores are restricted to cells within `--near` metres of the trajectory: the
 map's own (npz metadata / overlays) when it has one, else the truth source's.
@@ -172,7 +173,8 @@ def register(app: typer.Typer) -> None:
         scan_period: Optional[float] = scan_period_option(),
     ) -> None:
         """Score a map against ground truth: wall recall/precision/F1, holes, coverage, ROC-AUC, Chamfer; and its
-        trajectory (trajectory.csv beside it): ATE, drift in % and °/100 m, per-step error."""
+        trajectory (trajectory.csv beside it): ATE, drift in % and °/100 m, per-step error; and the map's scores again
+        after the trajectory's rigid alignment."""
         from radarmap.sources.timebase import timebase_options
 
         lengths_m = None
