@@ -83,16 +83,14 @@ def resample_to(src: Grid, dst: Grid) -> Grid:
             and np.allclose(src.origin_xy_m, dst.origin_xy_m)):
         return src
     x, y = dst.cell_centres_xy_m()
-    col = np.floor((x - src.origin_xy_m[0]) / src.resolution_m).astype(np.int64)
-    row = np.floor((y - src.origin_xy_m[1]) / src.resolution_m).astype(np.int64)
-    ok_c = (col >= 0) & (col < src.shape[1])
-    ok_r = (row >= 0) & (row < src.shape[0])
-    rr, cc = np.meshgrid(np.clip(row, 0, src.shape[0] - 1), np.clip(col, 0, src.shape[1] - 1),
-                         indexing="ij")
-    inside = ok_r[:, None] & ok_c[None, :]
+    return _looked_up(src, dst, *src.cell_of(*np.meshgrid(x, y)))
+
+
+def _looked_up(src: Grid, dst: Grid, row: np.ndarray, col: np.ndarray, inside: np.ndarray) -> Grid:
+    """A grid on `dst`'s cells holding `src`'s cell (row, col) for each, unknown where not `inside`."""
+    rr, cc = np.clip(row, 0, src.shape[0] - 1), np.clip(col, 0, src.shape[1] - 1)
     p = np.where(inside, src.p[rr, cc], 0.5)
-    known = inside & src.known[rr, cc]
-    return Grid(p, known, dst.origin_xy_m, dst.resolution_m)
+    return Grid(p, inside & src.known[rr, cc], dst.origin_xy_m, dst.resolution_m)
 
 
 def moved_onto(src: Grid, dst: Grid, yaw_rad: float, t_xy_m: Any) -> Grid:
@@ -104,8 +102,4 @@ def moved_onto(src: Grid, dst: Grid, yaw_rad: float, t_xy_m: Any) -> Grid:
     X, Y = np.meshgrid(x - float(t_xy_m[0]), y - float(t_xy_m[1]))
     c, s = np.cos(yaw_rad), np.sin(yaw_rad)
     # The inverse motion: where in `src` each destination centre came from.
-    sx, sy = c * X + s * Y, -s * X + c * Y
-    row, col, inside = src.cell_of(sx, sy)
-    rr, cc = np.clip(row, 0, src.shape[0] - 1), np.clip(col, 0, src.shape[1] - 1)
-    p = np.where(inside, src.p[rr, cc], 0.5)
-    return Grid(p, inside & src.known[rr, cc], dst.origin_xy_m, dst.resolution_m)
+    return _looked_up(src, dst, *src.cell_of(c * X + s * Y, -s * X + c * Y))
