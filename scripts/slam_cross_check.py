@@ -22,11 +22,11 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from radarmap.eval.grid import Grid
 from radarmap.eval.trajectory import absolute_trajectory_error
-from radarmap.mapping import Mapper
 from radarmap.mapping.carving import CarvingBackend
 from radarmap.measurement import reposed
-from radarmap.pipeline.report.scoring import _integrate_batch
+from radarmap.pipeline.report.scoring import build_map
 from radarmap.slam.detections import _chunks, _targets
 from radarmap.slam.lambda_slam import run_slam
 from score_variants import parse_variant, seeds
@@ -50,17 +50,15 @@ def first_echo_m(ms: list) -> np.ndarray:
     return out
 
 
-def boresight_ranges(ms: list, poses: np.ndarray, occupied: np.ndarray, origin_xy_m, res_m: float) -> np.ndarray:
-    """Range (m) of the first occupied cell along each measurement's boresight (inf: none within MAX_RANGE_M)."""
-    mount = np.array([[m.mount.x_m, m.mount.y_m, m.mount.yaw_rad + m.pan_rad] for m in ms])
-    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-    sx, sy = poses[:, 0] + c * mount[:, 0] - s * mount[:, 1], poses[:, 1] + s * mount[:, 0] + c * mount[:, 1]
-    bearing = poses[:, 2] + mount[:, 2]
-    steps = np.arange(0.3, MAX_RANGE_M, res_m / 2)
-    col = np.floor((sx[:, None] + steps * np.cos(bearing)[:, None] - origin_xy_m[0]) / res_m).astype(int)
-    row = np.floor((sy[:, None] + steps * np.sin(bearing)[:, None] - origin_xy_m[1]) / res_m).astype(int)
-    inside = (row >= 0) & (row < occupied.shape[0]) & (col >= 0) & (col < occupied.shape[1])
-    hit = inside & occupied[np.clip(row, 0, occupied.shape[0] - 1), np.clip(col, 0, occupied.shape[1] - 1)]
+def boresight_ranges(ms: list, occupied: Grid) -> np.ndarray:
+    """Range (m) of the first cell of `occupied` (p 1) along each measurement's
+    boresight, at its own pose (inf: none within MAX_RANGE_M)."""
+    sensor = np.array([m.sensor_xy_m for m in ms]).reshape(-1, 2)
+    bearing = np.array([m.bearing_rad for m in ms])
+    steps = np.arange(0.3, MAX_RANGE_M, occupied.resolution_m / 2)
+    row, col, inside = occupied.cell_of(sensor[:, :1] + steps * np.cos(bearing)[:, None],
+                                        sensor[:, 1:] + steps * np.sin(bearing)[:, None])
+    hit = inside & (occupied.p[np.clip(row, 0, occupied.shape[0] - 1), np.clip(col, 0, occupied.shape[1] - 1)] > 0)
     return np.where(hit.any(axis=1), steps[np.argmax(hit, axis=1)], np.inf)
 
 
@@ -74,12 +72,10 @@ def agreement(ms: list, poses: np.ndarray, first_m: np.ndarray, chunk_s: float, 
         other, mine = np.flatnonzero(np.abs(chunk - k) > 1), np.flatnonzero(chunk == k)
         if len(other) < 100:
             continue
-        mapper = Mapper(res_m, "arc-carving")
-        _integrate_batch(mapper, reposed([ms[i] for i in other], poses[other]))
-        layers = mapper.layers()
-        occupied = (layers["occupancy"] >= OCCUPIED) & layers["known"]
+        g = build_map(reposed([ms[i] for i in other], poses[other]), "arc-carving", {}, res_m)
+        occupied = Grid(((g.p >= OCCUPIED) & g.known).astype(float), g.known, g.origin_xy_m, g.resolution_m)
         mine = mine[np.isfinite(first_m[mine]) & (first_m[mine] <= MAX_RANGE_M)]
-        rhat = boresight_ranges([ms[i] for i in mine], poses[mine], occupied, mapper.origin_xy_m, res_m)
+        rhat = boresight_ranges(reposed([ms[i] for i in mine], poses[mine]), occupied)
         met = np.isfinite(rhat)  # only where the other passes' map lies on the ray: the overlap
         err = np.abs(rhat[met] - first_m[mine][met])
         agree += np.array([np.sum(err <= tol) for tol in tols_m])
