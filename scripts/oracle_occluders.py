@@ -20,7 +20,7 @@ import numpy as np
 from radarmap.eval.grid import Grid
 from radarmap.mapping import Mapper
 from radarmap.pipeline.report.cases import FULL, build_case, case_table, missing_note, shared_data_dir
-from radarmap.pipeline.report.scoring import _integrate_batch, case_params, score_case
+from radarmap.pipeline.report.scoring import case_params, score_case
 from scipy import ndimage
 
 ORIENTATION_BINS = 8
@@ -53,7 +53,7 @@ def main() -> None:
             case = build_case(d, FULL, Path(work))
             for name in f1:
                 mp = Mapper(case.resolution_m, "arc-carving", **case_params(case, "arc-carving"))
-                _integrate_batch(mp, case.measurements)
+                mp.integrate_measurements(case.measurements)
                 if name == "truth":
                     mp._backend.grid.set_reflector_cells(truth_reflector_cells(case.truth, case.resolution_m))
                 layers = mp.layers()

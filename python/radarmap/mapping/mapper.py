@@ -132,6 +132,24 @@ class Mapper:
         return self.integrate_arrays((sx, sy, m.mount.z_m), m.bearing_rad, m.beamwidth_rad, m.range_m, m.profile,
                                      raw_if=m.raw_if, config=m.config)
 
+    def integrate_measurements(self, ms: list[Measurement]) -> None:
+        """A list of measurements: in one batch call when they share one range
+        axis (the raw IF too, when every one carries it with one config), else
+        one at a time."""
+        if not ms or len({len(m.range_m) for m in ms}) != 1:
+            for m in ms:
+                self.integrate(m)
+            return
+        xyz = np.array([(*m.sensor_xy_m, m.mount.z_m) for m in ms])
+        bearing = np.array([m.bearing_rad for m in ms])
+        width = np.array([m.beamwidth_rad for m in ms])
+        prof = np.stack([np.asarray(m.profile, dtype=np.float32) for m in ms])
+        raw, config = None, ms[0].config
+        if config is not None and all(m.raw_if is not None and m.config is config for m in ms):
+            raw = np.stack([np.asarray(m.raw_if, dtype=np.int16) for m in ms])
+        self.integrate_batch(xyz, bearing, width, np.asarray(ms[0].range_m, dtype=np.float64), prof,
+                             raw_if=raw, config=config if raw is not None else None)
+
     def integrate_arrays(self, sensor_xyz_m, bearing_rad: float, beamwidth_rad: float, range_m, profile,
                          raw_if=None, config=None) -> int:
         """Integrate one measurement given as plain values (world frame, radians).

@@ -29,29 +29,11 @@ def algorithms() -> list[tuple[str, str, dict]]:
     return algos
 
 
-def _integrate_batch(mp: Any, ms: list[Measurement]) -> None:
-    """All measurements in one call (they share one range axis)."""
-    xyz = np.array([(*m.sensor_xy_m, m.mount.z_m) for m in ms])
-    bearing = np.array([m.bearing_rad for m in ms])
-    width = np.array([m.beamwidth_rad for m in ms])
-    prof = np.stack([np.asarray(m.profile, dtype=np.float32) for m in ms])
-    # One configuration and raw IF throughout: the raw path (arc-carving uses it).
-    raw, config = None, ms[0].config
-    if config is not None and all(m.raw_if is not None and m.config is config for m in ms):
-        raw = np.stack([np.asarray(m.raw_if, dtype=np.int16) for m in ms])
-    mp.integrate_batch(xyz, bearing, width, np.asarray(ms[0].range_m, dtype=np.float64), prof,
-                       raw_if=raw, config=config if raw is not None else None)
-
-
 def build_map(ms: list[Measurement], algorithm: str, params: dict, resolution_m: float) -> Grid:
     from radarmap.mapping import Mapper
 
     mp = Mapper(resolution_m, algorithm, **params)
-    if ms and len({len(m.range_m) for m in ms}) == 1:
-        _integrate_batch(mp, ms)
-    else:
-        for m in ms:
-            mp.integrate(m)
+    mp.integrate_measurements(ms)
     layers = mp.layers()
     return Grid(layers["occupancy"], layers["known"], mp.origin_xy_m, resolution_m)
 
