@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod carving;
+pub mod correlative;
 pub mod error;
 pub mod fastmath;
 pub mod interpret;

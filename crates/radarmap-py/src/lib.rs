@@ -8,6 +8,7 @@ mod config;
 mod dsp;
 mod errors;
 mod grid;
+mod matcher;
 mod server;
 mod sim;
 
@@ -18,6 +19,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     grid::register(m)?;
     carving::register(m)?;
+    matcher::register(m)?;
     server::register(m)?;
     Ok(())
 }

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
+from radarmap._core import correlative_scores
 from radarmap.errors import InputError
 
 
@@ -101,25 +102,14 @@ def _scores(grid: LikelihoodGrid, pts: np.ndarray, w: np.ndarray, thetas: np.nda
             tys: np.ndarray, log_field: np.ndarray, group: int = 1) -> np.ndarray:
     """Σ w·log L for every (θ, tx, ty) of the window: (nθ, ntx, nty). With
     `group` > 1, each run of `group` points is one detection's arc, `w` has one
-    weight per arc, and an arc scores its best point."""
-    out = np.empty((len(thetas), len(txs), len(tys)))
+    weight per arc, and an arc scores its best point. Translations are whole
+    cells (radarmap-grid's correlative.rs does the lookups)."""
     cell = grid.cell_m
     di = np.rint((txs - grid.origin[0]) / cell).astype(np.int64)
     dj = np.rint((tys - grid.origin[1]) / cell).astype(np.int64)
-    for k, th in enumerate(thetas):
-        c, s = math.cos(th), math.sin(th)
-        # Translations are whole cells, so the cell of a translated point is the
-        # cell of the rotated point plus the offset: one gather per pose.
-        i0 = np.floor((c * pts[:, 0] - s * pts[:, 1]) / cell).astype(np.int64)
-        j0 = np.floor((s * pts[:, 0] + c * pts[:, 1]) / cell).astype(np.int64)
-        ii = np.clip(i0[None, :] + di[:, None], 0, grid.nx - 1)   # (ntx, n); the border is empty
-        jj = np.clip(j0[None, :] + dj[:, None], 0, grid.ny - 1)   # (nty, n)
-        flat = ii[:, None, :] * grid.ny + jj[None, :, :]          # (ntx, nty, n)
-        vals = log_field[flat]
-        if group > 1:
-            vals = vals.reshape(len(txs), len(tys), -1, group).max(axis=-1)
-        out[k] = vals @ w
-    return out
+    return correlative_scores(np.ascontiguousarray(log_field, dtype=np.float64).reshape(grid.nx, grid.ny), cell,
+                              np.ascontiguousarray(pts, dtype=np.float64), np.ascontiguousarray(w, dtype=np.float64),
+                              np.ascontiguousarray(thetas, dtype=np.float64), di, dj, group)
 
 
 def merge_points(pts: np.ndarray, w: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
