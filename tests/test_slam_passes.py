@@ -49,14 +49,14 @@ def test_a_pass_placed_by_the_true_trajectory_closes_the_loops_the_odometry_miss
 
 def test_passes_are_counted_and_one_pass_is_the_incremental_slam(aces_drive):
     ms, truth, odo = aces_drive
-    one = L.run_slam(ms, odo, L.SlamParams(passes=1))
+    one = L.run_slam(ms, odo, L.SlamParams(passes=1, alternatives=()))
     assert one.summary()["passes"] == 1 and one.pass_moves_m == []
-    more = L.run_slam(ms, odo, L.SlamParams(passes=3, pass_tol_m=0.0))
+    more = L.run_slam(ms, odo, L.SlamParams(passes=3, pass_tol_m=0.0, alternatives=()))
     s = more.summary()
     assert s["passes"] == 3 and len(s["pass_moves_m"]) == 2 and all(m > 0 for m in s["pass_moves_m"])
     assert more.poses.shape == one.poses.shape and np.all(np.isfinite(more.poses))
     # A tolerance larger than any move stops after the second pass.
-    assert L.run_slam(ms, odo, L.SlamParams(passes=5, pass_tol_m=100.0)).summary()["passes"] == 2
+    assert L.run_slam(ms, odo, L.SlamParams(passes=5, pass_tol_m=100.0, alternatives=())).summary()["passes"] == 2
 
 
 @pytest.mark.parametrize("field, value", [("passes", 0), ("passes", 2.5), ("passes", True), ("pass_tol_m", -1.0)])

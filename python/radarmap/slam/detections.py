@@ -54,6 +54,14 @@ def append_detections(a: Detections, b: Detections) -> Detections:
                       np.concatenate([a.w, b.w]), arc, np.concatenate([ea, eb]))
 
 
+def front_end_batches(ms: Sequence[Measurement], backend: CarvingBackend):
+    """(a, b, targets) for runs ms[a:b] of consecutive measurements the front
+    end takes as one batch: the arc-carving front end's detections (offsets
+    per measurement, range_m, sigma_m, snr, min/max_range_m)."""
+    for a, b in _chunks(ms):
+        yield a, b, _targets(backend, ms[a:b])
+
+
 def _chunks(ms: Sequence[Measurement]):
     """Runs of consecutive measurements the front end can take as one batch."""
     start = 0
@@ -99,8 +107,7 @@ def detect(ms: Sequence[Measurement], carving_params: dict[str, Any] | None = No
     e_parts: list[np.ndarray] = []
     frac = np.linspace(-0.5, 0.5, arc_points) if arc_points > 1 else np.zeros(1)
     beam_w = np.exp(-0.5 * (frac / 0.25) ** 2)
-    for a, b in _chunks(ms):
-        t = _targets(backend, ms[a:b])
+    for a, b, t in front_end_batches(ms, backend):
         offsets = np.asarray(t["offsets"], dtype=np.int64)
         rng = np.asarray(t["range_m"], dtype=np.float64)
         ew = echo_weights(offsets, np.asarray(t["snr"], dtype=np.float64), backend.prof["echo_weight"])
@@ -124,3 +131,4 @@ def detect(ms: Sequence[Measurement], carving_params: dict[str, Any] | None = No
     w = np.concatenate(w_parts) if w_parts else np.zeros(0)
     echo = np.concatenate(e_parts) if e_parts else np.zeros(0)
     return Detections(offsets, xy, w, len(frac), echo)
+

@@ -28,7 +28,7 @@ optimised anchor composed with its odometry (or motion-model) offset.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -37,10 +37,34 @@ from radarmap.errors import InputError
 from radarmap.measurement import Measurement
 from radarmap.slam import poses as P
 from radarmap.slam.arc_support import sharpen_arcs
+from radarmap.slam.cross_check import PassCheck
 from radarmap.slam.detections import Detections, append_detections, detect
 from radarmap.slam.graph import Constraint, PoseGraph
 from radarmap.slam.matcher import LikelihoodGrid, MatcherParams, MatchResult, grids, match
 from radarmap.slam.odometry_calibration import CalibrationPrior, OdometryCalibration, recalibrate
+
+# The settings run beside the defaults (docs/slam.md, step 11): each changes
+# only which loop closures get in — the search's reach (radius, window,
+# heading, how often), the fit a closure needs, the robust kernel — so every
+# run sees the same submaps and the runs are draws of one estimator.
+ALTERNATIVES: tuple[dict[str, Any], ...] = (
+    {"loop_radius_m": 8.0, "loop_window_m": 5.0}, {"loop_radius_m": 6.0, "loop_window_m": 4.0},
+    {"loop_radius_m": 2.5}, {"loop_heading_rad": math.radians(45)}, {"loop_every": 1}, {"loop_min_fit": 0.5},
+    {"kernel_k": 2.0}, {"kernel_k": 4.0})
+# Fields an alternative may not change: the choice itself.
+_CHOICE_FIELDS = ("alternatives", "check_chunk_s", "check_tol_m", "check_min_chunks")
+
+
+def _check_alternatives(alternatives: Any) -> None:
+    if not isinstance(alternatives, (tuple, list)):
+        raise InputError(f"alternatives: {alternatives!r} is invalid (expected a list of field: value maps)")
+    names = [f for f in SlamParams.__dataclass_fields__ if f not in _CHOICE_FIELDS]
+    for k, alt in enumerate(alternatives):
+        if not isinstance(alt, dict):
+            raise InputError(f"alternatives[{k}]: {alt!r} is invalid (expected a map of SlamParams fields to values)")
+        for name in alt:
+            if name not in names:
+                raise InputError(f"alternatives[{k}]: field {name!r} is invalid (expected one of {', '.join(names)})")
 
 
 @dataclass(frozen=True)
@@ -94,8 +118,22 @@ class SlamParams:
                                           # for loops from the previous pass's estimate (docs/slam.md "Passes";
                                           # measured: better on aces, worse on freiburg-101, so 1) …
     pass_tol_m: float = 0.05              # … until the anchors move less than this (RMS, m) between passes
+    alternatives: tuple[dict[str, Any], ...] = ALTERNATIVES  # offline: runs with these fields changed as well;
+                                          # the run whose passes agree best is kept (radarmap.slam.cross_check)
+    check_chunk_s: float = 150.0          # … its trajectory cut into chunks this long (s) …
+    check_tol_m: float = 0.45             # … a nearest echo agrees within this of the other passes' map (m) …
+    check_min_chunks: int = 4             # … checked on drives of at least this many chunks (shorter: one run)
 
     def __post_init__(self) -> None:
+        _check_alternatives(self.alternatives)
+        for name in ("check_chunk_s", "check_tol_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and value > 0):
+                raise InputError(f"{name}: {value!r} is invalid (expected a number > 0)")
+        if isinstance(self.check_min_chunks, bool) or not isinstance(self.check_min_chunks, int) \
+                or self.check_min_chunks < 3:
+            raise InputError(f"check_min_chunks: {self.check_min_chunks!r} is invalid (expected a whole number ≥ 3: "
+                             "a chunk is checked against the chunks beyond its neighbours)")
         if isinstance(self.passes, bool) or not isinstance(self.passes, int) or not 1 <= self.passes <= 100:
             raise InputError(f"passes: {self.passes!r} is invalid (expected a whole number 1 … 100)")
         if not (isinstance(self.pass_tol_m, (int, float)) and self.pass_tol_m >= 0):
@@ -120,6 +158,7 @@ class SlamResult:
     links: list[str] = field(default_factory=list)  # per submap: how it is tied to the one before (start | match |
                                                     # odometry | motion)
     pass_moves_m: list[float] = field(default_factory=list)  # per pass after the first: the anchors' RMS move (m)
+    cross_check: list[dict[str, Any]] = field(default_factory=list)  # per run: its changed fields, agreement, chosen
 
     def rows(self) -> np.ndarray:
         """(n, 4) t, x, y, θ for trajectory.csv."""
@@ -131,7 +170,7 @@ class SlamResult:
                 "loops_accepted": self.loops_accepted,
                 "loops_rejected_by_kernel": self.loops_rejected, "odometry_calibration": self.odometry_calibration,
                 "passes": 1 + len(self.pass_moves_m), "pass_moves_m": [round(v, 4) for v in self.pass_moves_m],
-                "gaps": self.gaps}
+                "gaps": self.gaps, "cross_check": self.cross_check}
 
 
 class SubmapCutter:
@@ -497,16 +536,54 @@ def run_slam(ms: Sequence[Measurement], odometry: np.ndarray | None = None, para
              carving_params: dict[str, Any] | None = None, detections: Detections | None = None) -> SlamResult:
     """The trajectory of `ms` from their radar data and, when given, the
     odometry poses (n, 3) at each measurement (their `robot` poses are not read).
-    radarmap.slam.online does the same one measurement at a time."""
+    On a drive of at least `check_min_chunks` chunks the SLAM runs with each of
+    `alternatives` too and keeps the run whose passes agree best
+    (radarmap.slam.cross_check; every run's agreement is in `cross_check`).
+    radarmap.slam.online does one run, one measurement at a time."""
     p = params or SlamParams()
     t = _check(ms, odometry)
     odo = None if odometry is None else np.asarray(odometry, dtype=np.float64)
+    runs = [p] + [replace(p, **alt, alternatives=()) for alt in p.alternatives]
+    if len(runs) == 1 or detections is not None or len(t) == 0 or (t[-1] - t[0]) // p.check_chunk_s + 1 < \
+            p.check_min_chunks:
+        return _run_once(ms, t, odo, p, carving_params, detections)
+    return _chosen(ms, t, odo, runs, carving_params)
+
+
+def _run_once(ms: Sequence[Measurement], t: np.ndarray, odo: np.ndarray | None, p: SlamParams,
+              carving_params: dict[str, Any] | None, detections: Detections | None) -> SlamResult:
     det = detections if detections is not None else detect(ms, carving_params, max_range_m=p.max_range_m,
                                                           strongest=p.strongest, min_rel_power=p.min_rel_power)
     s = _Slam(t, odo, det, p)
     for a, b in _segments(t, odo, p):
         s.add_submap(a, b)
     return finish(s)
+
+
+def _chosen(ms: Sequence[Measurement], t: np.ndarray, odo: np.ndarray | None, runs: list[SlamParams],
+            carving_params: dict[str, Any] | None) -> SlamResult:
+    """Every run of `runs` (the first is the default), the one whose passes agree best."""
+    check = PassCheck(ms, carving_params)
+    first = runs[0]
+    front_ends: dict[tuple, Detections] = {}  # the runs that detect alike share one front end
+    results: list[SlamResult] = []
+    checks: list[dict[str, Any]] = []
+    for k, p in enumerate(runs):
+        key = (p.max_range_m, p.strongest, p.min_rel_power)
+        if key not in front_ends:
+            front_ends[key] = detect(ms, carving_params, max_range_m=p.max_range_m, strongest=p.strongest,
+                                     min_rel_power=p.min_rel_power)
+        results.append(_run_once(ms, t, odo, p, carving_params, front_ends[key]))
+        agreement = check.agreement(results[-1].poses, first.check_chunk_s, first.check_tol_m, first.max_range_m)
+        checks.append({"changed": dict(first.alternatives[k - 1]) if k else {}, **agreement.as_dict()})
+    chosen = int(np.argmax([c["agreement"] for c in checks]))  # the first of equals: the default before the rest
+    for k, c in enumerate(checks):
+        c["chosen"] = k == chosen
+    best = results[chosen]
+    best.cross_check = checks
+    best.params = _plain_params(first)
+    best.params["chosen"] = checks[chosen]["changed"]
+    return best
 
 
 def finish(s: _Slam) -> SlamResult:
@@ -554,4 +631,5 @@ def _result(s: _Slam) -> SlamResult:
 def _plain_params(p: SlamParams) -> dict[str, Any]:
     d = asdict(p)
     d["matcher"] = dict(d["matcher"])
+    d["alternatives"] = [dict(a) for a in d["alternatives"]]
     return d

@@ -6,7 +6,9 @@ that completes a submap's distance, turn or time span closes the submap before
 it; the closed submap's measurements go through the front end as one batch,
 and the submap is registered, linked and checked for revisits exactly as the
 batch form does. So feeding a log one measurement at a time and calling
-`finish()` gives `run_slam`'s result on the whole log.
+`finish()` gives `run_slam`'s result on the whole log — one run: the choice
+among runs by their passes' agreement (`SlamParams.alternatives`) needs the
+whole log, so it is the batch form's alone.
 
 What a live view needs besides: `closed` (the measurements whose poses are
 estimated), `poses()` (their estimate now), `pose_now()` (the latest
@@ -83,7 +85,7 @@ class OnlineSlam:
         return a, a + len(ms)
 
     def finish(self) -> SlamResult:
-        """Closes the open submap and returns the result, as run_slam would give it.
+        """Closes the open submap and returns the result, as run_slam's one run would give it.
         Needs at least one measurement."""
         if self.received == 0:
             raise InputError("measurements: 0 is invalid (expected at least one radar measurement)")

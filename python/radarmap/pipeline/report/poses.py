@@ -72,6 +72,18 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray],
     return rows, maps
 
 
+def _choice(info: dict[str, Any]) -> str:
+    """The SLAM's choice among its runs, as a clause ('' when it ran once)."""
+    checks = info.get("cross_check") or []
+    if not checks:
+        return ""
+    chosen = next(c for c in checks if c["chosen"])
+    changed = ", ".join(f"`{k}` {v:g}" for k, v in chosen["changed"].items()) or "the defaults"
+    shares = " / ".join(f"{c['agreement']:.3f}" for c in checks)
+    return (f"; of its {len(checks)} runs (the defaults and each alternative setting) it kept the one whose passes "
+            f"agree best, {changed} (agreement {shares})")
+
+
 def poses_section(table_case: Case, log: Path, budget: Budget, work_dir: Path, out_dir: Path, progress: Any) -> str:
     """Markdown of the building's swept drive (`table_case`, the map table's
     case of `log`, driven again sweeping) on three trajectories and their maps;
@@ -95,7 +107,7 @@ def poses_section(table_case: Case, log: Path, budget: Budget, work_dir: Path, o
              f"Simulated wheel odometry (`{ODOMETRY_PROFILE}` profile, seed {ODOMETRY_SEED}) along the drive; "
              f"`--poses slam` on the radar and that odometry took {info['slam_s']:.0f} s "
              f"({info.get('loops_accepted', 0)} loop closures accepted, {info.get('loops_rejected_by_kernel', 0)} rejected "
-             f"by the robust kernel). Maps by {DEFAULT_ALGORITHM}, scored in the log's frame (no alignment), and "
+             f"by the robust kernel){_choice(info)}. Maps by {DEFAULT_ALGORITHM}, scored in the log's frame (no alignment), and "
              "again moved by the trajectory's rigid 2-D alignment, the one its ATE is measured after "
              "(F1 aligned: the map's consistency wherever its frame was anchored; docs/slam.md).", "",
              "| poses | ATE RMS (m) | ATE max (m) | wall R | P | F1 | holes | F1 aligned |",
