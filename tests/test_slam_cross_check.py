@@ -91,6 +91,10 @@ def test_run_slam_keeps_the_run_whose_passes_agree_best(indoor, monkeypatch, spo
     assert [c["chosen"] for c in checks] == [spoiled == 1, spoiled == 0]
     assert checks[spoiled]["agreement"] < checks[1 - spoiled]["agreement"]
     assert result.params["chosen"] == checks[1 - spoiled]["changed"]
+    # `radarmap map --poses slam` says which run it kept.
+    from radarmap.commands.map import slam_line
+
+    assert f"of 2 runs kept {'the defaults' if spoiled else 'kernel_k 2'}," in slam_line(result.summary())
 
 
 def test_a_drive_shorter_than_the_check_is_one_run(indoor):

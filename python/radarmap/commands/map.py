@@ -22,7 +22,23 @@ def _print_summary(s: dict[str, Any], algo: str, log: Path, res: float, outdir: 
         f"({s['origin_xy_m'][0]:.2f}, {s['origin_xy_m'][1]:.2f}) m, {s['known_cells']} known, "
         f"{s['cells_updated']} cell updates"
     )
+    if "submaps" in (s.get("slam") or {}):  # the Lambda SLAM's (the spinning radars' odometry has its own summary)
+        out.print(f"  {slam_line(s['slam'])}")
     out.print(f"  wrote {', '.join(p.name for p in s['paths'].values())} to {outdir}")
+
+
+def slam_line(slam: dict[str, Any]) -> str:
+    """The Lambda SLAM's summary in one line: submaps, loop closures and, when it chose among runs, which it kept."""
+    from radarmap.slam.lambda_slam import kept_run
+
+    line = (f"slam: {slam['submaps']} submaps, {slam.get('loops_accepted', 0)} loop closures "
+            f"({slam.get('loops_rejected_by_kernel', 0)} rejected by the kernel)")
+    checks = slam.get("cross_check") or []
+    if checks:
+        kept = next(c for c in checks if c["chosen"])
+        line += (f"; of {len(checks)} runs kept {kept_run(checks)}, whose passes agree best "
+                 f"({kept['agreement']:.3f}; the defaults' {checks[0]['agreement']:.3f})")
+    return line
 
 
 def _map_parallel(log: Path, outdir: Path, algo: str, res: float, params: dict[str, Any], poses: str,

@@ -185,8 +185,9 @@ def run_map(
     if viewer is not None:
         viewer.map(m, final=True)
     outdir = Path(outdir)
+    metadata = getattr(source, "map_metadata", dict)()
     paths = write_map_outputs(outdir, m, overlays, input_name=input_name, poses=poses, est_rows=est_rows,
-                              metadata=getattr(source, "map_metadata", dict)())
+                              metadata=metadata)
     st = mapper.stats
     h, w = m.shape
     return {
@@ -200,6 +201,7 @@ def run_map(
         "known_cells": int(np.count_nonzero(m.known)),
         "seconds": map_s,
         "paths": paths,
+        "slam": metadata.get("slam"),
     }
 
 

@@ -550,6 +550,12 @@ def run_slam(ms: Sequence[Measurement], odometry: np.ndarray | None = None, para
     return _chosen(ms, t, odo, runs, carving_params)
 
 
+def kept_run(cross_check: list[dict[str, Any]]) -> str:
+    """The run a choice kept, as its changes ('loop_radius_m 8, loop_window_m 5'; 'the defaults')."""
+    kept = next(c for c in cross_check if c["chosen"])
+    return ", ".join(f"{k} {v:g}" for k, v in kept["changed"].items()) or "the defaults"
+
+
 def _run_once(ms: Sequence[Measurement], t: np.ndarray, odo: np.ndarray | None, p: SlamParams,
               carving_params: dict[str, Any] | None, detections: Detections | None) -> SlamResult:
     det = detections if detections is not None else detect(ms, carving_params, max_range_m=p.max_range_m,

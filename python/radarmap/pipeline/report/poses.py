@@ -74,14 +74,14 @@ def _figures(case: Case, truth: np.ndarray, trajs: dict[str, np.ndarray],
 
 def _choice(info: dict[str, Any]) -> str:
     """The SLAM's choice among its runs, as a clause ('' when it ran once)."""
+    from radarmap.slam.lambda_slam import kept_run
+
     checks = info.get("cross_check") or []
     if not checks:
         return ""
-    chosen = next(c for c in checks if c["chosen"])
-    changed = ", ".join(f"`{k}` {v:g}" for k, v in chosen["changed"].items()) or "the defaults"
     shares = " / ".join(f"{c['agreement']:.3f}" for c in checks)
     return (f"; of its {len(checks)} runs (the defaults and each alternative setting) it kept the one whose passes "
-            f"agree best, {changed} (agreement {shares})")
+            f"agree best, {kept_run(checks)} (agreement {shares})")
 
 
 def poses_section(table_case: Case, log: Path, budget: Budget, work_dir: Path, out_dir: Path, progress: Any) -> str:
