@@ -9,7 +9,9 @@ per seed, and every variant run on every seed.
 The SLAM is chaotic: one wrong loop closure more or less and the trajectory
 after it goes another way (docs/slam.md), so a variant is judged by its mean
 over seeds, never by one run. A variant is NAME:KEY=VALUE,... of SlamParams'
-top-level fields. Prints the ATE per case, variant and seed, then the means;
+top-level fields, run as `--poses slam` runs it: choosing among its
+alternatives on a long drive (`--one-run`: the variant's run alone). Prints
+the ATE per case, variant and seed, then the means;
 `--json FILE` writes them too. A development tool, not a claim.
 """
 
@@ -80,8 +82,12 @@ def main() -> None:
     ap.add_argument("--cases", default="intel,aces", help="comma-separated CARMEN buildings")
     ap.add_argument("--seeds", default="1-4", help="odometry seeds: 1-4 or 1,3")
     ap.add_argument("--json", type=Path, help="write the ATEs here")
+    ap.add_argument("--one-run", action="store_true",
+                    help="each variant's one run (alternatives=()), not the choice among runs --poses slam makes")
     args = ap.parse_args()
     variants = [(n, slam_params(n, v)) for n, v in map(parse_variant, args.variants)]
+    if args.one_run:
+        variants = [(n, dataclasses.replace(p, alternatives=())) for n, p in variants]
     results: dict[str, dict[str, dict[int, float]]] = {n: {} for n, _ in variants}
     with tempfile.TemporaryDirectory() as work:
         for case in args.cases.split(","):
