@@ -29,6 +29,7 @@ __all__ = [
     "detect_targets_raw",
     "detect_targets_profiles",
     "CarvingMapper",
+    "correlative_scores",
     "run_server",
 ]
 
@@ -290,6 +291,17 @@ def detect_targets_profiles(
     training_bins: int = 8,
     rank_fraction: float = 0.75,
 ) -> dict[str, Any]: ...
+def correlative_scores(
+    field: _F64,
+    cell_m: float,
+    points_m: _F64,
+    weights: _F64,
+    thetas_rad: _F64,
+    offsets_x: _I64,
+    offsets_y: _I64,
+    group: int = 1,
+) -> _F64:
+    """Σ w·field(pose ⊕ point) for every (θ, x offset, y offset) of a window: (nθ, nx offsets, ny offsets)."""
 def grid_throughput(
     algorithm: str = "thesis",
     resolution_m: float = 0.05,
