@@ -107,6 +107,7 @@ def test_a_drive_shorter_than_the_check_is_one_run(indoor):
     ({"alternatives": ({"no_such_field": 1},)}, "alternatives"),
     ({"alternatives": ({"alternatives": ()},)}, "alternatives"),
     ({"alternatives": ("loop_radius_m",)}, "alternatives"),
+    ({"alternatives": ({"passes": 0},)}, r"alternatives\[0\]: passes"),
     ({"check_tol_m": 0.0}, "check_tol_m"),
     ({"check_chunk_s": -5.0}, "check_chunk_s"),
     ({"check_min_chunks": 2}, "check_min_chunks"),

@@ -138,6 +138,11 @@ class SlamParams:
             raise InputError(f"passes: {self.passes!r} is invalid (expected a whole number 1 … 100)")
         if not (isinstance(self.pass_tol_m, (int, float)) and self.pass_tol_m >= 0):
             raise InputError(f"pass_tol_m: {self.pass_tol_m!r} is invalid (expected a distance ≥ 0 in m)")
+        for k, alt in enumerate(self.alternatives):  # each alternative's own values checked now, not at its run
+            try:
+                replace(self, **alt, alternatives=())
+            except InputError as e:
+                raise InputError(f"alternatives[{k}]: {e}") from None
 
 
 @dataclass
