@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 from radarmap.eval.trajectory import absolute_trajectory_error
-from radarmap.slam.cross_check import PassCheck
+from radarmap.slam.cross_check import PassCheck, share_within
 from radarmap.slam.lambda_slam import ALTERNATIVES, run_slam
 from score_variants import parse_variant, seeds
 from slam_variants import drive, indoor_odometry, slam_params
@@ -39,7 +39,7 @@ VARIANTS = ["default:"] + [f"alt{k + 1}:" + ",".join(f"{key}={value}" for key, v
 def agreement(check: PassCheck, poses: np.ndarray, chunk_s: float, tols_m: list[float]) -> list[float]:
     """Per tolerance, the share of nearest echoes that agree with the other passes' map."""
     errors_m, _ = check.errors_m(poses, chunk_s)
-    return [float(np.mean(errors_m <= tol)) if errors_m.size else 0.0 for tol in tols_m]
+    return [share_within(errors_m, tol) for tol in tols_m]
 
 
 def main() -> None:

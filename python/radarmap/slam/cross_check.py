@@ -29,6 +29,7 @@ from radarmap.eval.grid import Grid
 from radarmap.mapping.carving import CarvingBackend
 from radarmap.measurement import Measurement
 from radarmap.slam.detections import front_end_batches
+from radarmap.slam.poses import compose
 
 OCCUPIED = 0.65       # a map cell at or above this occupancy blocks the ray
 MIN_OTHER = 100       # measurements the other passes' map needs to be built at all
@@ -61,6 +62,11 @@ def boresight_range_m(sensor_xy_m: np.ndarray, bearing_rad: np.ndarray, occupied
     return np.where(hit.any(axis=1), steps_m[np.argmax(hit, axis=1)], np.inf)
 
 
+def share_within(errors_m: np.ndarray, tol_m: float) -> float:
+    """The share of PassCheck.errors_m within tol_m (0 when nothing was checked)."""
+    return float(np.mean(errors_m <= tol_m)) if errors_m.size else 0.0
+
+
 def _select(targets: dict[str, Any], local: np.ndarray) -> dict[str, Any]:
     """The targets of measurements `local` (increasing indices within their batch)."""
     offsets = np.asarray(targets["offsets"], dtype=np.int64)
@@ -80,8 +86,8 @@ class PassCheck:
         self.resolution_m = resolution_m
         self.t_s = np.array([m.t_s for m in ms], dtype=np.float64)
         # The sensor on the robot: its mount offset and boresight relative to the robot's heading.
-        self.mount_xy_m = np.array([(m.mount.x_m, m.mount.y_m) for m in ms], dtype=np.float64).reshape(-1, 2)
-        self.look_rad = np.array([m.mount.yaw_rad + m.pan_rad for m in ms], dtype=np.float64)
+        self.mount = np.array([(m.mount.x_m, m.mount.y_m, m.mount.yaw_rad + m.pan_rad) for m in ms],
+                              dtype=np.float64).reshape(-1, 3)
         self.beamwidth_rad = np.array([m.beamwidth_rad for m in ms], dtype=np.float64)
         self.batches = list(front_end_batches(ms, CarvingBackend(0.05, self.carving_params)))
         self.nearest_m = np.full(len(ms), np.nan)  # each measurement's nearest echo, every echo counted
@@ -96,10 +102,8 @@ class PassCheck:
 
     def _sensor(self, poses: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World sensor positions (k, 2) and boresights (k,) of measurements idx on robot poses (n, 3)."""
-        x, y, th = poses[idx, 0], poses[idx, 1], poses[idx, 2]
-        c, s = np.cos(th), np.sin(th)
-        mx, my = self.mount_xy_m[idx, 0], self.mount_xy_m[idx, 1]
-        return np.column_stack([x + c * mx - s * my, y + s * mx + c * my]), th + self.look_rad[idx]
+        # The boresight unwrapped: the rays only take its cosine and sine.
+        return compose(poses[idx], self.mount[idx])[:, :2], poses[idx, 2] + self.mount[idx, 2]
 
     def _occupied_map(self, poses: np.ndarray, idx: np.ndarray) -> Grid:
         """The occupied cells (p 1) of the arc-carving map of measurements idx (increasing) on `poses`."""
@@ -137,5 +141,4 @@ class PassCheck:
     def agreement(self, poses: np.ndarray, chunk_s: float, tol_m: float, max_range_m: float = 10.0) -> Agreement:
         """The share of errors_m within `tol_m`: how well the trajectory's passes agree."""
         errors_m, chunks = self.errors_m(poses, chunk_s, max_range_m)
-        share = float(np.mean(errors_m <= tol_m)) if errors_m.size else 0.0
-        return Agreement(share, int(errors_m.size), chunks)
+        return Agreement(share_within(errors_m, tol_m), int(errors_m.size), chunks)

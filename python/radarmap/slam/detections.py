@@ -131,4 +131,3 @@ def detect(ms: Sequence[Measurement], carving_params: dict[str, Any] | None = No
     w = np.concatenate(w_parts) if w_parts else np.zeros(0)
     echo = np.concatenate(e_parts) if e_parts else np.zeros(0)
     return Detections(offsets, xy, w, len(frac), echo)
-
