@@ -7,11 +7,13 @@ not a claim (docs/mapper.md, "Where the missed walls are").
 
     .venv/bin/python scripts/map_errors.py aces -o aces-errors.png
     .venv/bin/python scripts/map_errors.py freiburg-101 --algorithm thesis -o f.png
+    .venv/bin/python scripts/map_errors.py aces --carmen-mount-yaw-deg 0 -o aces-forward.png
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import tempfile
 from pathlib import Path
@@ -24,7 +26,7 @@ import numpy as np  # noqa: E402
 from radarmap.atomic import atomic_path  # noqa: E402
 from radarmap.eval.grid import resample_to  # noqa: E402
 from radarmap.eval.metrics import distance_to_set_m, near_trajectory_mask  # noqa: E402
-from radarmap.pipeline.report.cases import FULL, build_case, case_table, missing_note, shared_data_dir  # noqa: E402
+from radarmap.pipeline.report.cases import FULL, case_table, missing_note, shared_data_dir  # noqa: E402
 from radarmap.pipeline.report.scoring import NEAR_M, OCCUPIED_THRESH, TOL_M, build_map, case_params  # noqa: E402
 
 COLOURS = {"free": (0.85, 0.85, 0.85), "truth": (0.6, 0.6, 1.0), "missed": (0.1, 0.1, 0.9),
@@ -68,8 +70,13 @@ def main() -> None:
     ap.add_argument("--algorithm", default="arc-carving")
     ap.add_argument("-o", "--out", type=Path, required=True, help="PNG to write")
     ap.add_argument("--params", default="", help="KEY=VALUE,... on top of the case's parameters")
+    ap.add_argument("--carmen-mount-yaw-deg", type=float, default=FULL.carmen_mount_yaw_deg,
+                    help="the CARMEN drives' sensor yaw (90 side-facing, as the report; 0 forward)")
+    ap.add_argument("--cache", type=Path, help="keep built cases in this folder for the next run")
     args = ap.parse_args()
-    from score_variants import parse_variant
+    from score_variants import cached_case, parse_variant
+
+    budget = dataclasses.replace(FULL, carmen_mount_yaw_deg=args.carmen_mount_yaw_deg)
 
     extra = parse_variant(f"x:{args.params}")[1]
     table = [d for d in case_table(FULL, shared_data_dir()) if d.kind != "oxford"]
@@ -80,7 +87,7 @@ def main() -> None:
     if note:
         sys.exit(f"map_errors: {note}")
     with tempfile.TemporaryDirectory() as work:
-        case = build_case(found[0], FULL, Path(work))
+        case = cached_case(found[0], budget, Path(work), args.cache)
         grid = build_map(case.measurements, args.algorithm, {**case_params(case, args.algorithm), **extra},
                          case.resolution_m)
     t = case.truth

@@ -5,6 +5,12 @@ algorithm on all ten, where `radarmap report` takes several.
 
     .venv/bin/python scripts/score_variants.py default: lam5:lam=0.5 'p7:prior=0.7,thin=false'
     .venv/bin/python scripts/score_variants.py --algorithm thesis --cases intel,aces base:
+    .venv/bin/python scripts/score_variants.py --cases intel,aces --carmen-mount-yaw-deg 0 --cache /tmp/cases default:
+
+`--carmen-mount-yaw-deg 0` drives the CARMEN buildings with the sensor facing
+forward instead of the report's side-facing mount (a check of generality:
+the report's cases are all side-facing or sweeping). `--cache DIR` keeps each
+built case there (pickled, keyed by case and mount) for the next run.
 
 A variant is NAME:KEY=VALUE,... (an empty list = the defaults); values are
 read as numbers where they are, true/false as booleans, else as text. Prints
@@ -16,7 +22,9 @@ tool, not a claim: the report is the measurement.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import pickle
 import sys
 import tempfile
 import time
@@ -57,18 +65,34 @@ def seeds(text: str) -> list[int]:
     return [int(v) for v in text.split(",")]
 
 
-def score_all(variants: list[tuple[str, dict]], algorithm: str, cases: set[str] | None) -> dict:
+def cached_case(d, budget, work: Path, cache: Path | None):
+    """build_case, kept in `cache` (if given) under the case's name and mount."""
+    if cache is None:
+        return build_case(d, budget, work)
+    path = cache / f"{d.name}-yaw{budget.carmen_mount_yaw_deg:g}.pkl"
+    if path.is_file():
+        return pickle.loads(path.read_bytes())
+    case = build_case(d, budget, work)
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_bytes(pickle.dumps(case))
+    tmp.replace(path)
+    return case
+
+
+def score_all(variants: list[tuple[str, dict]], algorithm: str, cases: set[str] | None,
+              budget=FULL, cache: Path | None = None) -> dict:
     """{variant: {case: scores}} over the report's cases with truth (Oxford has none)."""
     results: dict[str, dict[str, dict]] = {name: {} for name, _ in variants}
     with tempfile.TemporaryDirectory() as work:
-        for d in case_table(FULL, shared_data_dir()):
+        for d in case_table(budget, shared_data_dir()):
             if d.kind == "oxford" or (cases is not None and d.name not in cases):
                 continue
             note = missing_note(d)
             if note:
                 print(note, file=sys.stderr)
                 continue
-            case = build_case(d, FULL, Path(work))
+            case = cached_case(d, budget, Path(work), cache)
             for name, params in variants:
                 t0 = time.perf_counter()
                 try:
@@ -90,10 +114,14 @@ def main() -> None:
     ap.add_argument("--algorithm", default="arc-carving")
     ap.add_argument("--cases", help="comma-separated case names (default: all)")
     ap.add_argument("--json", type=Path, help="write the scores here")
+    ap.add_argument("--carmen-mount-yaw-deg", type=float, default=FULL.carmen_mount_yaw_deg,
+                    help="the CARMEN drives' sensor yaw (90 side-facing, as the report; 0 forward)")
+    ap.add_argument("--cache", type=Path, help="keep built cases in this folder for the next run")
     args = ap.parse_args()
     variants = [parse_variant(v) for v in args.variants]
     cases = set(args.cases.split(",")) if args.cases else None
-    results = score_all(variants, args.algorithm, cases)
+    budget = dataclasses.replace(FULL, carmen_mount_yaw_deg=args.carmen_mount_yaw_deg)
+    results = score_all(variants, args.algorithm, cases, budget, args.cache)
     for name, per_case in results.items():
         if per_case:
             f1 = [s["f1"] for s in per_case.values()]

@@ -89,6 +89,20 @@ def test_config_override_changes_samples():
     assert sim.measure_at(2.0, 2.0, 0.5, 1.57).shape == (384,)
 
 
+def test_config_and_a_measurement_carrying_it_survive_pickling():
+    # Process pools and case caches pickle measurements with their raw IF's config.
+    import pickle
+
+    cfg = radarmap.SensorConfig(samples=576, window="hann", pattern="triangle")
+    back = pickle.loads(pickle.dumps(cfg))
+    assert back == cfg and back.samples == 576 and back.window == "hann"
+    assert back != radarmap.SensorConfig()
+    m = next(r for r in Simulator(builtin_scene("indoor"), config=cfg).run() if isinstance(r, Measurement))
+    m2 = pickle.loads(pickle.dumps(m))
+    assert m2.config == cfg
+    np.testing.assert_array_equal(m2.raw_if, m.raw_if)
+
+
 def _single_target(r, **kw):
     return load_scene({"targets": [{"kind": "corner_reflector", "position": [r, 0.0], "rcs_dbsm": 20, **kw}]})
 

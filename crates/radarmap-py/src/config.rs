@@ -199,6 +199,14 @@ impl PySensorConfig {
         self.inner == other.inner
     }
 
+    /// Pickling (process pools, caches): rebuilt from its settable parameters.
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, pyo3::types::PyTuple>, Bound<'py, pyo3::types::PyDict>)> {
+        Ok((pyo3::types::PyTuple::empty(py), self.to_dict(py)?))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "SensorConfig(pattern='{}', fstart={}, slope={}, nincr={}, bw_mhz={}, divisor={}, samples={}, padding={}, window='{}')",

@@ -47,6 +47,7 @@ class Budget:
     oxford_scans: int | None
     scenes: tuple[str, ...] | None = None  # None = all thesis scenes
     carmen: tuple[str, ...] | None = None  # None = all CARMEN_LOGS
+    carmen_mount_yaw_deg: float = 90.0  # the CARMEN drives' sensor: side-facing (0 = facing forward)
 
 
 # The thesis scenes simulate in well under a second at their own 50 measurements/s;
@@ -185,14 +186,16 @@ def carmen_drive(log: Path, grid: Grid, budget: Budget, work_dir: Path,
 
     stem = log.name.split(".")[0] + (f"-sweep{sweep_deg:g}" if sweep_deg else "")
     scene = carmen_scene(log, grid=grid, rate_hz=budget.carmen_rate_hz, out_dir=work_dir / stem,
-                         max_duration_s=budget.carmen_max_s, sweep_deg=sweep_deg)
+                         max_duration_s=budget.carmen_max_s, sweep_deg=sweep_deg,
+                         mount_yaw_deg=budget.carmen_mount_yaw_deg)
     t0 = time.perf_counter()
     ms = _simulate(_budgeted(scene, budget.carmen_rate_hz))
     return ms, time.perf_counter() - t0
 
 
 def _carmen_note(budget: Budget, sweep_deg: float | None) -> str:
-    how = f"side-facing, sweeping ±{sweep_deg:g}°" if sweep_deg else "side-facing"
+    facing = "side-facing" if budget.carmen_mount_yaw_deg == 90.0 else f"mounted at {budget.carmen_mount_yaw_deg:g}°"
+    how = f"{facing}, sweeping ±{sweep_deg:g}°" if sweep_deg else facing
     cut = f", first {budget.carmen_max_s:.0f} s" if budget.carmen_max_s else ""
     return f"simulated radar, {how}, on the corrected trajectory{cut}; truth = lidar map"
 
