@@ -113,34 +113,6 @@ def test_the_echo_floor_drops_echoes_below_it_relative_to_their_measurements_str
     assert strong_echoes(t, -200.0) is t  # off: every echo, untouched
 
 
-def test_a_miss_counts_against_a_reflector_as_likely_as_its_beam_held_the_reflectors_normal() -> None:
-    from radarmap.mapping.carving import facing_misses, reflector_axis
-
-    bins, width = 8, math.radians(26.0)
-    # A wall whose normal lies on the edge between bins 3 and 4 (90°: an
-    # axis-aligned wall) has its axis there, not at either bin's centre.
-    hit = np.zeros((1, 1, bins))
-    hit[0, 0, 3] = hit[0, 0, 4] = 5.0
-    best = np.argmax(hit + np.roll(hit, 1, axis=2) + np.roll(hit, -1, axis=2), axis=2)
-    axis = reflector_axis(hit, best)
-    assert abs(axis[0, 0] - math.pi / 2) < 1e-9
-    # One view of free evidence per bin: bins 3 and 4 lie 11.25° off that
-    # axis (1 − 11.25/26 each), bins 2 and 5 33.75° off (beyond the beam: 0).
-    free = np.ones((1, 1, bins))
-    assert facing_misses(free, axis, width)[0, 0] == pytest.approx(2 * (1 - 11.25 / 26.0))
-    # Straight along the normal a miss counts in full, one beamwidth off not at all.
-    centre = np.full((1, 1), (3 + 0.5) * math.pi / bins)
-    one = np.zeros((1, 1, bins))
-    one[0, 0, 3] = 1.0
-    assert facing_misses(one, centre, width)[0, 0] == pytest.approx(1.0)
-    assert facing_misses(one, centre + width, width)[0, 0] == pytest.approx(0.0)
-    # The axis is an orientation (mod 180°): bin 7 lies next to bin 0.
-    wrap = np.zeros((1, 1, bins))
-    wrap[0, 0, 7] = wrap[0, 0, 0] = 1.0
-    b = np.argmax(wrap + np.roll(wrap, 1, axis=2) + np.roll(wrap, -1, axis=2), axis=2)
-    assert min(abs(reflector_axis(wrap, b)[0, 0]), abs(abs(reflector_axis(wrap, b)[0, 0]) - math.pi)) < 1e-9
-
-
 def test_a_cell_seen_once_behind_a_reflector_is_never_called_free_by_the_views_that_saw_through_it() -> None:
     from radarmap.mapping.carving import interpret_evidence
 

@@ -30,6 +30,7 @@ __all__ = [
     "detect_targets_profiles",
     "CarvingMapper",
     "correlative_scores",
+    "read_carving_evidence",
     "run_server",
 ]
 
@@ -303,6 +304,19 @@ def correlative_scores(
     group: int = 1,
 ) -> _F64:
     """Σ w·field(pose ⊕ point) for every (θ, x offset, y offset) of a window: (nθ, nx offsets, ny offsets)."""
+def read_carving_evidence(
+    hit: _F32,
+    free: _F32,
+    *,
+    prior: float,
+    full_free_bins: float,
+    p_free_floor: float,
+    lam: float,
+    lam_other: float,
+    thin: bool,
+    miss_halfwidth_rad: float,
+) -> dict[str, Any]:
+    """Evidence (rows, cols, bins) float32 → the map's layers (occupancy, known, normals, weights), each (rows, cols)."""
 def grid_throughput(
     algorithm: str = "thesis",
     resolution_m: float = 0.05,

@@ -9,6 +9,7 @@ mod dsp;
 mod errors;
 mod grid;
 mod matcher;
+mod read;
 mod server;
 mod sim;
 
@@ -20,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     grid::register(m)?;
     carving::register(m)?;
     matcher::register(m)?;
+    read::register(m)?;
     server::register(m)?;
     Ok(())
 }

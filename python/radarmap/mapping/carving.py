@@ -18,6 +18,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from radarmap import _core
 from radarmap._core import CarvingMapper, detect_targets_profiles, detect_targets_raw
 from radarmap.errors import InputError
 from radarmap.mapping.traversed import SensorPath, traversed_mask
@@ -104,65 +105,9 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
 
-P_DOUBTFUL = 0.3
+# Evidence (views) that makes a cell known; the reading's other constants
+# live with it (radarmap_grid::carving::read).
 KNOWN_MIN_EVIDENCE = 0.5
-# Reflector evidence (views) that keeps a cell from being called free: one
-# view of an echo behind a mapped reflector (`occluded_weight`'s 0.1) — a wall
-# seen only through glass has nothing more, and the views that see through
-# both at other angles would carve it (docs/mapper.md, "Holes behind glass").
-PROTECT_MIN_EVIDENCE = 0.1
-
-
-def _ridge(h3: np.ndarray, best: np.ndarray) -> np.ndarray:
-    """True where a cell's reflector evidence (in its best orientation) is at
-    least half that of its stronger neighbour along the line of sight: the
-    full width at half maximum of the band the echoes' range spread paints
-    across a wall, not its tails."""
-    rows, cols, bins = h3.shape
-    ridge = np.zeros((rows, cols), dtype=bool)
-    pad = np.pad(h3, ((1, 1), (1, 1), (0, 0)))
-    for k in range(bins):
-        sel = best == k
-        if not sel.any():
-            continue
-        theta = (k + 0.5) * math.pi / bins
-        dx, dy = int(round(math.cos(theta))), int(round(math.sin(theta)))
-        here = h3[..., k]
-        ahead = pad[1 + dy:1 + dy + rows, 1 + dx:1 + dx + cols, k]
-        behind = pad[1 - dy:1 - dy + rows, 1 - dx:1 - dx + cols, k]
-        ridge |= sel & (here >= 0.5 * np.maximum(ahead, behind))
-    return ridge
-
-
-def reflector_axis(hit: np.ndarray, best: np.ndarray) -> np.ndarray:
-    """Per cell, the line-of-sight orientation (rad, mod π) of its reflector
-    evidence: the doubled-angle mean over its best orientation bin and the two
-    beside it, so that it does not snap to the bins' centres."""
-    bins = hit.shape[2]
-    centre = (np.arange(bins) + 0.5) * (math.pi / bins)
-    c = np.zeros(best.shape)
-    s = np.zeros(best.shape)
-    for off in (-1, 0, 1):
-        k = (best + off) % bins
-        h = np.take_along_axis(hit, k[..., None], axis=2)[..., 0]
-        c += h * np.cos(2 * centre[k])
-        s += h * np.sin(2 * centre[k])
-    return np.where((c != 0) | (s != 0), 0.5 * np.arctan2(s, c), centre[best])
-
-
-def facing_misses(free: np.ndarray, axis_rad: np.ndarray, halfwidth_rad: float) -> np.ndarray:
-    """Σ_k free_k · (1 − Δ_k / halfwidth)⁺, Δ_k the angle between orientation
-    bin k and a reflector's axis: the misses a reflector there should have
-    answered. A view sees a flat reflector when the reflector's normal lies in
-    its beam; its line of sight to the cell lies anywhere in the beam, so for
-    a line of sight Δ off the normal that happens with probability
-    1 − Δ / beamwidth (uniform over the beam) — the beamwidth is the half-width."""
-    bins = free.shape[2]
-    out = np.zeros(axis_rad.shape)
-    for k in range(bins):
-        d = np.abs((((k + 0.5) * math.pi / bins - axis_rad) + math.pi / 2) % math.pi - math.pi / 2)
-        out += free[..., k] * np.maximum(0.0, 1.0 - d / halfwidth_rad)
-    return out
 
 
 def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0, full_free_bins: float = 4,
@@ -171,48 +116,20 @@ def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0,
     """Evidence (rows, cols, bins) → layers. Per cell the orientation with the
     most reflector evidence (a bin and its two neighbours: ±34°) is weighed
     against the free evidence of the views that should have seen a reflector
-    of that orientation (`facing_misses`: their share falls off linearly to 0
-    at `miss_halfwidth_rad`, the beamwidth, from its axis; the rest count at
+    of that orientation (their share falls off linearly to 0 at
+    `miss_halfwidth_rad`, the beamwidth, from its axis; the rest count at
     `lam_other`): p = (H + a) / (H + λ·F_facing + λ_other·F_rest + 2a). A cell
-    without reflector evidence is free as far as its free views cover the orientations."""
-    bins = hit.shape[2]
-    h3 = hit + np.roll(hit, 1, axis=2) + np.roll(hit, -1, axis=2)
-    best = np.argmax(h3, axis=2)
-    hb = np.take_along_axis(h3, best[..., None], axis=2)[..., 0]
-    # At least one orientation bin wide: a narrower beam (a Navtech's 1.8°) is
-    # finer than the bins resolve.
-    fb = facing_misses(free, reflector_axis(hit, best), max(miss_halfwidth_rad, math.pi / bins))
-    a = float(prior)
-    free_tot = free.sum(axis=2)
-    p_hit = (hb + a) / (hb + lam * fb + lam_other * (free_tot - fb) + 2 * a)
-    covered = (free >= 0.5).sum(axis=2)
-    cover = np.minimum(1.0, covered / float(full_free_bins)) * free_tot / (free_tot + a)
-    p_free = 0.5 - (0.5 - p_free_floor) * cover
-    # A cell that returned echoes (a view's worth seen behind a reflector, or
-    # more) is never called free: the views that saw through it can have missed
-    # a weak or badly oriented reflector there (glass, a wall at grazing
-    # incidence, a wall behind glass) — it is at most "doubtful". Stray evidence
-    # below that protects a cell only while its free views leave orientations untested.
-    protected = (hb >= PROTECT_MIN_EVIDENCE) | ((hb > 0) & (covered < full_free_bins))
-    p = np.where(protected, np.maximum(p_hit, P_DOUBTFUL), np.where(hb > 0, np.minimum(p_hit, p_free), p_free))
-    if thin:
-        ridge = _ridge(h3, best)
-        p = np.where((p > 0.5) & ~ridge, 0.5, p)
-    # Known once a cell holds half a full view's evidence: the faint tails of
-    # the beam pattern and of explained-away echoes do not make a map.
-    known = (free_tot + hit.sum(axis=2)) >= KNOWN_MIN_EVIDENCE
-    p = np.where(known, p, 0.5).astype(np.float32)
-    theta = (best + 0.5) * (math.pi / bins)
-    has_n = hb > 0
-    return {
-        "occupancy": p,
-        "known": known,
-        # Axis of the line of sight of the strongest reflector evidence (mod 180°).
-        "normal_x": np.where(has_n, np.cos(theta), 0.0).astype(np.float32),
-        "normal_y": np.where(has_n, np.sin(theta), 0.0).astype(np.float32),
-        "hit_weight": hit.sum(axis=2).astype(np.float32),
-        "free_weight": free_tot.astype(np.float32),
-    }
+    without reflector evidence is free as far as its free views cover the
+    orientations. A cell with reflector evidence of a tenth of a view (one
+    view behind a mapped reflector) or more is at most doubtful (p ≥ 0.3);
+    with `thin`, only the ridge of a band stays occupied. Read in Rust
+    (radarmap_grid::carving::read, docs/mapper.md "Reading the evidence");
+    the layers are float32 / bool, (rows, cols)."""
+    hit32, free32 = (np.ascontiguousarray(x, dtype=np.float32) for x in (hit, free))
+    return dict(_core.read_carving_evidence(hit32, free32, prior=float(prior), full_free_bins=float(full_free_bins),
+                                            p_free_floor=float(p_free_floor), lam=float(lam),
+                                            lam_other=float(lam_other), thin=bool(thin),
+                                            miss_halfwidth_rad=float(miss_halfwidth_rad)))
 
 
 def strong_echoes(targets: dict[str, Any], floor_db: float) -> dict[str, Any]:

@@ -32,6 +32,7 @@ mod free;
 mod occlusion;
 mod paint;
 mod params;
+pub mod read;
 mod refine;
 mod shape;
 mod solid;
