@@ -52,6 +52,9 @@ def live(tmp_path_factory):
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(gui.url)
             page.wait_for_selector("#conn.on", timeout=15000)
+            # The configuration arrives after the connection: a test typing into
+            # the form before it would have its value overwritten by it.
+            page.wait_for_function("() => document.getElementById('d-n_bins').textContent !== '–'", timeout=15000)
             yield {"server": server, "gui": gui, "page": page, "tmp": tmp, "errors": errors}
             ctx.close()
     finally:

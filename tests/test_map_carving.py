@@ -260,8 +260,11 @@ def test_a_wall_seen_through_a_slanted_glass_pane_counts_in_full() -> None:
         # (every look a full view: this drive's 48 looks per pose cell sit at
         # max_looks_per_pose, whose 0.93 of a view moves the wall's margin; and
         # every echo at its own weight: range attenuation moves it too)
+        # (and the sharing as the rule was measured: the wider wedge's flank
+        # cells and the sharing by mass move the wall's margin too)
         mapper = _map(scene, **{"occluded_weight": 0.0, "occluder_seen_sigma": 0.0, "max_looks_per_pose": 0,
-                                "range_falloff_m": 0.0, **params})
+                                "range_falloff_m": 0.0, "hit_wedge_beamwidths": 1.0, "share_mass_power": 0.0,
+                                **params})
         layers = mapper.layers()
         x0, y0 = mapper.origin_xy_m
         rows, cols = np.nonzero(layers["known"] & (layers["occupancy"] >= 0.65))

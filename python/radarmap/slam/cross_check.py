@@ -34,6 +34,10 @@ from radarmap.slam.poses import compose
 OCCUPIED = 0.65       # a map cell at or above this occupancy blocks the ray
 MIN_OTHER = 100       # measurements the other passes' map needs to be built at all
 FIRST_STEP_M = 0.3    # the ray is read from this range out (the sensor's own cell is never a wall)
+# The maps the check reads: arc-carving as the check's tolerance and the choice
+# among runs were settled on (docs/slam.md), without the later sharing by
+# mass and the wider sharing wedge (docs/mapper.md, "Sharing by mass").
+CHECK_MAP_PARAMS = {"share_mass_power": 0.0, "hit_wedge_beamwidths": 1.0}
 MAP_RATE_HZ = 10.0    # the other passes' maps take at most this many measurements a second: a wall needs a
                       # few looks, not every one (the check costs chunks × map, so this keeps it in proportion)
 
@@ -82,7 +86,7 @@ class PassCheck:
 
     def __init__(self, ms: Sequence[Measurement], carving_params: dict[str, Any] | None = None,
                  resolution_m: float = 0.1, map_rate_hz: float = MAP_RATE_HZ) -> None:
-        self.carving_params = dict(carving_params or {})
+        self.carving_params = {**CHECK_MAP_PARAMS, **(carving_params or {})}
         self.resolution_m = resolution_m
         self.t_s = np.array([m.t_s for m in ms], dtype=np.float64)
         # The sensor on the robot: its mount offset and boresight relative to the robot's heading.

@@ -48,7 +48,16 @@ pub(super) enum BeliefFrom<'a> {
     /// The tile being built (online mapping).
     Building,
     /// The finished first pass's beliefs of the tile, if it has one (second pass).
-    Finished(Option<&'a OrientationLayer>),
+    Finished(Option<FinishedBelief<'a>>),
+}
+
+/// A finished pass's belief layer of one tile (`Belief::q`) and the tile.
+#[derive(Clone, Copy)]
+pub(super) struct FinishedBelief<'a> {
+    pub(super) q: &'a OrientationLayer,
+    pub(super) tile: &'a EvidenceTile,
+    /// q is times H₃ᵖ (`Belief::by_mass`).
+    pub(super) by_mass: bool,
 }
 
 impl CarvingMapper {
@@ -126,7 +135,21 @@ pub(super) fn collect_arc_chunk(
         let q = &mut arc.q[start..];
         // Laplace estimates; each form keeps the order of additions it always had (maps bit-identical).
         match from {
-            BeliefFrom::Finished(Some(qt)) => q.copy_from_slice(&qt[b][i0..i0 + n]),
+            BeliefFrom::Finished(Some(fb)) => {
+                q.copy_from_slice(&fb.q[b][i0..i0 + n]);
+                // Where a mirror path may explain the echo, the belief alone:
+                // what `occluded_weight` leaves of a mirror ghost (as consistent
+                // across views as a reflector) must stay spread, not gather on it.
+                if let (true, Some(o)) = (fb.by_mass, &band.occlusion) {
+                    for (k, v) in q.iter_mut().enumerate() {
+                        let dx = c.dx0 + (k0 + k) as f32 * c.step;
+                        let d = (dx * dx + c.dy * c.dy).sqrt().max(1e-6);
+                        if !o.unexplained(beam.sin_off(dx, c.dy, d), d, c.step) {
+                            *v = fb.tile.belief_at(b, i0 + k);
+                        }
+                    }
+                }
+            }
             BeliefFrom::Finished(None) => q.fill(0.5), // the finished map never saw this cell
             BeliefFrom::Building => {
                 let ([hl, hb, hr], [fl, fb, fr]) = lanes3(tile, b, i0, n);

@@ -52,17 +52,37 @@ impl EvidenceTile {
         (h[l][i] + h[b][i] + h[r][i], f[l][i] + f[b][i] + f[r][i])
     }
 
-    /// Every cell's belief per orientation (see `Belief::q`).
-    fn belief(&self) -> Box<OrientationLayer> {
+    /// Cell i's belief that it reflects at orientation bin b (±1 bin),
+    /// (H₃ + 1) / (H₃ + F₃ + 2). (The order of additions of the per-cell form
+    /// it replaced: maps bit-identical.)
+    #[inline(always)]
+    pub(super) fn belief_at(&self, b: usize, i: usize) -> f32 {
+        let n = ORIENTATION_BINS;
+        let (l, r) = ((b + n - 1) % n, (b + 1) % n);
+        let (h, f) = (&self.hit, &self.free);
+        (h[l][i] + h[b][i] + h[r][i] + 1.0) / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0)
+    }
+
+    /// Every cell's belief per orientation (see `Belief::q`), times its
+    /// reflector evidence H₃ to the power `mass_power` (0: the belief alone).
+    fn belief_by_mass(&self, mass_power: f32) -> Box<OrientationLayer> {
         let mut q = zero_layer();
         let n = ORIENTATION_BINS;
         let (h, f) = (&self.hit, &self.free);
         for (b, qb) in q.iter_mut().enumerate() {
             let (l, r) = ((b + n - 1) % n, (b + 1) % n);
-            for (i, v) in qb.iter_mut().enumerate() {
-                // The order of additions of the per-cell form it replaces (maps bit-identical).
-                *v = (h[l][i] + h[b][i] + h[r][i] + 1.0)
-                    / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0);
+            // The expression of `belief_at`, with its neighbours' bins hoisted (the loop vectorizes).
+            let plain = |i: usize| {
+                (h[l][i] + h[b][i] + h[r][i] + 1.0) / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0)
+            };
+            let h3 = |i: usize| h[l][i] + h[b][i] + h[r][i];
+            if mass_power == 0.0 {
+                qb.iter_mut().enumerate().for_each(|(i, v)| *v = plain(i));
+            } else if mass_power == 0.5 {
+                qb.iter_mut().enumerate().for_each(|(i, v)| *v = plain(i) * h3(i).sqrt());
+            // the default: no powf
+            } else {
+                qb.iter_mut().enumerate().for_each(|(i, v)| *v = plain(i) * h3(i).powf(mass_power));
             }
         }
         q
@@ -102,12 +122,17 @@ pub(super) struct Belief {
     /// (H₃ + 1)/(H₃ + F₃ + 2). The finished map does not change while the looks
     /// are replayed, so it is computed once, not for every band cell.
     pub(super) q: Vec<Box<OrientationLayer>>,
+    /// Whether q is times H₃ᵖ (`share_mass_power` p > 0): a reflector many
+    /// views saw draws more of an echo than an arc's flank or a wing few views
+    /// painted. (Where a mirror path may explain an echo the belief alone is
+    /// used, `arc::collect_arc_chunk`.)
+    pub(super) by_mass: bool,
 }
 
 impl Belief {
-    pub(super) fn new(tiles: Vec<EvidenceTile>, index: TileMap) -> Self {
-        let q = tiles.iter().map(EvidenceTile::belief).collect();
-        Belief { tiles, index, q }
+    pub(super) fn new(tiles: Vec<EvidenceTile>, index: TileMap, mass_power: f32) -> Self {
+        let q = tiles.iter().map(|t| t.belief_by_mass(mass_power)).collect();
+        Belief { tiles, index, q, by_mass: mass_power > 0.0 }
     }
 }
 

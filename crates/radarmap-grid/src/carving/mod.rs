@@ -317,7 +317,7 @@ impl CarvingMapper {
                 (0, _) | (_, None) => None,
                 (_, Some((o, rays))) => {
                     let mut o = *o;
-                    o.weight = self.behind_weights(look, &o, rays, e, weight as f64);
+                    (o.weight, o.mirror_free) = self.behind_weights(look, &o, rays, e, weight as f64);
                     Some(o)
                 }
             };
@@ -328,9 +328,12 @@ impl CarvingMapper {
             let (lo, hi) = ((e.range_m - kb * s).max(look.min_range_m), e.range_m + kb * s);
             // Only the rays not hidden behind a mapped reflector need painting.
             let margin = self.resolution_m;
-            let wedge = match occlusion.map(|o| o.visible_wedge(lo, margin, 0.5 * look.beamwidth_rad)) {
+            let widen = if per_cell { 1.0 } else { self.params.hit_wedge_beamwidths };
+            let half_rad = 0.5 * look.beamwidth_rad * widen;
+            let wedge = match occlusion.map(|o| o.visible_wedge(lo, margin, half_rad)) {
                 Some(None) => continue, // every ray is behind a mapped reflector with weight 0: nothing to add
                 Some(Some(w)) => Some(w),
+                None if widen != 1.0 => Some((-half_rad, half_rad)),
                 None => None,
             };
             let inv_two_var = (0.5 / (s * s)) as f32;
@@ -500,6 +503,50 @@ mod tests {
         };
         assert!(differs(&local, None), "the unit's own reflectors alone should not suffice");
         assert!(differs(&CarvingParams::default(), Some(&solid)), "belief sharing is normalised over whole arcs");
+    }
+
+    #[test]
+    fn sharing_by_mass_gathers_a_point_reflectors_arcs_onto_it() {
+        // A point reflector at the origin seen from a row of poses 4 m away,
+        // the beam swept ±10° about it: every echo's arc crosses it, and its
+        // cell holds more views than any one arc's flank. Sharing by belief ×
+        // √H₃ gives it more of each echo than sharing by belief alone.
+        let mut looks = Vec::new();
+        for i in 0..41 {
+            let (x, y): (f64, f64) = (-2.0 + 0.1 * i as f64, -4.0);
+            let to = (0.0 - y).atan2(0.0 - x);
+            for j in 0..5 {
+                let off = (-10.0 + 5.0 * j as f64).to_radians();
+                looks.push(((x, y), to + off, [Echo { range_m: x.hypot(y), sigma_m: 0.03, weight: 1.0 }]));
+            }
+        }
+        let near_share = |power: f64| {
+            let mut m =
+                CarvingMapper::new(0.05, CarvingParams { share_mass_power: power, ..Default::default() }).unwrap();
+            for (xy, b, e) in &looks {
+                m.integrate(&look(xy.0, xy.1, *b, e)).unwrap();
+            }
+            m.refine();
+            let ev = m.export();
+            let (mut near, mut all) = (0f64, 0f64);
+            for row in 0..ev.rows {
+                for col in 0..ev.cols {
+                    let (x, y) = (
+                        (ev.col_min + col as i32) as f64 * 0.05 + 0.025,
+                        (ev.row_min + row as i32) as f64 * 0.05 + 0.025,
+                    );
+                    let o = (row * ev.cols + col) * ORIENTATION_BINS;
+                    let h: f64 = ev.hit[o..o + ORIENTATION_BINS].iter().map(|&v| v as f64).sum();
+                    all += h;
+                    if x.hypot(y) <= 0.3 {
+                        near += h;
+                    }
+                }
+            }
+            near / all
+        };
+        let (plain, mass) = (near_share(0.0), near_share(0.5));
+        assert!(mass > 1.1 * plain, "share of the evidence within 0.3 m: {mass:.3} by mass, {plain:.3} by belief");
     }
 
     #[test]

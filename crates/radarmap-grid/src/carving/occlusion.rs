@@ -18,6 +18,9 @@ const ROBOT_RADIUS_M: f64 = 0.5;
 /// neighbours, the orientations `interpret_evidence` weighs a view against.
 const FACING_RAD: f64 = 1.5 * std::f64::consts::PI / super::ORIENTATION_BINS as f64;
 
+/// Free evidence (views) at an echo's mirror image that rules a mirror path out.
+const MIRROR_FREE_VIEWS: f32 = 1.0;
+
 /// Rays across the beam for the occlusion test of later echoes.
 const OCCLUSION_RAYS: usize = 9;
 
@@ -30,6 +33,9 @@ pub(super) struct Occlusion {
     pub(super) weight: [f32; OCCLUSION_RAYS],
     /// Ray index per unit of sin(off-boresight angle).
     rays_per_sin: f32,
+    /// Per ray: the current echo's mirror image in the occluder lies where the
+    /// first pass saw free space, so no mirror path explains it.
+    pub(super) mirror_free: [bool; OCCLUSION_RAYS],
 }
 
 /// The rays' directions and their occluders' normals (for the mirror test of
@@ -61,6 +67,16 @@ impl Occlusion {
             (angle(k_max as f64 + 1.0) + pad).min(half_width_rad)
         };
         Some((a0, a1))
+    }
+
+    /// Is a cell at off-boresight sine `s` and distance `d` unexplained by a
+    /// mirror path: in front of its nearest ray's occluder, or behind it with
+    /// the mirror image on free space?
+    pub(super) fn unexplained(&self, s: f32, d: f32, margin_m: f32) -> bool {
+        // floor by truncation (t ≥ 0 here; NaN casts to ray 0): no libm call per cell
+        let t = (-s * self.rays_per_sin + 0.5 * OCCLUSION_RAYS as f32).max(0.0);
+        let k = (t as usize).min(OCCLUSION_RAYS - 1);
+        d <= self.range_m[k] + margin_m || self.mirror_free[k]
     }
 
     /// Weight factor of a cell at off-boresight sine `s` and distance `d`: its
@@ -147,7 +163,22 @@ impl CarvingMapper {
             }
         }
         let rays_per_sin = ((OCCLUSION_RAYS - 1) as f64 / (2.0 * h.sin())) as f32;
-        (Occlusion { range_m, weight: [1.0; OCCLUSION_RAYS], rays_per_sin }, RayGeometry { ray_xy, normal_xy })
+        (
+            Occlusion { range_m, weight: [1.0; OCCLUSION_RAYS], rays_per_sin, mirror_free: [false; OCCLUSION_RAYS] },
+            RayGeometry { ray_xy, normal_xy },
+        )
+    }
+
+    /// Did the finished first pass see free space at (x, y) (at least one view's
+    /// worth, over every orientation) and no reflector?
+    fn free_at(&self, x: f64, y: f64) -> bool {
+        let res = self.resolution_m;
+        let (col, row) = (floor_i32(x / res), floor_i32(y / res));
+        let (tiles, index) = self.reader();
+        let Some(&i) = index.get(&crate::tiles::key(col >> TILE_SHIFT, row >> TILE_SHIFT)) else { return false };
+        let (t, cell) = (&tiles[i as usize], cell_in_tile(col, row));
+        let free: f32 = t.free.iter().map(|b| b[cell]).sum();
+        free >= MIRROR_FREE_VIEWS && t.solid[cell] == 0
     }
 
     /// Is there a reflector cell within one cell of (x, y)?
@@ -173,12 +204,13 @@ impl CarvingMapper {
         rays: &RayGeometry,
         echo: &Echo,
         weight: f64,
-    ) -> [f32; OCCLUSION_RAYS] {
+    ) -> ([f32; OCCLUSION_RAYS], [bool; OCCLUSION_RAYS]) {
         let range_m = echo.range_m;
         let (sx, sy) = look.sensor_xy_m;
         let through = self.params.occluded_weight;
         let through = if through * weight < self.params.evidence_floor { 0.0 } else { through as f32 };
         let mut w = [1.0f32; OCCLUSION_RAYS];
+        let mut mirror_free = [false; OCCLUSION_RAYS];
         for k in 0..OCCLUSION_RAYS {
             let rho = occ.range_m[k] as f64;
             if !(rho.is_finite() && range_m > rho) {
@@ -199,8 +231,12 @@ impl CarvingMapper {
             } else {
                 through
             };
+            if w[k] > 0.0 && self.params.share_mass_power > 0.0 && self.free_at(mx, my) {
+                mirror_free[k] = true;
+                w[k] = w[k].max(self.params.mirror_free_weight as f32);
+            }
         }
-        w
+        (w, mirror_free)
     }
 
     /// Did this look see the occluder at `rho_m` and was that echo weaker than `weight`?

@@ -4,7 +4,7 @@
 // Negated comparisons are deliberate so that NaN fails the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::arc::{add_band_chunk, collect_arc_chunk, BeliefFrom};
+use super::arc::{add_band_chunk, collect_arc_chunk, BeliefFrom, FinishedBelief};
 use super::free::free_chunk;
 use super::occlusion::Occlusion;
 use super::shape::BeamShape;
@@ -82,9 +82,13 @@ impl CarvingMapper {
                 // Cut the span at tile borders: one tile lookup per chunk.
                 let chunk_end = c1.min(col | TILE_MASK);
                 let tile_idx = self.tile_index(row, col, chunk_end);
-                let prior = belief
-                    .as_ref()
-                    .and_then(|b| b.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).map(|&j| &*b.q[j as usize]));
+                let prior = belief.as_ref().and_then(|b| {
+                    b.index.get(&key(col >> TILE_SHIFT, row >> TILE_SHIFT)).map(|&j| FinishedBelief {
+                        q: &b.q[j as usize],
+                        tile: &b.tiles[j as usize],
+                        by_mass: b.by_mass,
+                    })
+                });
                 let tile = &mut self.tiles[tile_idx as usize];
                 let chunk = RowChunk {
                     i0: cell_in_tile(col, row),

@@ -74,6 +74,14 @@ pub struct CarvingParams {
     pub thin_crowded_looks: bool,
     /// A measurement without detections: free out to r_max, or no update.
     pub no_target: NoTarget,
+    /// Share each echo by belief × (reflector evidence)^this instead of belief alone.
+    pub share_mass_power: f64,
+    /// Half-width of the wedge an echo's reflector evidence is shared over in
+    /// the second pass, in half-beamwidths (the two-way pattern weighs it).
+    pub hit_wedge_beamwidths: f64,
+    /// Weight of a later echo behind a mapped reflector whose mirror image in
+    /// it lies on free space (at least `occluded_weight`).
+    pub mirror_free_weight: f64,
 }
 
 impl Default for CarvingParams {
@@ -94,6 +102,9 @@ impl Default for CarvingParams {
             pose_cell_beamwidths: 0.25,
             thin_crowded_looks: true,
             no_target: NoTarget::Free,
+            share_mass_power: 0.5,
+            hit_wedge_beamwidths: 1.4,
+            mirror_free_weight: 0.0,
         }
     }
 }
@@ -114,6 +125,9 @@ pub const CARVING_KEYS: &[&str] = &[
     "pose_cell_beamwidths",
     "thin_crowded_looks",
     "no_target",
+    "share_mass_power",
+    "hit_wedge_beamwidths",
+    "mirror_free_weight",
 ];
 
 impl CarvingParams {
@@ -160,6 +174,11 @@ impl CarvingParams {
             "pose_cell_beamwidths" => self.pose_cell_beamwidths = num(0.01, 10.0, "a number of beamwidths, 0.01 … 10")?,
             "share_by_belief" => self.share_by_belief = flag(name, v)?,
             "thin_crowded_looks" => self.thin_crowded_looks = flag(name, v)?,
+            "hit_wedge_beamwidths" => {
+                self.hit_wedge_beamwidths = num(0.5, 4.0, "a number of half-beamwidths, 0.5 … 4")?
+            }
+            "mirror_free_weight" => self.mirror_free_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "share_mass_power" => self.share_mass_power = num(0.0, 8.0, "a power, 0 (off) … 8")?,
             "transparent_ratio" => self.transparent_ratio = num(0.0, 1000.0, "a power ratio, 0 (off) … 1000")?,
             "no_target" => {
                 self.no_target = match v {
@@ -194,6 +213,9 @@ impl CarvingParams {
             ("pose_cell_beamwidths", ParamValue::Num(self.pose_cell_beamwidths)),
             ("thin_crowded_looks", ParamValue::Bool(self.thin_crowded_looks)),
             ("no_target", ParamValue::Text(nt.into())),
+            ("share_mass_power", ParamValue::Num(self.share_mass_power)),
+            ("hit_wedge_beamwidths", ParamValue::Num(self.hit_wedge_beamwidths)),
+            ("mirror_free_weight", ParamValue::Num(self.mirror_free_weight)),
         ]
     }
 }

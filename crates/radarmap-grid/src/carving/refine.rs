@@ -193,7 +193,7 @@ impl CarvingMapper {
         echoes: &[Echo],
     ) -> (Vec<EvidenceTile>, Vec<EvidenceTile>) {
         self.tiles = reading.iter().map(|t| t.free_only()).collect();
-        self.belief = Some(Belief::new(reading, self.index.clone()));
+        self.belief = Some(Belief::new(reading, self.index.clone(), self.params.share_mass_power as f32));
         let shares = std::mem::take(&mut self.view_weights);
         self.paint_kept(kept, echoes, &shares);
         self.view_weights = shares;
