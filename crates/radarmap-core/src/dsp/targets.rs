@@ -104,6 +104,9 @@ pub fn range_sigma_m(resolution_m: f64, snr: f64, looks: f64, enbw_bins: f64) ->
 const SIDELOBE_POWER_RATIO: f64 = 3.16e-3;
 const SIDELOBE_REACH_BINS: usize = 8;
 
+/// Up to this many cells an OS-CFAR window is sorted rather than selected in.
+const SMALL_SORT: usize = 20;
+
 /// OS-CFAR statistic and its (α, E[stat]/μ) for `cells` exponential powers.
 fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64, f64, f64)> {
     let m = cells.len();
@@ -111,7 +114,13 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
         return None;
     }
     let k = os_rank(m, rank_fraction);
-    cells.select_nth_unstable_by(k - 1, |a, b| a.total_cmp(b));
+    // The k-th smallest is one value however it is found; a CFAR window's few
+    // cells sort faster (insertion sort) than a selection partitions them.
+    if m <= SMALL_SORT {
+        cells.sort_unstable_by(|a, b| a.total_cmp(b));
+    } else {
+        cells.select_nth_unstable_by(k - 1, |a, b| a.total_cmp(b));
+    }
     let (alpha, h) = os_constants(m, k, pfa);
     Some((cells[k - 1], alpha, h))
 }
