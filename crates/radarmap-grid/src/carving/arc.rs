@@ -141,10 +141,12 @@ pub(super) fn collect_arc_chunk(
                 // what `occluded_weight` leaves of a mirror ghost (as consistent
                 // across views as a reflector) must stay spread, not gather on it.
                 if let (true, Some(o)) = (fb.by_mass, &band.occlusion) {
+                    // (cells nearer than every ray's occluder that may explain them are not tested)
+                    let near = o.nearest_explaining_m() + c.step;
                     for (k, v) in q.iter_mut().enumerate() {
                         let dx = c.dx0 + (k0 + k) as f32 * c.step;
                         let d = (dx * dx + c.dy * c.dy).sqrt().max(1e-6);
-                        if !o.unexplained(beam.sin_off(dx, c.dy, d), d, c.step) {
+                        if d > near && !o.unexplained(beam.sin_off(dx, c.dy, d), d, c.step) {
                             *v = fb.tile.belief_at(b, i0 + k);
                         }
                     }

@@ -69,6 +69,12 @@ impl Occlusion {
         Some((a0, a1))
     }
 
+    /// The nearest occluder (m) of the rays whose echo a mirror path may
+    /// explain (behind it, the mirror image not on seen free space); ∞: none.
+    pub(super) fn nearest_explaining_m(&self) -> f32 {
+        (0..OCCLUSION_RAYS).filter(|&k| !self.mirror_free[k]).map(|k| self.range_m[k]).fold(f32::INFINITY, f32::min)
+    }
+
     /// Is a cell at off-boresight sine `s` and distance `d` unexplained by a
     /// mirror path: in front of its nearest ray's occluder, or behind it with
     /// the mirror image on free space?
