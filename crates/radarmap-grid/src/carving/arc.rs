@@ -32,6 +32,8 @@ pub(super) struct ArcScratch {
     base: Vec<f32>,
     /// Belief (Laplace estimate of "reflects at this orientation") before the echo.
     q: Vec<f32>,
+    /// Of the run being collected: 1 where a mirror path may explain the cell.
+    explained: Vec<f32>,
 }
 
 impl ArcScratch {
@@ -112,7 +114,7 @@ fn for_each_run(beam: &BeamShape, c: &RowChunk, mut f: impl FnMut(usize, usize, 
 /// unshared, untested against occluders).
 pub(super) fn add_band_chunk(tile: &mut EvidenceTile, band: &HitBand, beam: &BeamShape, c: &RowChunk) {
     for_each_run(beam, c, |k0, k1, b| {
-        band_evidence::<true>(&mut tile.hit[b][c.i0 + k0..c.i0 + k1], band, beam, c, k0);
+        band_evidence::<true>(&mut tile.hit[b][c.i0 + k0..c.i0 + k1], &mut [], band, beam, c, k0);
     });
 }
 
@@ -131,7 +133,10 @@ pub(super) fn collect_arc_chunk(
         arc.runs.push(ArcRun { tile: tile_idx, i0: i0 as u32, n: n as u32, bin: b as u8, start: start as u32 });
         arc.base.resize(start + n, 0.0);
         arc.q.resize(start + n, 0.0);
-        band_evidence::<false>(&mut arc.base[start..], band, beam, c, k0);
+        let masked = matches!(from, BeliefFrom::Finished(Some(FinishedBelief { by_mass: true, .. })))
+            && band.occlusion.is_some();
+        arc.explained.resize(if masked { n } else { 0 }, 0.0);
+        band_evidence::<false>(&mut arc.base[start..], &mut arc.explained, band, beam, c, k0);
         let q = &mut arc.q[start..];
         // Laplace estimates; each form keeps the order of additions it always had (maps bit-identical).
         match from {
@@ -140,14 +145,14 @@ pub(super) fn collect_arc_chunk(
                 // Where a mirror path may explain the echo, the belief alone:
                 // what `occluded_weight` leaves of a mirror ghost (as consistent
                 // across views as a reflector) must stay spread, not gather on it.
-                if let (true, Some(o)) = (fb.by_mass, &band.occlusion) {
-                    // (cells nearer than every ray's occluder that may explain them are not tested)
-                    let near = o.nearest_explaining_m() + c.step;
+                if !arc.explained.is_empty() {
+                    let ([hl, hb, hr], [fl, fm, fr]) = lanes3(fb.tile, b, i0, n);
                     for (k, v) in q.iter_mut().enumerate() {
-                        let dx = c.dx0 + (k0 + k) as f32 * c.step;
-                        let d = (dx * dx + c.dy * c.dy).sqrt().max(1e-6);
-                        if d > near && !o.unexplained(beam.sin_off(dx, c.dy, d), d, c.step) {
-                            *v = fb.tile.belief_at(b, i0 + k);
+                        // the belief alone, in `EvidenceTile::belief_by_mass`'s order
+                        let plain =
+                            (hl[k] + hb[k] + hr[k] + 1.0) / (hl[k] + hb[k] + hr[k] + fl[k] + fm[k] + fr[k] + 2.0);
+                        if arc.explained[k] != 0.0 {
+                            *v = plain;
                         }
                     }
                 }
@@ -175,24 +180,40 @@ fn lanes3(t: &EvidenceTile, b: usize, i0: usize, n: usize) -> Lanes3<'_> {
 }
 
 /// The band evidence of cells k0 .. k0 + out.len() of a row chunk, written to
-/// (or, `ADD`, added to) `out`; AVX2 + FMA where the CPU has them.
-fn band_evidence<const ADD: bool>(out: &mut [f32], band: &HitBand, beam: &BeamShape, c: &RowChunk, k0: usize) {
+/// (or, `ADD`, added to) `out`; AVX2 + FMA where the CPU has them. With an
+/// occlusion and a non-empty `explained` (as long as `out`): 1 where a mirror
+/// path may explain the cell (`Occlusion::explains`), else 0.
+fn band_evidence<const ADD: bool>(
+    out: &mut [f32],
+    explained: &mut [f32],
+    band: &HitBand,
+    beam: &BeamShape,
+    c: &RowChunk,
+    k0: usize,
+) {
     #[cfg(target_arch = "x86_64")]
     {
         if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports the features the function is compiled for.
-            unsafe { band_evidence_avx2::<ADD>(out, band, beam, c, k0) };
+            unsafe { band_evidence_avx2::<ADD>(out, explained, band, beam, c, k0) };
             return;
         }
     }
-    band_evidence_portable::<ADD>(out, band, beam, c, k0);
+    band_evidence_portable::<ADD>(out, explained, band, beam, c, k0);
 }
 
 /// Cells per block of the band loops: one AVX2 vector of f32.
 const BLOCK: usize = 8;
 
 #[inline(always)]
-fn band_evidence_portable<const ADD: bool>(out: &mut [f32], band: &HitBand, beam: &BeamShape, c: &RowChunk, k0: usize) {
+fn band_evidence_portable<const ADD: bool>(
+    out: &mut [f32],
+    explained: &mut [f32],
+    band: &HitBand,
+    beam: &BeamShape,
+    c: &RowChunk,
+    k0: usize,
+) {
     // A band crosses most rows in a few cells, so the runs are short: each is
     // computed in whole blocks of BLOCK lanes (the fixed-size loop vectorizes;
     // a lane computes what the scalar loop would, so the map is the same) and
@@ -200,6 +221,8 @@ fn band_evidence_portable<const ADD: bool>(out: &mut [f32], band: &HitBand, beam
     // (most cells) has no occlusion lookup.
     let margin = c.step; // the occlusion margin: one cell
     let mut v = [0f32; BLOCK];
+    let mut m = [0f32; BLOCK];
+    let masked = !explained.is_empty();
     for (b, dst) in out.chunks_mut(BLOCK).enumerate() {
         let k = k0 + b * BLOCK;
         match &band.occlusion {
@@ -210,10 +233,17 @@ fn band_evidence_portable<const ADD: bool>(out: &mut [f32], band: &HitBand, beam
                 }
             }
             Some(o) => {
-                for (j, x) in v.iter_mut().enumerate() {
+                for (j, (x, mj)) in v.iter_mut().zip(m.iter_mut()).enumerate() {
                     let (dx, d, gain, range_lik) = band_shape(band, beam, c, k + j);
+                    let s = beam.sin_off(dx, c.dy, d);
                     // Behind a mapped reflector the weight is the occlusion's (0: explained away).
-                    *x = band.weight * o.factor(beam.sin_off(dx, c.dy, d), d, margin) * gain * range_lik;
+                    *x = band.weight * o.factor(s, d, margin) * gain * range_lik;
+                    *mj = if o.explains(s, d, margin) { 1.0 } else { 0.0 };
+                }
+                if masked {
+                    let at = b * BLOCK;
+                    let e = &mut explained[at..at + dst.len()];
+                    e.copy_from_slice(&m[..dst.len()]);
                 }
             }
         }
@@ -246,10 +276,11 @@ fn put<const ADD: bool>(v: &mut f32, x: f32) {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn band_evidence_avx2<const ADD: bool>(
     out: &mut [f32],
+    explained: &mut [f32],
     band: &HitBand,
     beam: &BeamShape,
     c: &RowChunk,
     k0: usize,
 ) {
-    band_evidence_portable::<ADD>(out, band, beam, c, k0);
+    band_evidence_portable::<ADD>(out, explained, band, beam, c, k0);
 }

@@ -52,17 +52,6 @@ impl EvidenceTile {
         (h[l][i] + h[b][i] + h[r][i], f[l][i] + f[b][i] + f[r][i])
     }
 
-    /// Cell i's belief that it reflects at orientation bin b (±1 bin),
-    /// (H₃ + 1) / (H₃ + F₃ + 2). (The order of additions of the per-cell form
-    /// it replaced: maps bit-identical.)
-    #[inline(always)]
-    pub(super) fn belief_at(&self, b: usize, i: usize) -> f32 {
-        let n = ORIENTATION_BINS;
-        let (l, r) = ((b + n - 1) % n, (b + 1) % n);
-        let (h, f) = (&self.hit, &self.free);
-        (h[l][i] + h[b][i] + h[r][i] + 1.0) / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0)
-    }
-
     /// Every cell's belief per orientation (see `Belief::q`), times its
     /// reflector evidence H₃ to the power `mass_power` (0: the belief alone).
     fn belief_by_mass(&self, mass_power: f32) -> Box<OrientationLayer> {
@@ -71,7 +60,8 @@ impl EvidenceTile {
         let (h, f) = (&self.hit, &self.free);
         for (b, qb) in q.iter_mut().enumerate() {
             let (l, r) = ((b + n - 1) % n, (b + 1) % n);
-            // The expression of `belief_at`, with its neighbours' bins hoisted (the loop vectorizes).
+            // (H₃ + 1) / (H₃ + F₃ + 2), in the order of additions of the per-cell
+            // form it replaced (maps bit-identical; `arc::collect_arc_chunk` keeps it too).
             let plain = |i: usize| {
                 (h[l][i] + h[b][i] + h[r][i] + 1.0) / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0)
             };

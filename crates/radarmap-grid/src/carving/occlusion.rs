@@ -69,20 +69,19 @@ impl Occlusion {
         Some((a0, a1))
     }
 
-    /// The nearest occluder (m) of the rays whose echo a mirror path may
-    /// explain (behind it, the mirror image not on seen free space); ∞: none.
-    pub(super) fn nearest_explaining_m(&self) -> f32 {
-        (0..OCCLUSION_RAYS).filter(|&k| !self.mirror_free[k]).map(|k| self.range_m[k]).fold(f32::INFINITY, f32::min)
-    }
-
-    /// Is a cell at off-boresight sine `s` and distance `d` unexplained by a
-    /// mirror path: in front of its nearest ray's occluder, or behind it with
-    /// the mirror image on free space?
-    pub(super) fn unexplained(&self, s: f32, d: f32, margin_m: f32) -> bool {
-        // floor by truncation (t ≥ 0 here; NaN casts to ray 0): no libm call per cell
+    /// May a mirror path explain a cell at off-boresight sine `s` and distance
+    /// `d`: behind its nearest ray's occluder, the mirror image not on free
+    /// space? (Selects, not an indexed load, as in `factor`: the loop vectorizes.)
+    #[inline(always)]
+    pub(super) fn explains(&self, s: f32, d: f32, margin_m: f32) -> bool {
         let t = (-s * self.rays_per_sin + 0.5 * OCCLUSION_RAYS as f32).max(0.0);
-        let k = (t as usize).min(OCCLUSION_RAYS - 1);
-        d <= self.range_m[k] + margin_m || self.mirror_free[k]
+        let (mut range_m, mut free) = (self.range_m[0], self.mirror_free[0]);
+        for k in 1..OCCLUSION_RAYS {
+            if t >= k as f32 {
+                (range_m, free) = (self.range_m[k], self.mirror_free[k]);
+            }
+        }
+        d > range_m + margin_m && !free
     }
 
     /// Weight factor of a cell at off-boresight sine `s` and distance `d`: its
