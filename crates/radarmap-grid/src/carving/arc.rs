@@ -7,7 +7,7 @@
 //! the band is collected (evidence and belief per cell), then added as painted
 //! or shared by belief (`add_arc`).
 
-use super::evidence::{is_solid, EvidenceTile, OrientationLayer};
+use super::evidence::{belief3, is_solid, EvidenceTile, OrientationLayer};
 use super::paint::{HitBand, RowChunk};
 use super::shape::BeamShape;
 use super::{CarvingMapper, ORIENTATION_BINS};
@@ -148,9 +148,7 @@ pub(super) fn collect_arc_chunk(
                 if !arc.explained.is_empty() {
                     let ([hl, hb, hr], [fl, fm, fr]) = lanes3(fb.tile, b, i0, n);
                     for (k, v) in q.iter_mut().enumerate() {
-                        // the belief alone, in `EvidenceTile::belief_by_mass`'s order
-                        let plain =
-                            (hl[k] + hb[k] + hr[k] + 1.0) / (hl[k] + hb[k] + hr[k] + fl[k] + fm[k] + fr[k] + 2.0);
+                        let plain = belief3([hl[k], hb[k], hr[k]], [fl[k], fm[k], fr[k]]);
                         if arc.explained[k] != 0.0 {
                             *v = plain;
                         }
@@ -238,7 +236,9 @@ fn band_evidence_portable<const ADD: bool>(
                     let s = beam.sin_off(dx, c.dy, d);
                     // Behind a mapped reflector the weight is the occlusion's (0: explained away).
                     *x = band.weight * o.factor(s, d, margin) * gain * range_lik;
-                    *mj = if o.explains(s, d, margin) { 1.0 } else { 0.0 };
+                    if masked {
+                        *mj = if o.explains(s, d, margin) { 1.0 } else { 0.0 };
+                    }
                 }
                 if masked {
                     let at = b * BLOCK;

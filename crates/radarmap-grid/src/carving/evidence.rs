@@ -60,17 +60,13 @@ impl EvidenceTile {
         let (h, f) = (&self.hit, &self.free);
         for (b, qb) in q.iter_mut().enumerate() {
             let (l, r) = ((b + n - 1) % n, (b + 1) % n);
-            // (H₃ + 1) / (H₃ + F₃ + 2), in the order of additions of the per-cell
-            // form it replaced (maps bit-identical; `arc::collect_arc_chunk` keeps it too).
-            let plain = |i: usize| {
-                (h[l][i] + h[b][i] + h[r][i] + 1.0) / (h[l][i] + h[b][i] + h[r][i] + f[l][i] + f[b][i] + f[r][i] + 2.0)
-            };
+            let plain = |i: usize| belief3([h[l][i], h[b][i], h[r][i]], [f[l][i], f[b][i], f[r][i]]);
             let h3 = |i: usize| h[l][i] + h[b][i] + h[r][i];
             if mass_power == 0.0 {
                 qb.iter_mut().enumerate().for_each(|(i, v)| *v = plain(i));
             } else if mass_power == 0.5 {
+                // the default: a square root, not a powf per cell
                 qb.iter_mut().enumerate().for_each(|(i, v)| *v = plain(i) * h3(i).sqrt());
-            // the default: no powf
             } else {
                 qb.iter_mut().enumerate().for_each(|(i, v)| *v = plain(i) * h3(i).powf(mass_power));
             }
@@ -84,6 +80,16 @@ impl EvidenceTile {
         t.free.copy_from_slice(&self.free[..]);
         t
     }
+}
+
+/// The belief (H₃ + 1) / (H₃ + F₃ + 2) that a cell reflects at an orientation,
+/// from its reflector and free evidence in that bin and its two neighbours
+/// (`[b − 1, b, b + 1]`), added in the order of the per-cell form it replaced
+/// (maps bit-identical). The finished pass's `Belief::q` and the fallback of
+/// `arc::collect_arc_chunk` both read it.
+#[inline(always)]
+pub(super) fn belief3(h: [f32; 3], f: [f32; 3]) -> f32 {
+    (h[0] + h[1] + h[2] + 1.0) / (h[0] + h[1] + h[2] + f[0] + f[1] + f[2] + 2.0)
 }
 
 /// A mapped reflector (an occluder of later echoes): at some orientation
