@@ -506,6 +506,43 @@ mod tests {
     }
 
     #[test]
+    fn a_mirror_free_weight_is_read_with_or_without_sharing_by_mass() {
+        // The room's later echo at 1.6 r lies behind the wall; its mirror image
+        // in the wall (0.4 r inside) is the room's seen free space, so no mirror
+        // path explains it: `mirror_free_weight` lifts its evidence behind the
+        // wall whether or not the sharing is by mass. (Most evidence out there is
+        // the first pass's, unshared and untested: the lift is some 10 %.)
+        let looks = room_looks();
+        let behind_wall = |params: CarvingParams| {
+            let mut m = CarvingMapper::new(0.05, params).unwrap();
+            for (xy, b, e) in &looks {
+                m.integrate(&look(xy.0, xy.1, *b, e)).unwrap();
+            }
+            m.refine();
+            let ev = m.export();
+            let mut total = 0f64;
+            for row in 0..ev.rows {
+                for col in 0..ev.cols {
+                    let (x, y) = ((ev.col_min + col as i32) as f64 * 0.05, (ev.row_min + row as i32) as f64 * 0.05);
+                    if x.abs() > 5.5 || y.abs() > 4.5 {
+                        let o = (row * ev.cols + col) * ORIENTATION_BINS;
+                        total += ev.hit[o..o + ORIENTATION_BINS].iter().map(|&v| v as f64).sum::<f64>();
+                    }
+                }
+            }
+            total
+        };
+        for mass in [0.0, 0.5] {
+            let p = |w: f64| CarvingParams { share_mass_power: mass, mirror_free_weight: w, ..Default::default() };
+            let (off, on) = (behind_wall(p(0.0)), behind_wall(p(1.0)));
+            assert!(
+                on > 1.05 * off,
+                "share_mass_power {mass}: evidence behind the walls {on:.1} with, {off:.1} without"
+            );
+        }
+    }
+
+    #[test]
     fn sharing_by_mass_gathers_a_point_reflectors_arcs_onto_it() {
         // A point reflector at the origin seen from a row of poses 4 m away,
         // the beam swept ±10° about it: every echo's arc crosses it, and its

@@ -236,7 +236,9 @@ impl CarvingMapper {
             } else {
                 through
             };
-            if w[k] > 0.0 && self.params.share_mass_power > 0.0 && self.free_at(mx, my) {
+            // (only what reads it asks: the sharing by mass, a mirror-free weight)
+            let wanted = self.params.share_mass_power > 0.0 || self.params.mirror_free_weight > 0.0;
+            if w[k] > 0.0 && wanted && self.free_at(mx, my) {
                 mirror_free[k] = true;
                 w[k] = w[k].max(self.params.mirror_free_weight as f32);
             }
