@@ -13,7 +13,6 @@ not a claim (docs/mapper.md, "Where the missed walls are").
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 import tempfile
 from pathlib import Path
@@ -70,13 +69,11 @@ def main() -> None:
     ap.add_argument("--algorithm", default="arc-carving")
     ap.add_argument("-o", "--out", type=Path, required=True, help="PNG to write")
     ap.add_argument("--params", default="", help="KEY=VALUE,... on top of the case's parameters")
-    ap.add_argument("--carmen-mount-yaw-deg", type=float, default=FULL.carmen_mount_yaw_deg,
-                    help="the CARMEN drives' sensor yaw (90 side-facing, as the report; 0 forward)")
-    ap.add_argument("--cache", type=Path, help="keep built cases in this folder for the next run")
-    args = ap.parse_args()
-    from score_variants import cached_case, parse_variant
+    from score_variants import add_case_options, cached_case, case_budget, parse_variant
 
-    budget = dataclasses.replace(FULL, carmen_mount_yaw_deg=args.carmen_mount_yaw_deg)
+    add_case_options(ap)
+    args = ap.parse_args()
+    budget = case_budget(args)
 
     extra = parse_variant(f"x:{args.params}")[1]
     table = [d for d in case_table(FULL, shared_data_dir()) if d.kind != "oxford"]

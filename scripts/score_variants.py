@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from radarmap.atomic import write_text
+from radarmap.atomic import write_bytes, write_text
 from radarmap.errors import RadarmapError
 from radarmap.pipeline.report.cases import FULL, build_case, case_table, missing_note, shared_data_dir
 from radarmap.pipeline.report.scoring import build_map, case_params, score_case
@@ -74,10 +74,20 @@ def cached_case(d, budget, work: Path, cache: Path | None):
         return pickle.loads(path.read_bytes())
     case = build_case(d, budget, work)
     cache.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_bytes(pickle.dumps(case))
-    tmp.replace(path)
+    write_bytes(path, pickle.dumps(case))
     return case
+
+
+def add_case_options(ap: argparse.ArgumentParser) -> None:
+    """The options that choose how the cases are built (also map_errors.py's)."""
+    ap.add_argument("--carmen-mount-yaw-deg", type=float, default=FULL.carmen_mount_yaw_deg,
+                    help="the CARMEN drives' sensor yaw (90 side-facing, as the report; 0 forward)")
+    ap.add_argument("--cache", type=Path, help="keep built cases in this folder for the next run")
+
+
+def case_budget(args: argparse.Namespace):
+    """The report's budget with the mount `add_case_options` read."""
+    return dataclasses.replace(FULL, carmen_mount_yaw_deg=args.carmen_mount_yaw_deg)
 
 
 def score_all(variants: list[tuple[str, dict]], algorithm: str, cases: set[str] | None,
@@ -114,14 +124,11 @@ def main() -> None:
     ap.add_argument("--algorithm", default="arc-carving")
     ap.add_argument("--cases", help="comma-separated case names (default: all)")
     ap.add_argument("--json", type=Path, help="write the scores here")
-    ap.add_argument("--carmen-mount-yaw-deg", type=float, default=FULL.carmen_mount_yaw_deg,
-                    help="the CARMEN drives' sensor yaw (90 side-facing, as the report; 0 forward)")
-    ap.add_argument("--cache", type=Path, help="keep built cases in this folder for the next run")
+    add_case_options(ap)
     args = ap.parse_args()
     variants = [parse_variant(v) for v in args.variants]
     cases = set(args.cases.split(",")) if args.cases else None
-    budget = dataclasses.replace(FULL, carmen_mount_yaw_deg=args.carmen_mount_yaw_deg)
-    results = score_all(variants, args.algorithm, cases, budget, args.cache)
+    results = score_all(variants, args.algorithm, cases, case_budget(args), args.cache)
     for name, per_case in results.items():
         if per_case:
             f1 = [s["f1"] for s in per_case.values()]
