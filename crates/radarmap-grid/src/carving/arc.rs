@@ -145,7 +145,7 @@ pub(super) fn collect_arc_chunk(
                 // Where a mirror path may explain the echo, the belief alone:
                 // what `occluded_weight` leaves of a mirror ghost (as consistent
                 // across views as a reflector) must stay spread, not gather on it.
-                if !arc.explained.is_empty() {
+                if arc.explained.iter().any(|&e| e != 0.0) {
                     let ([hl, hb, hr], [fl, fm, fr]) = lanes3(fb.tile, b, i0, n);
                     for (k, v) in q.iter_mut().enumerate() {
                         let plain = belief3([hl[k], hb[k], hr[k]], [fl[k], fm[k], fr[k]]);
@@ -221,34 +221,43 @@ fn band_evidence_portable<const ADD: bool>(
     let mut v = [0f32; BLOCK];
     let mut m = [0f32; BLOCK];
     let masked = !explained.is_empty();
-    for (b, dst) in out.chunks_mut(BLOCK).enumerate() {
-        let k = k0 + b * BLOCK;
-        match &band.occlusion {
-            None => {
+    match &band.occlusion {
+        None => {
+            for (b, dst) in out.chunks_mut(BLOCK).enumerate() {
+                let k = k0 + b * BLOCK;
                 for (j, x) in v.iter_mut().enumerate() {
                     let (_, _, gain, range_lik) = band_shape(band, beam, c, k + j);
                     *x = band.weight * gain * range_lik;
                 }
+                for (d, &x) in dst.iter_mut().zip(&v) {
+                    put::<ADD>(d, x);
+                }
             }
-            Some(o) => {
-                for (j, (x, mj)) in v.iter_mut().zip(m.iter_mut()).enumerate() {
+        }
+        Some(o) => {
+            for (b, dst) in out.chunks_mut(BLOCK).enumerate() {
+                let k = k0 + b * BLOCK;
+                // The weight and the mirror test in separate loops: each has
+                // no branch in its lanes, so both vectorize.
+                for (j, x) in v.iter_mut().enumerate() {
                     let (dx, d, gain, range_lik) = band_shape(band, beam, c, k + j);
                     let s = beam.sin_off(dx, c.dy, d);
                     // Behind a mapped reflector the weight is the occlusion's (0: explained away).
                     *x = band.weight * o.factor(s, d, margin) * gain * range_lik;
-                    if masked {
-                        *mj = if o.explains(s, d, margin) { 1.0 } else { 0.0 };
-                    }
                 }
                 if masked {
+                    for (j, mj) in m.iter_mut().enumerate() {
+                        let dx = c.dx0 + (k + j) as f32 * c.step;
+                        let d = (dx * dx + c.dy * c.dy).sqrt().max(1e-6);
+                        *mj = if o.explains(beam.sin_off(dx, c.dy, d), d, margin) { 1.0 } else { 0.0 };
+                    }
                     let at = b * BLOCK;
-                    let e = &mut explained[at..at + dst.len()];
-                    e.copy_from_slice(&m[..dst.len()]);
+                    explained[at..at + dst.len()].copy_from_slice(&m[..dst.len()]);
+                }
+                for (d, &x) in dst.iter_mut().zip(&v) {
+                    put::<ADD>(d, x);
                 }
             }
-        }
-        for (d, &x) in dst.iter_mut().zip(&v) {
-            put::<ADD>(d, x);
         }
     }
 }
