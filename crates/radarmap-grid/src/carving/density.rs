@@ -111,17 +111,21 @@ fn keeps(share: f64, key: u64) -> f64 {
     if share >= 1.0 {
         return 1.0;
     }
-    // The top 53 bits of a SplitMix64 finaliser as a uniform number in [0, 1).
-    let mut z = key.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
-    let u = (z >> 11) as f64 / (1u64 << 53) as f64;
-    if u < share {
+    if uniform(key) < share {
         1.0
     } else {
         0.0
     }
+}
+
+/// A uniform number in [0, 1) drawn from `key`: the top 53 bits of a
+/// SplitMix64 finaliser.
+pub(super) fn uniform(key: u64) -> f64 {
+    let mut z = key.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// Thins crowded looks (`thin_crowded_looks`): each share below 1 becomes

@@ -82,6 +82,13 @@ pub struct CarvingParams {
     /// Weight of a later echo behind a mapped reflector whose mirror image in
     /// it lies on free space (at least `occluded_weight`).
     pub mirror_free_weight: f64,
+    /// A later echo weaker than this (but above `evidence_floor`) is painted
+    /// at this weight with probability weight / this, else not at all — drawn
+    /// from the look's pose and the echo, so both passes and every work unit
+    /// keep the same echoes. The expected evidence is unchanged; the weak
+    /// echoes' cost (each costs its band's cells, whatever its weight) falls.
+    /// 0 = off.
+    pub weak_echo_draw: f64,
 }
 
 impl Default for CarvingParams {
@@ -105,6 +112,7 @@ impl Default for CarvingParams {
             share_mass_power: 0.5,
             hit_wedge_beamwidths: 1.4,
             mirror_free_weight: 0.0,
+            weak_echo_draw: 0.3,
         }
     }
 }
@@ -128,6 +136,7 @@ pub const CARVING_KEYS: &[&str] = &[
     "share_mass_power",
     "hit_wedge_beamwidths",
     "mirror_free_weight",
+    "weak_echo_draw",
 ];
 
 impl CarvingParams {
@@ -178,6 +187,7 @@ impl CarvingParams {
                 self.hit_wedge_beamwidths = num(0.5, 4.0, "a number of half-beamwidths, 0.5 … 4")?
             }
             "mirror_free_weight" => self.mirror_free_weight = num(0.0, 1.0, "a weight in 0 … 1")?,
+            "weak_echo_draw" => self.weak_echo_draw = num(0.0, 1.0, "a weight in 0 (off) … 1")?,
             "share_mass_power" => self.share_mass_power = num(0.0, 8.0, "a power, 0 (off) … 8")?,
             "transparent_ratio" => self.transparent_ratio = num(0.0, 1000.0, "a power ratio, 0 (off) … 1000")?,
             "no_target" => {
@@ -216,6 +226,7 @@ impl CarvingParams {
             ("share_mass_power", ParamValue::Num(self.share_mass_power)),
             ("hit_wedge_beamwidths", ParamValue::Num(self.hit_wedge_beamwidths)),
             ("mirror_free_weight", ParamValue::Num(self.mirror_free_weight)),
+            ("weak_echo_draw", ParamValue::Num(self.weak_echo_draw)),
         ]
     }
 }
