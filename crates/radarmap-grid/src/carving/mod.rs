@@ -717,6 +717,8 @@ mod tests {
             (total, cells)
         };
         let ((off, off_cells), (on, on_cells)) = (far(0.0, false), far(0.3, false));
+        assert!(off > 0.0 && (on / off - 1.0).abs() < 0.3, "evidence beyond 4 m: {on:.2} drawn, {off:.2} not");
+        assert!(on_cells < off_cells, "cells painted: {on_cells} drawn, {off_cells} not");
         let (again, _) = far(0.3, true);
         assert!((again - on).abs() <= 1e-4 * on, "reversed: {again} against {on}");
     }
