@@ -128,18 +128,30 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
 /// (m, k, Pfa bits) → (α, E[stat]/μ): solving for α takes a bisection.
 type OsConstants = std::collections::HashMap<(usize, usize, u64), (f64, f64)>;
 
+/// The last two windows' constants: a profile's windows are nearly all one
+/// size (and the whole-profile window another), so most lookups skip the map.
+type RecentConstants = [Option<((usize, usize, u64), (f64, f64))>; 2];
+
 thread_local! {
     static OS_CONSTANTS: std::cell::RefCell<OsConstants> = Default::default();
+    static OS_RECENT: std::cell::Cell<RecentConstants> = const { std::cell::Cell::new([None; 2]) };
 }
 
 fn os_constants(m: usize, k: usize, pfa: f64) -> (f64, f64) {
-    OS_CONSTANTS.with(|c| {
-        *c.borrow_mut().entry((m, k, pfa.to_bits())).or_insert_with(|| {
+    let key = (m, k, pfa.to_bits());
+    let recent = OS_RECENT.get();
+    if let Some((_, v)) = recent.iter().flatten().find(|(k, _)| *k == key) {
+        return *v;
+    }
+    let v = OS_CONSTANTS.with(|c| {
+        *c.borrow_mut().entry(key).or_insert_with(|| {
             // E[k-th smallest of m exponentials] = μ · Σ_{i=m−k+1}^{m} 1/i
             let h: f64 = ((m - k + 1)..=m).map(|i| 1.0 / i as f64).sum();
             (os_cfar_alpha(m, k, pfa), h)
         })
-    })
+    });
+    OS_RECENT.set([Some((key, v)), recent[0]]);
+    v
 }
 
 /// Two-window OS-CFAR at the local maxima of a profile. Training cells are one
