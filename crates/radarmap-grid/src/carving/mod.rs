@@ -123,6 +123,16 @@ impl RangeSpread {
     }
 }
 
+/// What one echo adds (`CarvingMapper::echo_weight`).
+struct EchoWeight {
+    /// Its reflector weight as painted.
+    weight: f32,
+    /// Its own weight (before `weak_echo_draw`): what the floor tests read.
+    own: f64,
+    /// Its band's half-width in σ.
+    kb: f64,
+}
+
 pub struct CarvingMapper {
     pub resolution_m: f64,
     pub params: CarvingParams,
@@ -282,6 +292,25 @@ impl CarvingMapper {
         Ok(cells)
     }
 
+    /// The evidence echo `i` of a look adds, if any: None below the floor or
+    /// not drawn (`weak_echo_draw`; the first echo still ends the free space
+    /// in front of it).
+    fn echo_weight(&self, look: &Look, i: usize, e: &Echo) -> Option<EchoWeight> {
+        let weight = (e.weight * if i == 0 { 1.0 } else { self.params.behind_hit_weight }) as f32;
+        if weight <= 0.0 || (weight as f64) < self.params.evidence_floor {
+            return None;
+        }
+        // The band as wide as the echo's own weight reaches the floor.
+        let (own, kb) = (weight as f64, self.params.band_half_width_sigma(weight as f64));
+        let draw = self.params.weak_echo_draw;
+        if i > 0 && own < draw {
+            let (x, y) = look.sensor_xy_m;
+            let key = content_key([x, y, look.bearing_rad, e.range_m, e.sigma_m, e.weight].into_iter());
+            return (uniform(key) < own / draw).then_some(EchoWeight { weight: draw as f32, own, kb });
+        }
+        Some(EchoWeight { weight, own, kb })
+    }
+
     /// Reflector evidence on each echo's band (nearest first), the free space
     /// between echoes (`behind_free_weight`), and the occlusion of the echoes
     /// behind the first by mapped reflectors. Returns cells visited.
@@ -304,25 +333,7 @@ impl CarvingMapper {
                 let from = prev.range_m + k * spread.sigma(prev);
                 cells += self.paint(look, from, e.range_m - k * s, Paint::Free { weight: bfw }, None);
             }
-            let weight = (e.weight * if i == 0 { 1.0 } else { self.params.behind_hit_weight }) as f32;
-            // An echo with evidence below the floor adds none (the first
-            // still ends the free space in front of it).
-            if weight <= 0.0 || (weight as f64) < self.params.evidence_floor {
-                continue;
-            }
-            // The band as wide as the echo's own weight reaches the floor.
-            let (own, kb) = (weight as f64, self.params.band_half_width_sigma(weight as f64));
-            let draw = self.params.weak_echo_draw;
-            let weight = if i > 0 && (weight as f64) < draw {
-                let (x, y) = look.sensor_xy_m;
-                let key = content_key([x, y, look.bearing_rad, e.range_m, e.sigma_m, e.weight].into_iter());
-                if uniform(key) >= weight as f64 / draw {
-                    continue;
-                }
-                draw as f32
-            } else {
-                weight
-            };
+            let Some(EchoWeight { weight, own, kb }) = self.echo_weight(look, i, e) else { continue };
             if i > 0 && occluders.is_none() && !per_cell {
                 occluders = Some(self.occlusion(look, echoes[echoes.len() - 1].range_m));
             }
