@@ -31,6 +31,7 @@ __all__ = [
     "CarvingMapper",
     "correlative_scores",
     "read_carving_evidence",
+    "CARVING_KNOWN_MIN_EVIDENCE",
     "run_server",
 ]
 
@@ -304,6 +305,9 @@ def correlative_scores(
     group: int = 1,
 ) -> _F64:
     """Σ w·field(pose ⊕ point) for every (θ, x offset, y offset) of a window: (nθ, nx offsets, ny offsets)."""
+CARVING_KNOWN_MIN_EVIDENCE: float
+"""Evidence (views, free + reflector) that makes an arc-carving cell known."""
+
 def read_carving_evidence(
     hit: _F32,
     free: _F32,

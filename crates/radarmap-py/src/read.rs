@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use radarmap_grid::carving::read::{read_evidence, ReadParams};
+use radarmap_grid::carving::read::{read_evidence, ReadParams, KNOWN_MIN_EVIDENCE};
 
 /// Evidence (rows, cols, bins) float32 → the map's layers (see
 /// `interpret_evidence`): occupancy, known, normal_x, normal_y, hit_weight,
@@ -50,5 +50,6 @@ fn read_carving_evidence<'py>(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("CARVING_KNOWN_MIN_EVIDENCE", KNOWN_MIN_EVIDENCE as f64)?;
     m.add_function(wrap_pyfunction!(read_carving_evidence, m)?)
 }

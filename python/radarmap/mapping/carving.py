@@ -105,9 +105,9 @@ def _check_interpret(p: dict[str, Any], prof: dict[str, Any]) -> None:
         raise InputError(f"profile_noise: {prof['profile_noise']!r} is invalid (expected one of amplitude, log-power)")
 
 
-# Evidence (views) that makes a cell known; the reading's other constants
-# live with it (radarmap_grid::carving::read).
-KNOWN_MIN_EVIDENCE = 0.5
+# Evidence (views) that makes a cell known: the reading's own constant
+# (radarmap_grid::carving::read), where its other constants live.
+KNOWN_MIN_EVIDENCE = _core.CARVING_KNOWN_MIN_EVIDENCE
 
 
 def interpret_evidence(hit: np.ndarray, free: np.ndarray, *, prior: float = 1.0, full_free_bins: float = 4,

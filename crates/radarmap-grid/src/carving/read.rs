@@ -20,8 +20,9 @@ use std::f64::consts::PI;
 const PROTECT_MIN_EVIDENCE: f32 = 0.1;
 /// A cell with reflector evidence is at least this doubtful.
 const P_DOUBTFUL: f64 = 0.3;
-/// Evidence (views, free + reflector) that makes a cell known.
-const KNOWN_MIN_EVIDENCE: f32 = 0.5;
+/// Evidence (views, free + reflector) that makes a cell known (also read by
+/// the Python side's traversed-path rule, as `_core.CARVING_KNOWN_MIN_EVIDENCE`).
+pub const KNOWN_MIN_EVIDENCE: f32 = 0.5;
 /// Free evidence (views) that counts an orientation bin as looked through.
 const BIN_LOOKED_THROUGH: f32 = 0.5;
 
