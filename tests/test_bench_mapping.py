@@ -23,6 +23,7 @@ MAPPING_KEYS = {
     "map_measurements_per_s_default_open",
     "map_realtime_ratio_default_indoor",
     "map_realtime_ratio_default_open",
+    "map_default_over_thesis_indoor",
 }
 
 
@@ -36,6 +37,9 @@ def test_bench_mapping_prints_its_keys_with_positive_numbers():
         v = result[k]
         assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)
     realtime = result["realtime_measurements_per_s"]
+    over = result["map_default_over_thesis_indoor"]
+    assert math.isclose(over, result["map_measurements_per_s_default_indoor"] / result["map_measurements_per_s_indoor"],
+                        rel_tol=1e-9)
     for scene in ("indoor", "open"):
         ratio = result[f"map_realtime_ratio_default_{scene}"]
         assert math.isclose(ratio, result[f"map_measurements_per_s_default_{scene}"] / realtime, rel_tol=1e-9)

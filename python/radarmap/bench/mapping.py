@@ -41,7 +41,10 @@ default), Table 4.1 profiles (145 bins of 0.2 m), 5 cm cells, exact arcs.
   peak refinement) plus the grid update and its second pass over every look
   (`Mapper.finish()`; not the dense export and interpretation, whose cost
   follows the map's area, not the measurements). map_realtime_ratio_default_indoor /
-  map_realtime_ratio_default_open = those ÷ realtime_measurements_per_s.
+  map_realtime_ratio_default_open = those ÷ realtime_measurements_per_s;
+  map_default_over_thesis_indoor = the default's indoor rate ÷ the thesis
+  kernel's on the same stream in the same run (compare builds by it: a
+  shared machine's load moves both rates alike).
 - bayes_measurements_per_s / octomap_measurements_per_s: the same indoor
   stream through the `bayes` and `octomap` backends (octomap on the first
   measurements of the stream only: it is slow).
@@ -183,6 +186,8 @@ def bench(quick: bool = False) -> dict:
             "map_measurements_per_s_default_open": rate_def_open,
             "map_realtime_ratio_default_indoor": rate_def_in / realtime,
             "map_realtime_ratio_default_open": rate_def_open / realtime,
+            # Measured in the same run, so less moved by the machine's load than either rate.
+            "map_default_over_thesis_indoor": rate_def_in / rate_in,
             "map_cell_updates_per_s": cells_open,
             "map_cell_updates_per_s_indoor": cells_in,
             "bytes_per_cell_update": bytes_per_update,
