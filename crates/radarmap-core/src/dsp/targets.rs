@@ -104,7 +104,7 @@ pub fn range_sigma_m(resolution_m: f64, snr: f64, looks: f64, enbw_bins: f64) ->
 const SIDELOBE_POWER_RATIO: f64 = 3.16e-3;
 const SIDELOBE_REACH_BINS: usize = 8;
 
-/// Up to this many cells an OS-CFAR window is sorted rather than selected in.
+/// Up to this many cells an OS-CFAR window's statistic is found by ranks rather than a selection.
 const SMALL_SORT: usize = 20;
 
 /// OS-CFAR statistic and its (α, E[stat]/μ) for `cells` exponential powers.
@@ -114,15 +114,33 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
         return None;
     }
     let k = os_rank(m, rank_fraction);
-    // The k-th smallest is one value however it is found; a CFAR window's few
-    // cells sort faster (insertion sort) than a selection partitions them.
-    if m <= SMALL_SORT {
-        cells.sort_unstable_by(|a, b| a.total_cmp(b));
+    // The k-th smallest is one value however it is found; in a CFAR window's
+    // few cells counting each one's rank (branch-free) is faster than sorting
+    // or partitioning them.
+    let stat = if m <= SMALL_SORT {
+        kth_smallest_by_rank(cells, k)
     } else {
         cells.select_nth_unstable_by(k - 1, |a, b| a.total_cmp(b));
-    }
+        cells[k - 1]
+    };
     let (alpha, h) = os_constants(m, k, pfa);
-    Some((cells[k - 1], alpha, h))
+    Some((stat, alpha, h))
+}
+
+/// The k-th smallest (1-based) of a few values: the one that exactly k − 1
+/// others precede, ties broken by position. (`<` orders them as `total_cmp`
+/// does but for NaN, which goes to the sort: the same value either way.)
+fn kth_smallest_by_rank(cells: &mut [f64], k: usize) -> f64 {
+    if !cells.iter().any(|v| v.is_nan()) {
+        for (i, &x) in cells.iter().enumerate() {
+            let rank: usize = cells.iter().enumerate().map(|(j, &y)| ((y < x) | ((y == x) & (j < i))) as usize).sum();
+            if rank == k - 1 {
+                return x;
+            }
+        }
+    }
+    cells.sort_unstable_by(|a, b| a.total_cmp(b));
+    cells[k - 1]
 }
 
 /// (m, k, Pfa bits) → (α, E[stat]/μ): solving for α takes a bisection.
@@ -372,6 +390,28 @@ impl TargetDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rank_count_finds_the_sorts_kth_smallest_with_ties_and_nan() {
+        // Windows of 2..20 cells, values from a small set (many ties), some with a NaN.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        for trial in 0..2000 {
+            let m = 2 + next() % 19;
+            let mut cells: Vec<f64> = (0..m).map(|_| (next() % 7) as f64 * 0.5).collect();
+            if trial % 10 == 0 {
+                cells[next() % m] = f64::NAN;
+            }
+            let k = 1 + next() % m;
+            let mut sorted = cells.clone();
+            sorted.sort_unstable_by(|a, b| a.total_cmp(b));
+            let got = kth_smallest_by_rank(&mut cells, k);
+            assert_eq!(got.to_bits(), sorted[k - 1].to_bits(), "m {m} k {k}");
+        }
+    }
 
     /// The IF of static targets (range, amplitude): beat tones restarting with
     /// every ramp, plus deterministic pseudo-random noise of `noise_rms`.
