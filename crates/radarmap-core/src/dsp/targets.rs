@@ -104,8 +104,8 @@ pub fn range_sigma_m(resolution_m: f64, snr: f64, looks: f64, enbw_bins: f64) ->
 const SIDELOBE_POWER_RATIO: f64 = 3.16e-3;
 const SIDELOBE_REACH_BINS: usize = 8;
 
-/// Up to this many cells an OS-CFAR window's statistic is found by ranks rather than a selection.
-const SMALL_SORT: usize = 20;
+/// Up to this many cells an OS-CFAR window's statistic is found by counting ranks rather than a selection.
+const RANK_COUNT_MAX_CELLS: usize = 20;
 
 /// OS-CFAR statistic and its (α, E[stat]/μ) for `cells` exponential powers.
 fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64, f64, f64)> {
@@ -117,7 +117,7 @@ fn os_statistic(cells: &mut [f64], rank_fraction: f64, pfa: f64) -> Option<(f64,
     // The k-th smallest is one value however it is found; in a CFAR window's
     // few cells counting each one's rank (branch-free) is faster than sorting
     // or partitioning them.
-    let stat = if m <= SMALL_SORT {
+    let stat = if m <= RANK_COUNT_MAX_CELLS {
         kth_smallest_by_rank(cells, k)
     } else {
         cells.select_nth_unstable_by(k - 1, |a, b| a.total_cmp(b));

@@ -220,6 +220,8 @@ fn band_evidence_portable<const ADD: bool>(
     let margin = c.step; // the occlusion margin: one cell
     let mut v = [0f32; BLOCK];
     let mut m = [0f32; BLOCK];
+    // Each lane's off-boresight sine and distance, for the mirror test.
+    let (mut sin_off, mut dist) = ([0f32; BLOCK], [0f32; BLOCK]);
     let masked = !explained.is_empty();
     match &band.occlusion {
         None => {
@@ -244,12 +246,11 @@ fn band_evidence_portable<const ADD: bool>(
                     let s = beam.sin_off(dx, c.dy, d);
                     // Behind a mapped reflector the weight is the occlusion's (0: explained away).
                     *x = band.weight * o.factor(s, d, margin) * gain * range_lik;
+                    (sin_off[j], dist[j]) = (s, d);
                 }
                 if masked {
                     for (j, mj) in m.iter_mut().enumerate() {
-                        let dx = c.dx0 + (k + j) as f32 * c.step;
-                        let d = (dx * dx + c.dy * c.dy).sqrt().max(1e-6);
-                        *mj = if o.explains(beam.sin_off(dx, c.dy, d), d, margin) { 1.0 } else { 0.0 };
+                        *mj = if o.explains(sin_off[j], dist[j], margin) { 1.0 } else { 0.0 };
                     }
                     let at = b * BLOCK;
                     explained[at..at + dst.len()].copy_from_slice(&m[..dst.len()]);

@@ -216,6 +216,8 @@ impl CarvingMapper {
         let through = if through * weight < self.params.evidence_floor { 0.0 } else { through as f32 };
         let mut w = [1.0f32; OCCLUSION_RAYS];
         let mut mirror_free = [false; OCCLUSION_RAYS];
+        // (only what reads it asks: the sharing by mass, a mirror-free weight)
+        let wanted = self.params.share_mass_power > 0.0 || self.params.mirror_free_weight > 0.0;
         for k in 0..OCCLUSION_RAYS {
             let rho = occ.range_m[k] as f64;
             if !(rho.is_finite() && range_m > rho) {
@@ -236,8 +238,6 @@ impl CarvingMapper {
             } else {
                 through
             };
-            // (only what reads it asks: the sharing by mass, a mirror-free weight)
-            let wanted = self.params.share_mass_power > 0.0 || self.params.mirror_free_weight > 0.0;
             if w[k] > 0.0 && wanted && self.free_at(mx, my) {
                 mirror_free[k] = true;
                 w[k] = w[k].max(self.params.mirror_free_weight as f32);
