@@ -76,9 +76,7 @@ impl EvidenceTile {
 
     /// A tile with this one's free evidence and no reflector evidence.
     pub(super) fn free_only(&self) -> Self {
-        let mut t = EvidenceTile::new();
-        t.free.copy_from_slice(&self.free[..]);
-        t
+        EvidenceTile { solid: Box::new([0u8; TILE_CELLS]), hit: zero_layer(), free: self.free.clone() }
     }
 }
 
