@@ -32,7 +32,7 @@ FRONT_END_DEFAULTS: dict[str, Any] = {
 # free space is claimed as far as the free views cover the orientations
 # (`full_free_bins` of the 8 orientation bins = 90° for a fully free cell).
 INTERPRET_DEFAULTS: dict[str, Any] = {"prior": 1.0, "full_free_bins": 4, "p_free_floor": 0.05,
-                                      "lam": 0.3, "lam_other": 0.05, "thin": True}
+                                      "lam": 0.3, "lam_other": 0.08, "thin": True}
 # Cells within this of the sensor's path are free: the robot was there
 # (radarmap.mapping.traversed; 0 = off).
 TRAVERSED_DEFAULTS: dict[str, Any] = {"traversed_radius_m": 0.2}

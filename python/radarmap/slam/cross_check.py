@@ -36,9 +36,10 @@ MIN_OTHER = 100       # measurements the other passes' map needs to be built at 
 FIRST_STEP_M = 0.3    # the ray is read from this range out (the sensor's own cell is never a wall)
 # The maps the check reads: arc-carving as the check's tolerance and the choice
 # among runs were settled on (docs/slam.md), without the later sharing by
-# mass, the wider sharing wedge (docs/mapper.md, "Sharing by mass") and the
-# weak echoes drawn ("Speed now").
-CHECK_MAP_PARAMS = {"share_mass_power": 0.0, "hit_wedge_beamwidths": 1.0, "weak_echo_draw": 0.0}
+# mass, the wider sharing wedge (docs/mapper.md, "Sharing by mass"), the
+# weak echoes drawn ("Speed now") and the later misses from other orientations
+# ("Misses from other orientations, 0.08").
+CHECK_MAP_PARAMS = {"share_mass_power": 0.0, "hit_wedge_beamwidths": 1.0, "weak_echo_draw": 0.0, "lam_other": 0.05}
 MAP_RATE_HZ = 10.0    # the other passes' maps take at most this many measurements a second: a wall needs a
                       # few looks, not every one (the check costs chunks × map, so this keeps it in proportion)
 
