@@ -189,15 +189,10 @@ fn band_evidence<const ADD: bool>(
     c: &RowChunk,
     k0: usize,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports the features the function is compiled for.
-            unsafe { band_evidence_avx2::<ADD>(out, explained, band, beam, c, k0) };
-            return;
-        }
-    }
-    band_evidence_portable::<ADD>(out, explained, band, beam, c, k0);
+    avx2_fma_or!(
+        band_evidence_avx2::<ADD>(out, explained, band, beam, c, k0),
+        band_evidence_portable::<ADD>(out, explained, band, beam, c, k0)
+    )
 }
 
 /// Cells per block of the band loops: one AVX2 vector of f32.

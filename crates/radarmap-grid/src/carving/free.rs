@@ -23,15 +23,10 @@ pub(super) fn free_chunk(tile: &mut EvidenceTile, beam: &BeamShape, c: &RowChunk
 /// AVX2 + FMA where the CPU has them (8 cells per instruction), else the
 /// portable loop.
 fn add_free_run(lane: &mut [f32], beam: &BeamShape, dx0: f32, step: f32, dy: f32, weight: f32) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports the features the function is compiled for.
-            unsafe { add_free_run_avx2(lane, beam, dx0, step, dy, weight) };
-            return;
-        }
-    }
-    add_free_run_portable(lane, beam, dx0, step, dy, weight);
+    avx2_fma_or!(
+        add_free_run_avx2(lane, beam, dx0, step, dy, weight),
+        add_free_run_portable(lane, beam, dx0, step, dy, weight)
+    )
 }
 
 #[inline(always)]
