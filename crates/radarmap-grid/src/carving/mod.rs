@@ -25,20 +25,22 @@
 // Negated comparisons are deliberate so that NaN fails the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-/// Runs `$avx2` (a call of a function compiled with
+/// Runs `$avx2` (a call, returning nothing, of a function compiled with
 /// `#[target_feature(enable = "avx2,fma")]`) where the CPU has AVX2 and FMA,
 /// else `$portable`: the cell loops' one dispatch.
 macro_rules! avx2_fma_or {
     ($avx2:expr, $portable:expr) => {{
         #[cfg(target_arch = "x86_64")]
-        {
-            if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-                // SAFETY: the CPU supports the features the function is compiled for.
-                unsafe { $avx2 };
-                return;
-            }
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function is compiled for.
+            unsafe { $avx2 }
+        } else {
+            $portable
         }
-        $portable
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $portable
+        };
     }};
 }
 
